@@ -1,0 +1,3 @@
+//! The generic FMI 2.0 Co-Simulation export layer.
+
+pub mod model;
