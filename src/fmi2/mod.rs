@@ -1,3 +1,1 @@
-//! The generic FMI 2.0 Co-Simulation export layer.
-
-pub mod model;
+//! The MpsCrack FMU: the engine bound to the generic FMI 2.0 layer.
