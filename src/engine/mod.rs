@@ -1,2 +1,17 @@
 //! The MPS crack engine: the method of PAPER.md, equation by equation.
+//!
+//! Data flows one way: [`scene::Scene`] (parameters) -> [`lattice`] and
+//! [`crack`] (particles, faces) -> [`solver::Simulation`] (time steps, eq.
+//! 1-10) -> [`solver::Outputs`] (probes) -> [`analysis`] (spectra).
 #![forbid(unsafe_code)]
+
+pub mod analysis;
+pub mod crack;
+pub mod kernel;
+pub mod lattice;
+pub mod operators;
+pub mod scene;
+pub mod solver;
+
+pub use scene::Scene;
+pub use solver::{EngineError, Outputs, Simulation};

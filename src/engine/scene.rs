@@ -1,0 +1,747 @@
+//! The scene: every parameter of a run, with units, defaults (the paper's
+//! scene, PAPER.md section 5) and validation.
+//!
+//! Parameter names are the FMU's (`material.C11`, `crack.length`,
+//! `mesh.spacing`, ...): the same dotted names address a field in a TOML or
+//! JSON scene file (`[material] C11 = 125.5e9`), on the command line
+//! (`--set material.C11=125.5e9`) and in the FMU.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::Path;
+
+/// The whole description of a run. All quantities in SI units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scene {
+    pub material: Material,
+    pub geometry: Geometry,
+    pub crack: Crack,
+    pub drive: Drive,
+    /// Observation point A (first probe).
+    pub probe: Probe,
+    /// Second probe.
+    pub probe2: Probe,
+    pub mesh: Mesh,
+    pub solver: Solver,
+}
+
+/// Orthotropic elastic solid in the (x1, x3) plane (eq. 5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct Material {
+    /// Mass density rho [kg/m^3].
+    pub density: f64,
+    /// Stiffness C11 [Pa] (fibre direction x1).
+    pub C11: f64,
+    /// Stiffness C13 = C31 [Pa].
+    pub C13: f64,
+    /// Stiffness C33 [Pa] (thickness direction x3).
+    pub C33: f64,
+    /// Shear stiffness C55 [Pa].
+    pub C55: f64,
+}
+
+impl Default for Material {
+    /// Unidirectional CFRP of the paper.
+    fn default() -> Self {
+        Material {
+            density: 1600.0,
+            C11: 125.5e9,
+            C13: 8.0e9,
+            C33: 15.1e9,
+            C55: 6.5e9,
+        }
+    }
+}
+
+/// The rectangular body, x1 in [0, width], x3 in [0, height]; the drive is
+/// on the top face x3 = height.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Geometry {
+    /// Width along x1 [m].
+    pub width: f64,
+    /// Height along x3 [m].
+    pub height: f64,
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Geometry {
+            width: 0.05,
+            height: 0.1,
+        }
+    }
+}
+
+/// A straight crack whose faces touch initially (eq. 9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Crack {
+    /// Whether the body has the crack.
+    pub enabled: bool,
+    /// Centre x1 [m].
+    pub x1: f64,
+    /// Centre x3 [m].
+    pub x3: f64,
+    /// Length [m].
+    pub length: f64,
+    /// Angle of the crack line to the x1 axis [rad], counter-clockwise.
+    pub angle: f64,
+    /// Dimensionless penalty factor k' of eq. (9), k = k' m / dt^2.
+    pub penalty: f64,
+}
+
+impl Default for Crack {
+    fn default() -> Self {
+        Crack {
+            enabled: true,
+            x1: 0.025,
+            x3: 0.0375,
+            length: 0.002,
+            angle: 0.0,
+            penalty: 0.1,
+        }
+    }
+}
+
+/// How the top face is driven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DriveMode {
+    /// The tone burst of eq. (10), generated inside the engine.
+    Burst,
+    /// The caller supplies the face displacement u3 at each time.
+    Direct,
+}
+
+/// The transducer on the top face.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Drive {
+    pub mode: DriveMode,
+    /// Burst amplitude A [m] (u3 = -A sin(2 pi f t), eq. 10).
+    pub amplitude: f64,
+    /// Burst frequency f [Hz].
+    pub frequency: f64,
+    /// Burst length in periods [1].
+    pub cycles: f64,
+    /// Aperture: width of the driven part of the top face [m].
+    pub width: f64,
+    /// Centre of the aperture along x1 [m].
+    pub x1: f64,
+}
+
+impl Default for Drive {
+    fn default() -> Self {
+        Drive {
+            mode: DriveMode::Burst,
+            amplitude: 10.0e-9,
+            frequency: 1.0e6,
+            cycles: 5.0,
+            width: 0.05,
+            x1: 0.025,
+        }
+    }
+}
+
+/// An observation point [m].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Probe {
+    /// x1 [m].
+    pub x1: f64,
+    /// x3 [m].
+    pub x3: f64,
+}
+
+impl Default for Probe {
+    /// Point A: bottom face below the crack centre.
+    fn default() -> Self {
+        Probe { x1: 0.025, x3: 0.0 }
+    }
+}
+
+/// The particle lattice.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Mesh {
+    /// Particle spacing l0 [m].
+    pub spacing: f64,
+    /// Influence radius r_e as a multiple of l0 [1].
+    pub radius: f64,
+}
+
+impl Default for Mesh {
+    fn default() -> Self {
+        Mesh {
+            spacing: 0.25e-3,
+            radius: 2.1,
+        }
+    }
+}
+
+/// Geometric form of the MPS operators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GeometricForm {
+    /// Weights and directions from the initial lattice: a fixed stencil.
+    Linearised,
+    /// Weights and directions from the current positions, as written in
+    /// eq. (1)-(3).
+    Current,
+}
+
+/// Which equations of motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Formulation {
+    /// The paper's eq. (6) (irrotational assumption).
+    Paper,
+}
+
+/// Time stepping and execution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Solver {
+    /// Courant number [1]: dt = courant * l0 / c_max, c_max the fastest
+    /// longitudinal speed sqrt(max(C11, C33) / rho).
+    pub courant: f64,
+    pub geometry: GeometricForm,
+    pub formulation: Formulation,
+    /// Worker threads (0 = all cores).
+    pub threads: u32,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Solver {
+            courant: 0.3,
+            geometry: GeometricForm::Linearised,
+            formulation: Formulation::Paper,
+            threads: 0,
+        }
+    }
+}
+
+/// A value of a scene parameter, as the FMU and the command line see it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Boolean(b) => write!(f, "{b}"),
+        }
+    }
+}
+
+/// One bad field of a scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldError {
+    /// Dotted parameter name, e.g. `material.C11`.
+    pub field: &'static str,
+    pub message: String,
+}
+
+impl fmt::Display for FieldError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+/// Every bad field of a scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError(pub Vec<FieldError>);
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (n, e) in self.0.iter().enumerate() {
+            if n > 0 {
+                write!(f, "; ")?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+macro_rules! params {
+    ($( $name:literal => $kind:ident $($field:ident).+ ),* $(,)?) => {
+        /// Every scene parameter's dotted name.
+        pub const PARAMETER_NAMES: &[&str] = &[$($name),*];
+
+        impl Scene {
+            /// The value of the parameter `name`.
+            pub fn get(&self, name: &str) -> Option<Value> {
+                match name {
+                    $($name => Some(params!(@get $kind self.$($field).+)),)*
+                    _ => None,
+                }
+            }
+
+            /// Set the parameter `name`; only the type is checked here,
+            /// ranges by [`Scene::validate`].
+            pub fn set(&mut self, name: &str, value: Value) -> Result<(), FieldError> {
+                match name {
+                    $($name => params!(@set $kind $name, self.$($field).+, value),)*
+                    _ => Err(FieldError {
+                        field: "scene",
+                        message: format!("unknown parameter '{name}'"),
+                    }),
+                }
+            }
+        }
+    };
+    (@get real $e:expr) => { Value::Real($e) };
+    (@get int $e:expr) => { Value::Integer($e as i32) };
+    (@get bool $e:expr) => { Value::Boolean($e) };
+    (@get mode $e:expr) => { Value::Integer(match $e { DriveMode::Burst => 1, DriveMode::Direct => 2 }) };
+    (@get geom $e:expr) => { Value::Integer(match $e { GeometricForm::Linearised => 1, GeometricForm::Current => 2 }) };
+    (@get form $e:expr) => { Value::Integer(match $e { Formulation::Paper => 1 }) };
+    (@set real $name:literal, $e:expr, $v:expr) => {
+        match $v { Value::Real(x) => { $e = x; Ok(()) }, other => Err(type_error($name, "Real", &other)) }
+    };
+    (@set int $name:literal, $e:expr, $v:expr) => {
+        match $v {
+            Value::Integer(i) if i >= 0 => { $e = i as u32; Ok(()) },
+            Value::Integer(i) => Err(FieldError { field: $name, message: format!("{i} is negative; allowed 0 (all cores) or a thread count") }),
+            other => Err(type_error($name, "Integer", &other)),
+        }
+    };
+    (@set bool $name:literal, $e:expr, $v:expr) => {
+        match $v { Value::Boolean(b) => { $e = b; Ok(()) }, other => Err(type_error($name, "Boolean", &other)) }
+    };
+    (@set mode $name:literal, $e:expr, $v:expr) => {
+        match $v {
+            Value::Integer(1) => { $e = DriveMode::Burst; Ok(()) },
+            Value::Integer(2) => { $e = DriveMode::Direct; Ok(()) },
+            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = burst, 2 = direct") }),
+        }
+    };
+    (@set geom $name:literal, $e:expr, $v:expr) => {
+        match $v {
+            Value::Integer(1) => { $e = GeometricForm::Linearised; Ok(()) },
+            Value::Integer(2) => { $e = GeometricForm::Current; Ok(()) },
+            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = linearised, 2 = current configuration") }),
+        }
+    };
+    (@set form $name:literal, $e:expr, $v:expr) => {
+        match $v {
+            Value::Integer(1) => { $e = Formulation::Paper; Ok(()) },
+            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = the paper's eq. (6)") }),
+        }
+    };
+}
+
+fn type_error(field: &'static str, expected: &str, got: &Value) -> FieldError {
+    FieldError {
+        field,
+        message: format!("expected a {expected} value, got {got}"),
+    }
+}
+
+params! {
+    "material.density" => real material.density,
+    "material.C11" => real material.C11,
+    "material.C13" => real material.C13,
+    "material.C33" => real material.C33,
+    "material.C55" => real material.C55,
+    "geometry.width" => real geometry.width,
+    "geometry.height" => real geometry.height,
+    "crack.enabled" => bool crack.enabled,
+    "crack.x1" => real crack.x1,
+    "crack.x3" => real crack.x3,
+    "crack.length" => real crack.length,
+    "crack.angle" => real crack.angle,
+    "crack.penalty" => real crack.penalty,
+    "drive.mode" => mode drive.mode,
+    "drive.amplitude" => real drive.amplitude,
+    "drive.frequency" => real drive.frequency,
+    "drive.cycles" => real drive.cycles,
+    "drive.width" => real drive.width,
+    "drive.x1" => real drive.x1,
+    "probe.x1" => real probe.x1,
+    "probe.x3" => real probe.x3,
+    "probe2.x1" => real probe2.x1,
+    "probe2.x3" => real probe2.x3,
+    "mesh.spacing" => real mesh.spacing,
+    "mesh.radius" => real mesh.radius,
+    "solver.courant" => real solver.courant,
+    "solver.geometry" => geom solver.geometry,
+    "solver.formulation" => form solver.formulation,
+    "solver.threads" => int solver.threads,
+}
+
+/// Fewer particles per wavelength than this at the drive frequency (slowest
+/// longitudinal wave) gives a warning.
+pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
+
+/// More particles than this are refused (memory and time guard).
+pub const MAX_PARTICLES: f64 = 2.0e7;
+
+impl Default for Scene {
+    /// The paper's scene, with the second probe 10 mm below the crack
+    /// centre.
+    fn default() -> Self {
+        let crack = Crack::default();
+        Scene {
+            probe2: Probe {
+                x1: crack.x1,
+                x3: crack.x3 - 0.010,
+            },
+            crack,
+            material: Material::default(),
+            geometry: Geometry::default(),
+            drive: Drive::default(),
+            probe: Probe::default(),
+            mesh: Mesh::default(),
+            solver: Solver::default(),
+        }
+    }
+}
+
+impl Scene {
+    /// The paper's scene (section 5 of PAPER.md); the same as `default()`.
+    pub fn paper() -> Self {
+        Scene::default()
+    }
+
+    /// Read a scene from a TOML (`.toml`) or JSON (any other extension)
+    /// file; fields not given keep the paper's values.
+    pub fn from_file(path: &Path) -> Result<Scene, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read scene file {}: {e}", path.display()))?;
+        let is_toml = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+        Scene::from_str(&text, is_toml).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Parse a scene from TOML or JSON text over the paper's defaults.
+    pub fn from_str(text: &str, toml_format: bool) -> Result<Scene, String> {
+        // Parse into a generic tree and merge it over the paper's scene so an
+        // omitted probe2 keeps its paper default too.
+        let base = serde_json::to_value(Scene::paper()).map_err(|e| e.to_string())?;
+        let over: serde_json::Value = if toml_format {
+            let t: toml::Value = toml::from_str(text).map_err(|e| e.to_string())?;
+            serde_json::to_value(t).map_err(|e| e.to_string())?
+        } else {
+            serde_json::from_str(text).map_err(|e| e.to_string())?
+        };
+        let merged = merge(base, over);
+        serde_json::from_value(merged).map_err(|e| e.to_string())
+    }
+
+    /// The fastest longitudinal wave speed sqrt(max(C11, C33) / rho) [m/s].
+    pub fn c_max(&self) -> f64 {
+        (self.material.C11.max(self.material.C33) / self.material.density).sqrt()
+    }
+
+    /// The slowest wave speed of the scene's formulation [m/s], for the
+    /// resolution check.
+    pub fn c_min(&self) -> f64 {
+        let m = &self.material;
+        // Formulation 1 (eq. 6) carries shear at sqrt(2 C55 / rho).
+        let shear = 2.0 * m.C55;
+        (m.C11.min(m.C33).min(shear) / m.density).sqrt()
+    }
+
+    /// The time step dt = courant * l0 / c_max [s].
+    pub fn time_step(&self) -> f64 {
+        self.solver.courant * self.mesh.spacing / self.c_max()
+    }
+
+    /// Check every field; returns warnings when the scene can run.
+    pub fn validate(&self) -> Result<Vec<String>, SceneError> {
+        let mut errs = Vec::new();
+        let mut warns = Vec::new();
+        macro_rules! err {
+            ($field:expr, $msg:expr $(,)?) => {
+                errs.push(FieldError {
+                    field: $field,
+                    message: $msg,
+                })
+            };
+        }
+        // Non-finite values first: every later check assumes finite numbers.
+        for &name in PARAMETER_NAMES {
+            if let Some(Value::Real(x)) = self.get(name) {
+                if !x.is_finite() {
+                    err!(name, format!("{x} is not a finite number"));
+                }
+            }
+        }
+        if !errs.is_empty() {
+            return Err(SceneError(errs));
+        }
+        let m = &self.material;
+        let g = &self.geometry;
+        let l0 = self.mesh.spacing;
+        if m.density <= 0.0 {
+            err!("material.density", format!("{} kg/m^3: must be > 0", m.density));
+        }
+        for (name, c) in [
+            ("material.C11", m.C11),
+            ("material.C33", m.C33),
+            ("material.C55", m.C55),
+        ] {
+            if c <= 0.0 {
+                err!(name, format!("{c} Pa: must be > 0"));
+            }
+        }
+        if m.C11 > 0.0 && m.C33 > 0.0 && m.C13 * m.C13 >= m.C11 * m.C33 {
+            err!(
+                "material.C13",
+                format!(
+                    "{} Pa: the stiffness is not positive definite; need |C13| < sqrt(C11 C33) = {:.6e} Pa",
+                    m.C13,
+                    (m.C11 * m.C33).sqrt()
+                ),
+            );
+        }
+        // Eq. (6) splits the stiffness into 2 C55 (Laplacian) and the rest
+        // (gradient-divergence); the rest must be positive semi-definite or
+        // the scheme has growing modes.
+        let (a, b) = (m.C11 - 2.0 * m.C55, m.C33 - 2.0 * m.C55);
+        if m.C55 > 0.0 && (a < 0.0 || b < 0.0 || a * b < m.C13 * m.C13) {
+            err!(
+                "material.C55",
+                format!(
+                    "{} Pa: eq. (6) needs C11 - 2 C55 >= 0, C33 - 2 C55 >= 0 and (C11 - 2 C55)(C33 - 2 C55) >= C13^2 (here {:.4e}, {:.4e}, {:.4e} vs {:.4e})",
+                    m.C55, a, b, a * b, m.C13 * m.C13
+                ),
+            );
+        }
+        for (name, v) in [("geometry.width", g.width), ("geometry.height", g.height)] {
+            if v <= 0.0 {
+                err!(name, format!("{v} m: must be > 0"));
+            }
+        }
+        if l0 <= 0.0 {
+            err!("mesh.spacing", format!("{l0} m: must be > 0"));
+        }
+        if !(1.0..=4.0).contains(&self.mesh.radius) {
+            err!(
+                "mesh.radius",
+                format!("{}: allowed range is [1, 4] (r_e / l0)", self.mesh.radius),
+            );
+        }
+        if !(self.solver.courant > 0.0 && self.solver.courant <= 10.0) {
+            err!(
+                "solver.courant",
+                format!("{}: allowed range is (0, 10]", self.solver.courant),
+            );
+        }
+        if self.solver.threads > 256 {
+            err!(
+                "solver.threads",
+                format!("{}: allowed range is [0, 256]", self.solver.threads),
+            );
+        }
+        let d = &self.drive;
+        if !(d.frequency > 0.0) {
+            err!("drive.frequency", format!("{} Hz: must be > 0", d.frequency));
+        }
+        if !(d.cycles > 0.0 && d.cycles <= 1000.0) {
+            err!("drive.cycles", format!("{}: allowed range is (0, 1000]", d.cycles));
+        }
+        if d.width < 0.0 {
+            err!("drive.width", format!("{} m: must be >= 0", d.width));
+        }
+        if !errs.is_empty() {
+            return Err(SceneError(errs));
+        }
+        // Geometry-dependent checks need a valid lattice size.
+        let nx = (g.width / l0).round() + 1.0;
+        let nz = (g.height / l0).round() + 1.0;
+        if nx < 5.0 || nz < 5.0 {
+            err!(
+                "mesh.spacing",
+                format!(
+                    "{l0} m leaves {nx} x {nz} particles; need at least 5 across each side (l0 <= {:.4e} m)",
+                    g.width.min(g.height) / 4.0
+                ),
+            );
+        } else if nx * nz > MAX_PARTICLES {
+            err!(
+                "mesh.spacing",
+                format!(
+                    "{l0} m gives {:.3e} particles, more than the limit {MAX_PARTICLES:.0e} (l0 >= {:.4e} m)",
+                    nx * nz,
+                    (g.width * g.height / MAX_PARTICLES).sqrt()
+                ),
+            );
+        }
+        let inside = |x1: f64, x3: f64| {
+            x1 >= -1e-12 && x1 <= g.width + 1e-12 && x3 >= -1e-12 && x3 <= g.height + 1e-12
+        };
+        if !inside(self.probe.x1, self.probe.x3) {
+            err!(
+                "probe.x1",
+                format!(
+                    "probe ({}, {}) m lies outside the body [0, {}] x [0, {}] m",
+                    self.probe.x1, self.probe.x3, g.width, g.height
+                ),
+            );
+        }
+        if !inside(self.probe2.x1, self.probe2.x3) {
+            err!(
+                "probe2.x1",
+                format!(
+                    "probe2 ({}, {}) m lies outside the body [0, {}] x [0, {}] m",
+                    self.probe2.x1, self.probe2.x3, g.width, g.height
+                ),
+            );
+        }
+        if d.x1 - d.width / 2.0 > g.width || d.x1 + d.width / 2.0 < 0.0 {
+            err!(
+                "drive.x1",
+                format!(
+                    "the aperture [{}, {}] m misses the top face [0, {}] m",
+                    d.x1 - d.width / 2.0,
+                    d.x1 + d.width / 2.0,
+                    g.width
+                ),
+            );
+        }
+        let c = &self.crack;
+        if c.enabled {
+            if c.length < 2.0 * l0 {
+                err!(
+                    "crack.length",
+                    format!("{} m: must be at least 2 l0 = {} m", c.length, 2.0 * l0),
+                );
+            }
+            if !(0.0..=10.0).contains(&c.penalty) {
+                err!(
+                    "crack.penalty",
+                    format!("{}: allowed range is [0, 10]", c.penalty),
+                );
+            }
+            if c.angle.abs() > std::f64::consts::PI {
+                err!(
+                    "crack.angle",
+                    format!("{} rad: allowed range is [-pi, pi]", c.angle),
+                );
+            }
+            let (dx, dz) = (c.angle.cos() * c.length / 2.0, c.angle.sin() * c.length / 2.0);
+            if !inside(c.x1 - dx, c.x3 - dz) || !inside(c.x1 + dx, c.x3 + dz) {
+                err!(
+                    "crack.x1",
+                    format!(
+                        "the crack from ({:.6}, {:.6}) to ({:.6}, {:.6}) m leaves the body [0, {}] x [0, {}] m",
+                        c.x1 - dx, c.x3 - dz, c.x1 + dx, c.x3 + dz, g.width, g.height
+                    ),
+                );
+            }
+        }
+        if !errs.is_empty() {
+            return Err(SceneError(errs));
+        }
+        let ppw = self.c_min() / d.frequency / l0;
+        if ppw < MIN_PARTICLES_PER_WAVELENGTH {
+            warns.push(format!(
+                "mesh.spacing = {l0} m gives {ppw:.1} particles per wavelength of the slowest wave at {} Hz (fewer than {MIN_PARTICLES_PER_WAVELENGTH}): expect strong dispersion",
+                d.frequency
+            ));
+        }
+        Ok(warns)
+    }
+}
+
+/// Merge `over` into `base` recursively (objects by key, anything else
+/// replaced).
+fn merge(base: serde_json::Value, over: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value as J;
+    match (base, over) {
+        (J::Object(mut b), J::Object(o)) => {
+            for (k, v) in o {
+                let merged = match b.remove(&k) {
+                    Some(bv) => merge(bv, v),
+                    None => v,
+                };
+                b.insert(k, merged);
+            }
+            J::Object(b)
+        }
+        (_, o) => o,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_scene_is_valid() {
+        let w = Scene::paper().validate().unwrap();
+        assert!(w.is_empty(), "{w:?}");
+    }
+
+    #[test]
+    fn get_set_round_trip_every_parameter() {
+        let s = Scene::paper();
+        for &name in PARAMETER_NAMES {
+            let v = s.get(name).unwrap();
+            let mut t = s.clone();
+            t.set(name, v.clone()).unwrap();
+            assert_eq!(t, s, "{name}");
+        }
+        assert!(s.get("material.C12").is_none());
+    }
+
+    #[test]
+    fn validation_names_each_bad_field() {
+        let mut s = Scene::paper();
+        s.material.density = -1.0;
+        s.material.C13 = 50e9;
+        s.probe.x3 = -0.01;
+        s.crack.length = 1e-4;
+        let e = s.validate().unwrap_err();
+        let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
+        assert!(fields.contains(&"material.density"), "{e}");
+        assert!(fields.contains(&"material.C13"), "{e}");
+        let mut s = Scene::paper();
+        s.probe.x3 = -0.01;
+        s.crack.length = 1e-4;
+        let e = s.validate().unwrap_err();
+        let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
+        assert_eq!(fields, vec!["probe.x1", "crack.length"], "{e}");
+        let mut s = Scene::paper();
+        s.material.C55 = f64::NAN;
+        let e = s.validate().unwrap_err();
+        assert_eq!(e.0[0].field, "material.C55");
+        assert!(e.to_string().contains("not a finite number"));
+    }
+
+    #[test]
+    fn coarse_spacing_warns() {
+        let mut s = Scene::paper();
+        s.mesh.spacing = 1.0e-3;
+        let w = s.validate().unwrap();
+        assert!(w[0].contains("particles per wavelength"), "{w:?}");
+    }
+
+    #[test]
+    fn scene_files_merge_over_the_paper() {
+        let s = Scene::from_str("[material]\nC11 = 100e9\n[crack]\nenabled = false\n", true).unwrap();
+        assert_eq!(s.material.C11, 100e9);
+        assert!(!s.crack.enabled);
+        assert_eq!(s.probe2, Scene::paper().probe2);
+        let s = Scene::from_str(r#"{"mesh": {"spacing": 5e-4}}"#, false).unwrap();
+        assert_eq!(s.mesh.spacing, 5e-4);
+        let e = Scene::from_str("[material]\nC12 = 1\n", true).unwrap_err();
+        assert!(e.contains("C12"), "{e}");
+    }
+}

@@ -1,0 +1,822 @@
+//! The time-stepping simulation: eq. (6) by the MPS operators, symplectic
+//! Euler (eq. 7-8), penalty contact on the crack faces (eq. 9), the drive of
+//! eq. (10), probes and energy.
+//!
+//! One step from t_k to t_{k+1} = t_k + dt:
+//!
+//! 1. (current-configuration form only) the per-interaction coefficients of
+//!    eq. (1)-(3) from the current positions r = r0 + u;
+//! 2. pass 1, eq. (1): the strains e11 = (grad u1)_1 and e33 = (grad u3)_3
+//!    and from them s1 = (C11 - 2 C55) e11 + C13 e33 and
+//!    s3 = C13 e11 + (C33 - 2 C55) e33 (the two divergence terms of eq. 6
+//!    combined);
+//! 3. pass 2, eq. (2)-(3): rho a1 = div(s1 I1) + 2 C55 lap u1 and
+//!    rho a3 = div(s3 I3) + 2 C55 lap u3;
+//! 4. eq. (9): contact accelerations of the face pairs in penetration;
+//! 5. eq. (7): v += dt a; eq. (8): u += dt v; the driven top-face particles
+//!    get u3 = u_in(t_{k+1}) exactly.
+//!
+//! Displacements u = r - r0 are stored, never absolute positions.
+//!
+//! The top face inside the transducer aperture has its u3 prescribed at
+//! every step: the burst of eq. (10) while it lasts, then 0 (the transducer
+//! stays in contact and holds the face still, a rigid boundary for u3);
+//! its u1 is free. Outside the aperture the top face is free.
+
+use super::crack::{CrackFaces, CrackLine};
+use super::kernel::{lattice_offsets, n0};
+use super::lattice::Lattice;
+use super::operators::{Mps, Neighbours, PairCoefficients};
+use super::scene::{DriveMode, FieldError, GeometricForm, Scene, SceneError};
+use std::fmt;
+
+/// Steps between two checks for a numerical blow-up.
+const BLOWUP_CHECK_INTERVAL: u64 = 32;
+/// A displacement beyond this fraction of l0 (or a non-finite one) is a
+/// blow-up: the scheme is a small-strain model.
+const BLOWUP_FRACTION: f64 = 0.2;
+/// Power iterations for the stability limit.
+const POWER_ITERATIONS: usize = 200;
+/// Time steps above (1 - this) times the computed stability limit are
+/// refused: the power iteration approaches the largest eigenvalue from
+/// below, so the computed limit is slightly optimistic.
+pub const STABILITY_MARGIN: f64 = 0.02;
+
+/// An engine failure.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EngineError {
+    /// Bad scene parameters (each naming its field).
+    Scene(SceneError),
+    /// The run became unstable.
+    BlowUp { step: u64, time: f64, message: String },
+    /// A call the simulation cannot honour (e.g. going back in time).
+    Usage(String),
+}
+
+impl fmt::Display for EngineError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EngineError::Scene(e) => write!(f, "{e}"),
+            EngineError::BlowUp { step, time, message } => {
+                write!(f, "numerical blow-up at step {step} (t = {time:.6e} s): {message}")
+            }
+            EngineError::Usage(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for EngineError {}
+
+impl From<SceneError> for EngineError {
+    fn from(e: SceneError) -> Self {
+        EngineError::Scene(e)
+    }
+}
+
+/// What the probes and crack diagnostics read at one time.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Outputs {
+    /// Probe A displacement u1, u3 [m].
+    pub probe: [f64; 2],
+    /// Second probe displacement u1, u3 [m].
+    pub probe2: [f64; 2],
+    /// Mean normal opening of the crack face pairs [m] (0 without a crack).
+    pub opening: f64,
+    /// Fraction of face pairs in contact [1].
+    pub contact_ratio: f64,
+    /// The top-face displacement u3 applied by the drive [m].
+    pub drive_u3: f64,
+}
+
+impl Outputs {
+    fn lerp(a: &Outputs, b: &Outputs, t: f64) -> Outputs {
+        let l = |x: f64, y: f64| x + (y - x) * t;
+        Outputs {
+            probe: [l(a.probe[0], b.probe[0]), l(a.probe[1], b.probe[1])],
+            probe2: [l(a.probe2[0], b.probe2[0]), l(a.probe2[1], b.probe2[1])],
+            opening: l(a.opening, b.opening),
+            contact_ratio: l(a.contact_ratio, b.contact_ratio),
+            drive_u3: l(a.drive_u3, b.drive_u3),
+        }
+    }
+}
+
+/// Energy per unit thickness [J/m].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy {
+    pub kinetic: f64,
+    pub strain: f64,
+    pub contact: f64,
+}
+
+impl Energy {
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.strain + self.contact
+    }
+}
+
+/// Bilinear interpolation from four particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ProbeStencil {
+    idx: [u32; 4],
+    w: [f64; 4],
+}
+
+impl ProbeStencil {
+    fn new(lat: &Lattice, x1: f64, x3: f64) -> Self {
+        let fx = (x1 / lat.l0).clamp(0.0, (lat.nx - 1) as f64);
+        let fz = (x3 / lat.l0).clamp(0.0, (lat.nz - 1) as f64);
+        let ix = (fx.floor() as usize).min(lat.nx - 2);
+        let iz = (fz.floor() as usize).min(lat.nz - 2);
+        let (tx, tz) = (fx - ix as f64, fz - iz as f64);
+        let i = iz * lat.nx + ix;
+        ProbeStencil {
+            idx: [i as u32, (i + 1) as u32, (i + lat.nx) as u32, (i + lat.nx + 1) as u32],
+            w: [(1.0 - tx) * (1.0 - tz), tx * (1.0 - tz), (1.0 - tx) * tz, tx * tz],
+        }
+    }
+
+    #[inline]
+    fn read(&self, f: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for k in 0..4 {
+            if self.w[k] != 0.0 {
+                s += self.w[k] * f[self.idx[k] as usize];
+            }
+        }
+        s
+    }
+}
+
+/// The linear operator of eq. (6) on the lattice (divided by rho).
+#[derive(Debug, Clone)]
+struct Operator {
+    nb: Neighbours,
+    /// Initial offsets r0_j - r0_i of every directed interaction.
+    r0: Vec<[f64; 2]>,
+    /// Coefficients of every directed interaction (fixed in the linearised
+    /// form, refreshed each step in the current-configuration form).
+    coef: Vec<PairCoefficients>,
+    mps: Mps,
+    /// (C11 - 2 C55) / rho, C13 / rho, (C33 - 2 C55) / rho, 2 C55 / rho.
+    a11: f64,
+    b13: f64,
+    a33: f64,
+    g55: f64,
+}
+
+impl Operator {
+    /// Coefficients from the current positions r = r0 + u.
+    fn refresh(&mut self, u1: &[f64], u3: &[f64]) {
+        let n = self.nb.len();
+        for i in 0..n {
+            let (s, e) = (self.nb.start[i] as usize, self.nb.start[i + 1] as usize);
+            for p in s..e {
+                let j = self.nb.index[p] as usize;
+                let r0 = self.r0[p];
+                let r = [r0[0] + u1[j] - u1[i], r0[1] + u3[j] - u3[i]];
+                self.coef[p] = self.mps.coefficients(r0, r);
+            }
+        }
+    }
+
+    /// a = (eq. 6) / rho for the displacement field (u1, u3); s1, s3 are
+    /// scratch of the particle count.
+    fn apply(&self, u1: &[f64], u3: &[f64], s1: &mut [f64], s3: &mut [f64], a1: &mut [f64], a3: &mut [f64]) {
+        let n = self.nb.len();
+        let (start, index, coef) = (&self.nb.start, &self.nb.index, &self.coef);
+        // Pass 1, eq. (1): strains, then the combined divergence arguments.
+        for i in 0..n {
+            let (s, e) = (start[i] as usize, start[i + 1] as usize);
+            let (ui1, ui3) = (u1[i], u3[i]);
+            let (mut e11, mut e33) = (0.0, 0.0);
+            for p in s..e {
+                let j = index[p] as usize;
+                let c = &coef[p];
+                e11 += (u1[j] - ui1) * c.gx;
+                e33 += (u3[j] - ui3) * c.gz;
+            }
+            s1[i] = self.a11 * e11 + self.b13 * e33;
+            s3[i] = self.b13 * e11 + self.a33 * e33;
+        }
+        // Pass 2, eq. (2) and (3).
+        for i in 0..n {
+            let (s, e) = (start[i] as usize, start[i + 1] as usize);
+            let (ui1, ui3, si1, si3) = (u1[i], u3[i], s1[i], s3[i]);
+            let (mut d1, mut d3, mut l1, mut l3) = (0.0, 0.0, 0.0, 0.0);
+            for p in s..e {
+                let j = index[p] as usize;
+                let c = &coef[p];
+                d1 += (s1[j] + si1) * c.gx;
+                d3 += (s3[j] + si3) * c.gz;
+                l1 += (u1[j] - ui1) * c.lap;
+                l3 += (u3[j] - ui3) * c.lap;
+            }
+            a1[i] = d1 + self.g55 * l1;
+            a3[i] = d3 + self.g55 * l3;
+        }
+    }
+}
+
+/// How the drive is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum DriveState {
+    /// Eq. (10) with the current amplitude.
+    Burst { amplitude: f64 },
+    /// u3 = value + slope (t - t0) for t in [t0, t1], held outside.
+    Direct { value: f64, slope: f64, t0: f64, t1: f64 },
+}
+
+/// A running simulation of a scene.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    scene: Scene,
+    lattice: Lattice,
+    op: Operator,
+    faces: Option<CrackFaces>,
+    /// k' / dt^2: contact acceleration per unit penetration [1/s^2].
+    contact_gain: f64,
+    dt: f64,
+    stability_limit: f64,
+    t_start: f64,
+    step: u64,
+    /// Driven top-face particles.
+    driven: Vec<u32>,
+    drive: DriveState,
+    probes: [ProbeStencil; 2],
+    u1: Vec<f64>,
+    u3: Vec<f64>,
+    v1: Vec<f64>,
+    v3: Vec<f64>,
+    s1: Vec<f64>,
+    s3: Vec<f64>,
+    a1: Vec<f64>,
+    a3: Vec<f64>,
+    /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
+    prev: Outputs,
+    cur: Outputs,
+    warnings: Vec<String>,
+}
+
+/// The state that evolves in time (what get/set state saves).
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub step: u64,
+    pub t_start: f64,
+    pub u1: Vec<f64>,
+    pub u3: Vec<f64>,
+    pub v1: Vec<f64>,
+    pub v3: Vec<f64>,
+    pub prev: Outputs,
+    pub cur: Outputs,
+    /// Burst amplitude, or NaN in direct mode.
+    pub amplitude: f64,
+    /// Direct drive segment (value, slope, t0, t1).
+    pub direct: [f64; 4],
+}
+
+impl Simulation {
+    /// Build the simulation of a scene starting at time `t_start` [s]:
+    /// validate, lay out the lattice, cut the crack, compute the stability
+    /// limit and refuse a time step above it.
+    pub fn new(scene: &Scene, t_start: f64) -> Result<Self, EngineError> {
+        let warnings = scene.validate()?;
+        let s = scene.clone();
+        let l0 = s.mesh.spacing;
+        let lattice = Lattice::new(s.geometry.width, s.geometry.height, l0);
+        let n = lattice.len();
+        let offs = lattice_offsets(s.mesh.radius);
+        let mps = Mps {
+            re: s.mesh.radius * l0,
+            n0: n0(s.mesh.radius, l0),
+        };
+        let line = s
+            .crack
+            .enabled
+            .then(|| CrackLine::new(&lattice, s.crack.x1, s.crack.x3, s.crack.length, s.crack.angle));
+        let mut nb = Neighbours {
+            start: Vec::with_capacity(n + 1),
+            index: Vec::with_capacity(n * offs.len()),
+        };
+        let mut r0 = Vec::with_capacity(n * offs.len());
+        let mut cut = Vec::new();
+        nb.start.push(0);
+        for i in 0..n {
+            let (ix, iz) = ((i % lattice.nx) as i64, (i / lattice.nx) as i64);
+            let pi = lattice.position(i);
+            for &(dx, dz) in &offs {
+                if let Some(j) = lattice.index(ix + dx as i64, iz + dz as i64) {
+                    let pj = lattice.position(j);
+                    if let Some(line) = &line {
+                        if line.cuts(pi, pj) {
+                            if i < j {
+                                cut.push((i as u32, j as u32));
+                            }
+                            continue;
+                        }
+                    }
+                    nb.index.push(j as u32);
+                    r0.push([dx as f64 * l0, dz as f64 * l0]);
+                }
+            }
+            nb.start.push(nb.index.len() as u32);
+        }
+        let coef = r0.iter().map(|&d| mps.coefficients(d, d)).collect();
+        let m = &s.material;
+        let op = Operator {
+            nb,
+            r0,
+            coef,
+            mps,
+            a11: (m.C11 - 2.0 * m.C55) / m.density,
+            b13: m.C13 / m.density,
+            a33: (m.C33 - 2.0 * m.C55) / m.density,
+            g55: 2.0 * m.C55 / m.density,
+        };
+        let faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
+        let dt = s.time_step();
+        let contact_gain = if faces.is_some() {
+            s.crack.penalty / (dt * dt)
+        } else {
+            0.0
+        };
+        let top = lattice.nz - 1;
+        let (a0, a1) = (s.drive.x1 - s.drive.width / 2.0, s.drive.x1 + s.drive.width / 2.0);
+        let tol = 1e-9 * l0;
+        let driven: Vec<u32> = (0..lattice.nx)
+            .filter(|&ix| {
+                let x = ix as f64 * l0;
+                x >= a0 - tol && x <= a1 + tol
+            })
+            .map(|ix| (top * lattice.nx + ix) as u32)
+            .collect();
+        let mut warnings = warnings;
+        if driven.is_empty() {
+            return Err(SceneError(vec![FieldError {
+                field: "drive.width",
+                message: format!(
+                    "{} m: the aperture holds no particle of the top face (spacing {l0} m); widen it",
+                    s.drive.width
+                ),
+            }])
+            .into());
+        }
+        let probes = [
+            ProbeStencil::new(&lattice, s.probe.x1, s.probe.x3),
+            ProbeStencil::new(&lattice, s.probe2.x1, s.probe2.x3),
+        ];
+        let drive = match s.drive.mode {
+            DriveMode::Burst => DriveState::Burst {
+                amplitude: s.drive.amplitude,
+            },
+            DriveMode::Direct => DriveState::Direct {
+                value: 0.0,
+                slope: 0.0,
+                t0: t_start,
+                t1: t_start,
+            },
+        };
+        if let Some(f) = &faces {
+            let shift = f.line.centre[1] - s.crack.x3;
+            if shift != 0.0 {
+                warnings.push(format!(
+                    "crack.x3 = {} m moved by {shift:.3e} m to {} m, midway between particle rows",
+                    s.crack.x3, f.line.centre[1]
+                ));
+            }
+        }
+        let mut sim = Simulation {
+            lattice,
+            op,
+            faces,
+            contact_gain,
+            dt,
+            stability_limit: f64::INFINITY,
+            t_start,
+            step: 0,
+            driven,
+            drive,
+            probes,
+            u1: vec![0.0; n],
+            u3: vec![0.0; n],
+            v1: vec![0.0; n],
+            v3: vec![0.0; n],
+            s1: vec![0.0; n],
+            s3: vec![0.0; n],
+            a1: vec![0.0; n],
+            a3: vec![0.0; n],
+            prev: Outputs::default(),
+            cur: Outputs::default(),
+            warnings,
+            scene: s,
+        };
+        sim.stability_limit = sim.compute_stability_limit();
+        let limit = sim.stability_limit * (1.0 - STABILITY_MARGIN);
+        if dt > limit {
+            let max_courant = sim.scene.solver.courant * limit / dt;
+            return Err(SceneError(vec![FieldError {
+                field: "solver.courant",
+                message: format!(
+                    "{} gives dt = {dt:.4e} s, above the stability limit {:.4e} s of this scene (with the {:.0}% margin: allowed range (0, {max_courant:.4}])",
+                    sim.scene.solver.courant,
+                    sim.stability_limit,
+                    STABILITY_MARGIN * 100.0
+                ),
+            }])
+            .into());
+        }
+        sim.cur = sim.measure();
+        sim.prev = sim.cur;
+        Ok(sim)
+    }
+
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+    pub fn lattice(&self) -> &Lattice {
+        &self.lattice
+    }
+    pub fn particles(&self) -> usize {
+        self.lattice.len()
+    }
+    /// The internal time step dt [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// The largest stable time step of this scene [s], from the largest
+    /// eigenvalue of the linearised operator with every contact spring
+    /// engaged (k held at k' m / dt^2 of the chosen dt).
+    pub fn stability_limit(&self) -> f64 {
+        self.stability_limit
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// Time of the current state t_k [s].
+    pub fn time(&self) -> f64 {
+        self.t_start + self.step as f64 * self.dt
+    }
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    pub fn faces(&self) -> Option<&CrackFaces> {
+        self.faces.as_ref()
+    }
+    /// Displacements (u1, u3) of every particle [m].
+    pub fn displacements(&self) -> (&[f64], &[f64]) {
+        (&self.u1, &self.u3)
+    }
+    /// Velocities (v1, v3) [m/s] (at t_k - dt/2 in the leapfrog sense).
+    pub fn velocities(&self) -> (&[f64], &[f64]) {
+        (&self.v1, &self.v3)
+    }
+    /// Set every displacement and velocity (for tests and initial conditions).
+    pub fn set_fields(&mut self, u1: &[f64], u3: &[f64], v1: &[f64], v3: &[f64]) {
+        self.u1.copy_from_slice(u1);
+        self.u3.copy_from_slice(u3);
+        self.v1.copy_from_slice(v1);
+        self.v3.copy_from_slice(v3);
+        self.cur = self.measure();
+        self.prev = self.cur;
+    }
+
+    /// Burst mode: the amplitude A of eq. (10) from now on [m].
+    pub fn set_amplitude(&mut self, amplitude: f64) {
+        if let DriveState::Burst { amplitude: a } = &mut self.drive {
+            *a = amplitude;
+        }
+    }
+
+    /// Direct mode: the face displacement u3 = value + slope (t - t0) for t
+    /// in [t0, t1], held at the end values outside [m, m/s, s, s].
+    pub fn set_direct_drive(&mut self, value: f64, slope: f64, t0: f64, t1: f64) {
+        if let DriveState::Direct { .. } = self.drive {
+            self.drive = DriveState::Direct { value, slope, t0, t1 };
+        }
+    }
+
+    /// The drive displacement at step n (time t_start + n dt), eq. (10).
+    pub fn drive_at(&self, n: u64) -> f64 {
+        match self.drive {
+            DriveState::Burst { amplitude } => {
+                let d = &self.scene.drive;
+                // alpha = n dt / T
+                let alpha = n as f64 * self.dt * d.frequency;
+                if (0.0..=d.cycles).contains(&alpha) {
+                    -amplitude * (2.0 * std::f64::consts::PI * alpha).sin()
+                } else {
+                    0.0
+                }
+            }
+            DriveState::Direct { value, slope, t0, t1 } => {
+                let t = (self.t_start + n as f64 * self.dt).clamp(t0, t1.max(t0));
+                value + slope * (t - t0)
+            }
+        }
+    }
+
+    /// One time step t_k -> t_{k+1}.
+    pub fn step(&mut self) {
+        if self.scene.solver.geometry == GeometricForm::Current {
+            self.op.refresh(&self.u1, &self.u3);
+        }
+        self.op
+            .apply(&self.u1, &self.u3, &mut self.s1, &mut self.s3, &mut self.a1, &mut self.a3);
+        self.add_contact(false);
+        let dt = self.dt;
+        // Eq. (7) and (8), symplectic Euler.
+        for i in 0..self.u1.len() {
+            self.v1[i] += dt * self.a1[i];
+            self.v3[i] += dt * self.a3[i];
+            self.u1[i] += dt * self.v1[i];
+            self.u3[i] += dt * self.v3[i];
+        }
+        let ud = self.drive_at(self.step + 1);
+        for &i in &self.driven {
+            let i = i as usize;
+            // The face lands on u_in(t_{k+1}); its velocity is the one that
+            // takes it there.
+            self.v3[i] = (ud - (self.u3[i] - dt * self.v3[i])) / dt;
+            self.u3[i] = ud;
+        }
+        self.step += 1;
+        self.prev = self.cur;
+        self.cur = self.measure();
+        self.cur.drive_u3 = ud;
+    }
+
+    /// Eq. (9): contact accelerations added to a1, a3. With `all` every
+    /// pair acts as a linear spring (for the stability analysis), otherwise
+    /// only pairs in penetration push.
+    fn add_contact(&mut self, all: bool) {
+        let Some(faces) = &self.faces else { return };
+        let g = self.contact_gain;
+        let current = self.scene.solver.geometry == GeometricForm::Current;
+        for p in &faces.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+            let (delta, dir) = if current && !all {
+                pair_stretch(p.n, p.rest, du)
+            } else {
+                (p.n[0] * du[0] + p.n[1] * du[1], p.n)
+            };
+            if all || delta < 0.0 {
+                // F_i = -k (l0 - |r_ij|) r_ij / |r_ij| with |r_ij| - l0 = delta.
+                let f = [g * delta * dir[0], g * delta * dir[1]];
+                self.a1[i] += f[0];
+                self.a3[i] += f[1];
+                self.a1[j] -= f[0];
+                self.a3[j] -= f[1];
+            }
+        }
+    }
+
+    fn measure(&self) -> Outputs {
+        let (mut opening, mut ratio) = (0.0, 0.0);
+        if let Some(f) = &self.faces {
+            if !f.pairs.is_empty() {
+                let current = self.scene.solver.geometry == GeometricForm::Current;
+                let mut closed = 0usize;
+                for p in &f.pairs {
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+                    let delta = if current {
+                        pair_stretch(p.n, p.rest, du).0
+                    } else {
+                        p.n[0] * du[0] + p.n[1] * du[1]
+                    };
+                    opening += delta;
+                    closed += (delta < 0.0) as usize;
+                }
+                opening /= f.pairs.len() as f64;
+                ratio = closed as f64 / f.pairs.len() as f64;
+            }
+        }
+        let d = self.driven[0] as usize;
+        Outputs {
+            probe: [self.probes[0].read(&self.u1), self.probes[0].read(&self.u3)],
+            probe2: [self.probes[1].read(&self.u1), self.probes[1].read(&self.u3)],
+            opening,
+            contact_ratio: ratio,
+            drive_u3: self.u3[d],
+        }
+    }
+
+    /// The outputs at the current state t_k.
+    pub fn outputs(&self) -> Outputs {
+        self.cur
+    }
+
+    /// The outputs at time t in [t_{k-1}, t_k], interpolated linearly.
+    pub fn outputs_at(&self, t: f64) -> Outputs {
+        let tk = self.time();
+        if self.step == 0 || t >= tk {
+            return self.cur;
+        }
+        let a = ((t - (tk - self.dt)) / self.dt).clamp(0.0, 1.0);
+        Outputs::lerp(&self.prev, &self.cur, a)
+    }
+
+    /// Step until the grid time reaches `t_end` (within 1e-6 dt), checking
+    /// for a blow-up; `progress` is called with the fraction done every
+    /// 1/64th of the way.
+    pub fn advance_to(&mut self, t_end: f64, mut progress: impl FnMut(f64)) -> Result<(), EngineError> {
+        let remaining = (t_end - self.time()) / self.dt;
+        if !remaining.is_finite() {
+            return Err(EngineError::Usage(format!("cannot advance to t = {t_end} s")));
+        }
+        let n = (remaining - 1e-6).ceil().max(0.0) as u64;
+        let every = (n / 64).max(1);
+        for k in 0..n {
+            self.step();
+            if self.step % BLOWUP_CHECK_INTERVAL == 0 || k + 1 == n {
+                self.check_blowup()?;
+            }
+            if (k + 1) % every == 0 {
+                progress((k + 1) as f64 / n as f64);
+            }
+        }
+        Ok(())
+    }
+
+    fn check_blowup(&self) -> Result<(), EngineError> {
+        let limit = BLOWUP_FRACTION * self.lattice.l0;
+        let big = |f: &[f64]| f.iter().position(|x| !(x.abs() <= limit));
+        if let Some(i) = big(&self.u1).or_else(|| big(&self.u3)) {
+            let p = self.lattice.position(i);
+            return Err(EngineError::BlowUp {
+                step: self.step,
+                time: self.time(),
+                message: format!(
+                    "displacement ({:.3e}, {:.3e}) m at particle ({:.4e}, {:.4e}) m exceeds {BLOWUP_FRACTION} l0 = {limit:.3e} m or is not finite",
+                    self.u1[i], self.u3[i], p[0], p[1]
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The energy per unit thickness at t_k: kinetic from the leapfrog
+    /// product v_{k-1/2} . v_{k+1/2} (exactly conserved with the quadratic
+    /// strain energy for a linear system), strain -1/2 m u . a_el(u), contact
+    /// 1/2 k delta^2 of the pairs in penetration.
+    pub fn energy(&mut self) -> Energy {
+        let m = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
+        if self.scene.solver.geometry == GeometricForm::Current {
+            self.op.refresh(&self.u1, &self.u3);
+        }
+        self.op
+            .apply(&self.u1, &self.u3, &mut self.s1, &mut self.s3, &mut self.a1, &mut self.a3);
+        let mut strain = 0.0;
+        for i in 0..self.u1.len() {
+            strain -= 0.5 * m * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
+        }
+        let mut contact = 0.0;
+        if let Some(f) = &self.faces {
+            for p in &f.pairs {
+                let (i, j) = (p.i as usize, p.j as usize);
+                let d = p.n[0] * (self.u1[j] - self.u1[i]) + p.n[1] * (self.u3[j] - self.u3[i]);
+                if d < 0.0 {
+                    contact += 0.5 * m * self.contact_gain * d * d;
+                }
+            }
+        }
+        self.add_contact(false);
+        let driven_fixed = |i: usize| self.driven.binary_search(&(i as u32)).is_ok();
+        let mut kinetic = 0.0;
+        for i in 0..self.u1.len() {
+            let w1 = self.v1[i] + self.dt * self.a1[i];
+            let w3 = if driven_fixed(i) {
+                self.v3[i]
+            } else {
+                self.v3[i] + self.dt * self.a3[i]
+            };
+            kinetic += 0.5 * m * (self.v1[i] * w1 + self.v3[i] * w3);
+        }
+        Energy {
+            kinetic,
+            strain,
+            contact,
+        }
+    }
+
+    /// The largest stable time step: 2 / sqrt(lambda_max) of the linearised
+    /// operator (contacts engaged, driven u3 held), lambda_max by power
+    /// iteration from a fixed pseudo-random start.
+    fn compute_stability_limit(&mut self) -> f64 {
+        let n = self.u1.len();
+        let mut seed = 0x9E3779B97F4A7C15u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut x1: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let mut x3: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let saved = (std::mem::take(&mut self.u1), std::mem::take(&mut self.u3));
+        let mut lambda = 0.0;
+        for _ in 0..POWER_ITERATIONS {
+            for &i in &self.driven {
+                x3[i as usize] = 0.0;
+            }
+            let norm = x1.iter().chain(&x3).map(|v| v * v).sum::<f64>().sqrt();
+            if norm == 0.0 {
+                break;
+            }
+            x1.iter_mut().chain(x3.iter_mut()).for_each(|v| *v /= norm);
+            self.op
+                .apply(&x1, &x3, &mut self.s1, &mut self.s3, &mut self.a1, &mut self.a3);
+            self.u1 = std::mem::take(&mut x1);
+            self.u3 = std::mem::take(&mut x3);
+            self.add_contact(true);
+            x1 = std::mem::take(&mut self.u1);
+            x3 = std::mem::take(&mut self.u3);
+            for &i in &self.driven {
+                self.a3[i as usize] = 0.0;
+            }
+            // Rayleigh quotient of -A (unit x).
+            lambda = -x1
+                .iter()
+                .zip(&self.a1)
+                .chain(x3.iter().zip(&self.a3))
+                .map(|(x, a)| x * a)
+                .sum::<f64>();
+            for i in 0..n {
+                x1[i] = -self.a1[i];
+                x3[i] = -self.a3[i];
+            }
+        }
+        self.u1 = saved.0;
+        self.u3 = saved.1;
+        self.a1.iter_mut().for_each(|v| *v = 0.0);
+        self.a3.iter_mut().for_each(|v| *v = 0.0);
+        if lambda > 0.0 {
+            2.0 / lambda.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Save the evolving state.
+    pub fn state(&self) -> State {
+        let (amplitude, direct) = match self.drive {
+            DriveState::Burst { amplitude } => (amplitude, [0.0; 4]),
+            DriveState::Direct { value, slope, t0, t1 } => (f64::NAN, [value, slope, t0, t1]),
+        };
+        State {
+            step: self.step,
+            t_start: self.t_start,
+            u1: self.u1.clone(),
+            u3: self.u3.clone(),
+            v1: self.v1.clone(),
+            v3: self.v3.clone(),
+            prev: self.prev,
+            cur: self.cur,
+            amplitude,
+            direct,
+        }
+    }
+
+    /// Restore a state saved from a simulation of the same scene.
+    pub fn restore(&mut self, s: &State) -> Result<(), EngineError> {
+        let n = self.u1.len();
+        if s.u1.len() != n || s.u3.len() != n || s.v1.len() != n || s.v3.len() != n {
+            return Err(EngineError::Usage(format!(
+                "the saved state has {} particles, this scene {n}",
+                s.u1.len()
+            )));
+        }
+        self.step = s.step;
+        self.t_start = s.t_start;
+        self.u1.copy_from_slice(&s.u1);
+        self.u3.copy_from_slice(&s.u3);
+        self.v1.copy_from_slice(&s.v1);
+        self.v3.copy_from_slice(&s.v3);
+        self.prev = s.prev;
+        self.cur = s.cur;
+        self.drive = match self.drive {
+            DriveState::Burst { .. } => DriveState::Burst {
+                amplitude: s.amplitude,
+            },
+            DriveState::Direct { .. } => DriveState::Direct {
+                value: s.direct[0],
+                slope: s.direct[1],
+                t0: s.direct[2],
+                t1: s.direct[3],
+            },
+        };
+        Ok(())
+    }
+}
+
+/// |r| - rest and r / |r| for r = rest n + du, computed without the
+/// cancellation of |r| - rest at nanometre stretches.
+#[inline]
+fn pair_stretch(n: [f64; 2], rest: f64, du: [f64; 2]) -> (f64, [f64; 2]) {
+    let r = [rest * n[0] + du[0], rest * n[1] + du[1]];
+    let len = (r[0] * r[0] + r[1] * r[1]).sqrt();
+    let delta = (2.0 * rest * (n[0] * du[0] + n[1] * du[1]) + du[0] * du[0] + du[1] * du[1]) / (len + rest);
+    (delta, [r[0] / len, r[1] / len])
+}
