@@ -1,0 +1,184 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{0240a388-d102-bdcd-3c5c-d3a2f959b278}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Calls of the FMI functions and changes of the instance state"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal"/>
+    <Category name="logStatusPending" description="Messages with status fmi2Pending"/>
+    <Category name="logAll" description="All messages"/>
+    <Category name="logProgress" description="Progress of long communication steps"/>
+    <Category name="logScene" description="The scene built at initialization: lattice, crack faces, time step"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="4.5e-5" stepSize="2e-8"/>
+  <ModelVariables>
+    <ScalarVariable name="drive.amplitude" valueReference="1" description="Drive amplitude [m], any finite value. Burst mode (drive.mode = 1): the amplitude A of the internal tone burst u3 = -A sin(2 pi f t) on the top face (eq. 10). Direct mode (drive.mode = 2): the top-face displacement u3 itself, interpolated linearly within a step from the input derivative." causality="input" variability="continuous">
+      <Real unit="m" start="1e-8"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.u1" valueReference="100" description="Displacement u1 [m] (along x1) at probe point A (probe.x1, probe.x3)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.u3" valueReference="101" description="Displacement u3 [m] (along x3) at probe point A (probe.x1, probe.x3): the transmitted wave of the paper." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.u1" valueReference="102" description="Displacement u1 [m] (along x1) at the second probe point (probe2.x1, probe2.x3)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.u3" valueReference="103" description="Displacement u3 [m] (along x3) at the second probe point (probe2.x1, probe2.x3)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.opening" valueReference="104" description="Mean normal opening [m] of the crack faces relative to their initial gap: positive when open, negative when pressed together; 0 without a crack." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.contactRatio" valueReference="105" description="Fraction [1] of the crack-face particle pairs in penalty contact (eq. 9), from 0 to 1; 0 without a crack." causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.u3" valueReference="106" description="Top-face displacement u3 [m] applied by the drive in this step, at the current communication point." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.mode" valueReference="200" description="Drive mode: 1 = burst, the internal tone burst of eq. (10) with amplitude drive.amplitude; 2 = direct, the input drive.amplitude is the top-face displacement." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.frequency" valueReference="201" description="Frequency f [Hz] of the tone burst (burst mode); the paper uses 1 MHz." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="1e3" max="1e8" start="1e6"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.cycles" valueReference="202" description="Length of the tone burst in cycles [1] (burst mode); the paper uses 5." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.5" max="100" start="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.width" valueReference="203" description="Width [m] of the transducer aperture on the top face, centred at drive.x1, over which the drive displacement is applied." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.x1" valueReference="204" description="Position x1 [m] of the centre of the transducer aperture, from the left face." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.025"/>
+    </ScalarVariable>
+    <ScalarVariable name="material.density" valueReference="210" description="Mass density rho [kg/m3] (eq. 4); unidirectional CFRP: 1600." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" min="1" max="1e5" start="1600"/>
+    </ScalarVariable>
+    <ScalarVariable name="material.C11" valueReference="211" description="Stiffness C11 [Pa] along the fibres, x1 (eq. 5-6)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0" max="1e13" start="1.255e11"/>
+    </ScalarVariable>
+    <ScalarVariable name="material.C13" valueReference="212" description="Coupling stiffness C13 = C31 [Pa] (eq. 5-6); may be negative." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="-1e13" max="1e13" start="8e9"/>
+    </ScalarVariable>
+    <ScalarVariable name="material.C33" valueReference="213" description="Stiffness C33 [Pa] across the fibres, x3 (eq. 5-6)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0" max="1e13" start="1.51e10"/>
+    </ScalarVariable>
+    <ScalarVariable name="material.C55" valueReference="214" description="Shear stiffness C55 [Pa] in the x1-x3 plane (eq. 5-6)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0" max="1e13" start="6.5e9"/>
+    </ScalarVariable>
+    <ScalarVariable name="geometry.width" valueReference="220" description="Width [m] of the rectangular domain along x1." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="geometry.height" valueReference="221" description="Height [m] of the rectangular domain along x3; the drive acts on the top face x3 = geometry.height." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.enabled" valueReference="230" description="Whether the crack is present; false gives the intact reference solid." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.x1" valueReference="231" description="Position x1 [m] of the crack centre, from the left face." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.025"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.x3" valueReference="232" description="Position x3 [m] of the crack centre, above the bottom face." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.0375"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.length" valueReference="233" description="Length [m] of the crack." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="2e-3"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.angle" valueReference="234" description="Angle [rad] of the crack to the x1 axis; 0 = horizontal, normal to the incident wave." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="-3.1416" max="3.1416" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.penalty" valueReference="235" description="Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack faces (eq. 9); the paper uses 0.1." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.x1" valueReference="240" description="Position x1 [m] of probe point A, from the left face." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.025"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.x3" valueReference="241" description="Position x3 [m] of probe point A above the bottom face; 0 = on the bottom face, below the crack." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.x1" valueReference="242" description="Position x1 [m] of the second probe point, from the left face." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.025"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.x3" valueReference="243" description="Position x3 [m] of the second probe point above the bottom face; by default 10 mm below the crack centre." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.0275"/>
+    </ScalarVariable>
+    <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-6" max="0.01" start="2.5e-4"/>
+    </ScalarVariable>
+    <ScalarVariable name="mesh.radius" valueReference="251" description="Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1" max="4" start="2.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration, eq. (1)-(3) evaluated on the deformed positions." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6); 2 = the exact orthotropic equations (correct shear wave speed)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="256" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.courant" valueReference="263" description="Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, c_max the fastest wave speed of the material." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1e-3" max="1" start="0.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="scene.file" valueReference="270" description="Path of a TOML or JSON scene file, relative to the FMU resources directory or absolute; empty = none." causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.timeStep" valueReference="300" description="Internal time step dt [s] of the symplectic Euler scheme (eq. 7-8), from solver.courant." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.stabilityLimit" valueReference="301" description="Largest stable time step [s] measured for this scene at initialization." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="mesh.particles" valueReference="302" description="Number of particles in the scene." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
