@@ -1,33 +1,69 @@
-//! Writes modelDescription.xml from the interface definition.
+//! Writes modelDescription.xml (and, on request, the documentation) from the
+//! interface definition.
 //!
-//! `cargo run -p model-description --bin write-md` rewrites the committed
-//! copy, modelDescription/modelDescription.xml; with a path argument it
-//! writes there instead (`-` for standard output).
+//! ```text
+//! write-md [XML_PATH | -] [--html PATH] [--markdown PATH]
+//! ```
+//!
+//! Without XML_PATH it rewrites the committed copy,
+//! modelDescription/modelDescription.xml; `-` writes the XML to standard
+//! output. `--html` writes documentation/index.html, `--markdown` the
+//! variable table.
 #![forbid(unsafe_code)]
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-fn main() -> ExitCode {
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
+fn run() -> Result<(), String> {
+    let mut xml_path: Option<String> = None;
+    let mut html: Option<PathBuf> = None;
+    let mut markdown: Option<PathBuf> = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let mut value = |flag: &str| args.next().ok_or(format!("{flag} needs a path"));
+        match arg.as_str() {
+            "--html" => html = Some(value("--html")?.into()),
+            "--markdown" => markdown = Some(value("--markdown")?.into()),
+            "-h" | "--help" => {
+                eprintln!("usage: write-md [XML_PATH | -] [--html PATH] [--markdown PATH]");
+                return Ok(());
+            }
+            _ if xml_path.is_none() => xml_path = Some(arg),
+            _ => return Err(format!("unexpected argument {arg}")),
+        }
+    }
+
     let xml = model_description::model_description_xml();
-    let target = std::env::args_os().nth(1);
-    let result = match target.as_deref() {
-        Some(dash) if dash == "-" => std::io::stdout().write_all(xml.as_bytes()),
+    match xml_path.as_deref() {
+        Some("-") => std::io::stdout()
+            .write_all(xml.as_bytes())
+            .map_err(|e| e.to_string())?,
         other => {
             let path = other.map(PathBuf::from).unwrap_or_else(|| {
                 PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription.xml")
             });
-            std::fs::write(&path, &xml).map(|()| {
-                eprintln!(
-                    "wrote {} (guid {})",
-                    path.display(),
-                    model_description::guid()
-                )
-            })
+            write(&path, &xml)?;
+            eprintln!("guid {}", model_description::guid());
         }
-    };
-    match result {
+    }
+    if let Some(path) = html {
+        write(&path, &model_description::documentation_html())?;
+    }
+    if let Some(path) = markdown {
+        write(&path, &model_description::variables_markdown())?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("write-md: {e}");
