@@ -50,7 +50,85 @@ pub fn harmonic_levels(x: &[f64], dt: f64, f0: f64, n_max: usize) -> Vec<f64> {
 /// The spectrum |X(f)| / |X(f0)| at the given frequencies.
 pub fn normalised_spectrum(x: &[f64], dt: f64, f0: f64, freqs: &[f64]) -> Vec<f64> {
     let base = amplitude_at(x, dt, f0);
-    freqs.iter().map(|&f| amplitude_at(x, dt, f) / base).collect()
+    freqs
+        .iter()
+        .map(|&f| amplitude_at(x, dt, f) / base)
+        .collect()
+}
+
+/// Half width of the band around n f0 searched for the band maximum, in
+/// units of f0: the main lobe of an N-cycle burst is f0 / N wide on each
+/// side, so +-f0/4 takes in the neighbouring side lobes of a 5-cycle burst.
+pub const BAND_HALF_WIDTH: f64 = 0.25;
+
+/// A time window [start, end) of a record [s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gate {
+    pub start: f64,
+    pub end: f64,
+}
+
+impl Gate {
+    /// The whole record.
+    pub const ALL: Gate = Gate {
+        start: f64::NEG_INFINITY,
+        end: f64::INFINITY,
+    };
+
+    /// The gate that ends one drive period before the first echo from the
+    /// bottom face x3 = 0 reaches a probe at height `x3` [m]: the drive on
+    /// the top face (at `height`) reaches it after (height - x3) / c and its
+    /// bottom echo after (height + x3) / c, c the exact longitudinal speed
+    /// along x3 (numerical dispersion only delays waves). A probe on the
+    /// bottom face sees the echo together with the direct wave, so it is not
+    /// gated (`None`).
+    pub fn before_bottom_echo(height: f64, x3: f64, c: f64, f0: f64) -> Option<Gate> {
+        (x3 > 0.25 * c / f0).then(|| Gate {
+            start: f64::NEG_INFINITY,
+            end: (height + x3) / c - 1.0 / f0,
+        })
+    }
+
+    /// The samples of a record sampled at t_n = t0 + n dt inside the gate.
+    pub fn apply<'a>(&self, x: &'a [f64], t0: f64, dt: f64) -> &'a [f64] {
+        let first = ((self.start - t0) / dt).ceil().max(0.0);
+        let last = ((self.end - t0) / dt).ceil().max(0.0);
+        let first = (first.min(x.len() as f64)) as usize;
+        let last = (last.min(x.len() as f64)) as usize;
+        &x[first..last.max(first)]
+    }
+}
+
+/// Harmonic content of a record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Harmonics {
+    /// Level at exactly 2 f0 relative to f0 [dB].
+    pub h2_db: f64,
+    /// Level at exactly 3 f0 relative to f0 [dB].
+    pub h3_db: f64,
+    /// Largest level within +-[`BAND_HALF_WIDTH`] f0 of 2 f0 [dB].
+    pub band2_max_db: f64,
+    /// Largest level within +-[`BAND_HALF_WIDTH`] f0 of 3 f0 [dB].
+    pub band3_max_db: f64,
+}
+
+/// The harmonic levels of the samples of `x` inside `gate` (record sampled
+/// at t0 + n dt), relative to the level at f0.
+pub fn harmonics(x: &[f64], t0: f64, dt: f64, f0: f64, gate: Gate) -> Harmonics {
+    let y = gate.apply(x, t0, dt);
+    let base = amplitude_at(y, dt, f0);
+    let level = |f: f64| db(amplitude_at(y, dt, f), base);
+    let band = |n: f64| {
+        (0..=50)
+            .map(|k| level(n * f0 + (k as f64 / 25.0 - 1.0) * BAND_HALF_WIDTH * f0))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    Harmonics {
+        h2_db: level(2.0 * f0),
+        h3_db: level(3.0 * f0),
+        band2_max_db: band(2.0),
+        band3_max_db: band(3.0),
+    }
 }
 
 #[cfg(test)]
@@ -71,9 +149,26 @@ mod tests {
             })
             .collect();
         let a1 = amplitude_at(&x, dt, f0);
-        assert!((a1 - n as f64 * dt / 2.0).abs() < 1e-12 * a1.max(1e-30) + 1e-15, "{a1}");
+        assert!(
+            (a1 - n as f64 * dt / 2.0).abs() < 1e-12 * a1.max(1e-30) + 1e-15,
+            "{a1}"
+        );
         let h = harmonic_levels(&x, dt, f0, 3);
         assert!((h[0] - (-40.0)).abs() < 1e-9, "{h:?}");
         assert!(h[1] < -200.0, "{h:?}");
+    }
+
+    #[test]
+    fn gates_select_their_samples() {
+        let x: Vec<f64> = (0..10).map(|k| k as f64).collect();
+        let g = Gate {
+            start: 2.0,
+            end: 5.0,
+        };
+        assert_eq!(g.apply(&x, 0.0, 1.0), &[2.0, 3.0, 4.0]);
+        assert_eq!(Gate::ALL.apply(&x, 0.0, 1.0).len(), 10);
+        assert!(Gate::before_bottom_echo(0.1, 0.0, 3072.0, 1e6).is_none());
+        let g = Gate::before_bottom_echo(0.1, 0.0275, 3072.0, 1e6).unwrap();
+        assert!((g.end - (0.1275 / 3072.0 - 1e-6)).abs() < 1e-12);
     }
 }

@@ -73,7 +73,8 @@ impl CrackLine {
         let (sa, sb) = (self.side(a), self.side(b));
         let t = if sa == sb { 0.0 } else { sa / (sa - sb) };
         let x = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-        let along = (x[0] - self.centre[0]) * self.tangent[0] + (x[1] - self.centre[1]) * self.tangent[1];
+        let along =
+            (x[0] - self.centre[0]) * self.tangent[0] + (x[1] - self.centre[1]) * self.tangent[1];
         along.abs() <= self.length / 2.0 * (1.0 + 1e-12) + 1e-12 * self.length
     }
 }

@@ -12,15 +12,26 @@ pub struct Lattice {
     pub nz: usize,
     /// Spacing l0 [m].
     pub l0: f64,
+    /// Periodic along x1 / x3 (neighbour indices wrap).
+    pub periodic: [bool; 2],
 }
 
 impl Lattice {
-    /// The lattice for a width x height body: nx = round(width / l0) + 1.
+    /// The lattice for a width x height body: nx = round(width / l0) + 1
+    /// particles across (both faces carry particles).
     pub fn new(width: f64, height: f64, l0: f64) -> Self {
+        Lattice::with_periodicity(width, height, l0, [false, false])
+    }
+
+    /// As [`Lattice::new`]; along a periodic direction the period is the
+    /// side length and holds round(side / l0) particles.
+    pub fn with_periodicity(width: f64, height: f64, l0: f64, periodic: [bool; 2]) -> Self {
+        let count = |side: f64, p: bool| (side / l0).round() as usize + usize::from(!p);
         Lattice {
-            nx: (width / l0).round() as usize + 1,
-            nz: (height / l0).round() as usize + 1,
+            nx: count(width, periodic[0]),
+            nz: count(height, periodic[1]),
             l0,
+            periodic,
         }
     }
 
@@ -35,7 +46,10 @@ impl Lattice {
     /// Initial position of particle i [m].
     #[inline]
     pub fn position(&self, i: usize) -> [f64; 2] {
-        [(i % self.nx) as f64 * self.l0, (i / self.nx) as f64 * self.l0]
+        [
+            (i % self.nx) as f64 * self.l0,
+            (i / self.nx) as f64 * self.l0,
+        ]
     }
 
     /// All initial positions.
@@ -43,13 +57,19 @@ impl Lattice {
         (0..self.len()).map(|i| self.position(i)).collect()
     }
 
-    /// Index of the particle at column ix, row iz, if it exists.
+    /// Index of the particle at column ix, row iz (wrapped along periodic
+    /// directions), if it exists.
     #[inline]
     pub fn index(&self, ix: i64, iz: i64) -> Option<usize> {
-        if ix >= 0 && iz >= 0 && (ix as usize) < self.nx && (iz as usize) < self.nz {
-            Some(iz as usize * self.nx + ix as usize)
-        } else {
-            None
-        }
+        let wrap = |i: i64, n: usize, p: bool| {
+            if p {
+                Some(i.rem_euclid(n as i64) as usize)
+            } else if i >= 0 && (i as usize) < n {
+                Some(i as usize)
+            } else {
+                None
+            }
+        };
+        Some(wrap(iz, self.nz, self.periodic[1])? * self.nx + wrap(ix, self.nx, self.periodic[0])?)
     }
 }

@@ -10,6 +10,7 @@ pub mod crack;
 pub mod kernel;
 pub mod lattice;
 pub mod operators;
+pub mod run;
 pub mod scene;
 pub mod solver;
 

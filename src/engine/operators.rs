@@ -79,7 +79,13 @@ fn offset(p: &[[f64; 2]], i: usize, j: usize) -> [f64; 2] {
 }
 
 /// Eq. (1) at every particle.
-pub fn gradient(k: &Mps, r0: &[[f64; 2]], r: &[[f64; 2]], nb: &Neighbours, phi: &[f64]) -> Vec<[f64; 2]> {
+pub fn gradient(
+    k: &Mps,
+    r0: &[[f64; 2]],
+    r: &[[f64; 2]],
+    nb: &Neighbours,
+    phi: &[f64],
+) -> Vec<[f64; 2]> {
     (0..nb.len())
         .map(|i| {
             let mut g = [0.0; 2];
@@ -95,7 +101,13 @@ pub fn gradient(k: &Mps, r0: &[[f64; 2]], r: &[[f64; 2]], nb: &Neighbours, phi: 
 }
 
 /// Eq. (2) at every particle.
-pub fn divergence(k: &Mps, r0: &[[f64; 2]], r: &[[f64; 2]], nb: &Neighbours, psi: &[[f64; 2]]) -> Vec<f64> {
+pub fn divergence(
+    k: &Mps,
+    r0: &[[f64; 2]],
+    r: &[[f64; 2]],
+    nb: &Neighbours,
+    psi: &[[f64; 2]],
+) -> Vec<f64> {
     (0..nb.len())
         .map(|i| {
             let mut s = 0.0;
@@ -110,7 +122,13 @@ pub fn divergence(k: &Mps, r0: &[[f64; 2]], r: &[[f64; 2]], nb: &Neighbours, psi
 }
 
 /// Eq. (3) at every particle.
-pub fn laplacian(k: &Mps, r0: &[[f64; 2]], r: &[[f64; 2]], nb: &Neighbours, phi: &[f64]) -> Vec<f64> {
+pub fn laplacian(
+    k: &Mps,
+    r0: &[[f64; 2]],
+    r: &[[f64; 2]],
+    nb: &Neighbours,
+    phi: &[f64],
+) -> Vec<f64> {
     (0..nb.len())
         .map(|i| {
             let mut s = 0.0;
@@ -179,9 +197,15 @@ mod tests {
     /// relative to the field's derivative scale).
     fn setup() -> (Lattice, Mps, Vec<[f64; 2]>, Neighbours, Vec<usize>) {
         let lat = Lattice::new(8e-3, 8e-3, 1e-3);
-        let k = Mps { re: 2.1e-3, n0: n0(2.1, 1e-3) };
+        let k = Mps {
+            re: 2.1e-3,
+            n0: n0(2.1, 1e-3),
+        };
         let offs = lattice_offsets(2.1);
-        let mut nb = Neighbours { start: vec![0], index: vec![] };
+        let mut nb = Neighbours {
+            start: vec![0],
+            index: vec![],
+        };
         let mut interior = Vec::new();
         for i in 0..lat.len() {
             let (ix, iz) = ((i % lat.nx) as i64, (i / lat.nx) as i64);
@@ -205,10 +229,17 @@ mod tests {
         let (_, k, r0, nb, interior) = setup();
         let phi: Vec<f64> = r0.iter().map(|p| 3.0 * p[0] - 2.0 * p[1] + 0.5).collect();
         let g = gradient(&k, &r0, &r0, &nb, &phi);
-        let psi: Vec<[f64; 2]> = r0.iter().map(|p| [2.0 * p[0] + p[1], -p[0] + 5.0 * p[1]]).collect();
+        let psi: Vec<[f64; 2]> = r0
+            .iter()
+            .map(|p| [2.0 * p[0] + p[1], -p[0] + 5.0 * p[1]])
+            .collect();
         let dv = divergence(&k, &r0, &r0, &nb, &psi);
         for &i in &interior {
-            assert!((g[i][0] - 3.0).abs() < 1e-9 && (g[i][1] + 2.0).abs() < 1e-9, "{:?}", g[i]);
+            assert!(
+                (g[i][0] - 3.0).abs() < 1e-9 && (g[i][1] + 2.0).abs() < 1e-9,
+                "{:?}",
+                g[i]
+            );
             assert!((dv[i] - 7.0).abs() < 1e-9, "{}", dv[i]);
         }
     }

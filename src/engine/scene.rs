@@ -65,6 +65,12 @@ pub struct Geometry {
     pub width: f64,
     /// Height along x3 [m].
     pub height: f64,
+    /// Periodic along x1 (period = width) instead of free side faces: for
+    /// plane-wave verification scenes (scene files only, not an FMU
+    /// parameter).
+    pub periodic_x1: bool,
+    /// Periodic along x3 (period = height): no top and bottom faces.
+    pub periodic_x3: bool,
 }
 
 impl Default for Geometry {
@@ -72,6 +78,8 @@ impl Default for Geometry {
         Geometry {
             width: 0.05,
             height: 0.1,
+            periodic_x1: false,
+            periodic_x3: false,
         }
     }
 }
@@ -128,7 +136,7 @@ pub struct Drive {
     pub frequency: f64,
     /// Burst length in periods [1].
     pub cycles: f64,
-    /// Aperture: width of the driven part of the top face [m].
+    /// Aperture: width of the driven part of the top face [m]; 0 = no drive.
     pub width: f64,
     /// Centre of the aperture along x1 [m].
     pub x1: f64,
@@ -489,7 +497,10 @@ impl Scene {
         let g = &self.geometry;
         let l0 = self.mesh.spacing;
         if m.density <= 0.0 {
-            err!("material.density", format!("{} kg/m^3: must be > 0", m.density));
+            err!(
+                "material.density",
+                format!("{} kg/m^3: must be > 0", m.density)
+            );
         }
         for (name, c) in [
             ("material.C11", m.C11),
@@ -550,11 +561,17 @@ impl Scene {
             );
         }
         let d = &self.drive;
-        if !(d.frequency > 0.0) {
-            err!("drive.frequency", format!("{} Hz: must be > 0", d.frequency));
+        if d.frequency <= 0.0 {
+            err!(
+                "drive.frequency",
+                format!("{} Hz: must be > 0", d.frequency)
+            );
         }
         if !(d.cycles > 0.0 && d.cycles <= 1000.0) {
-            err!("drive.cycles", format!("{}: allowed range is (0, 1000]", d.cycles));
+            err!(
+                "drive.cycles",
+                format!("{}: allowed range is (0, 1000]", d.cycles)
+            );
         }
         if d.width < 0.0 {
             err!("drive.width", format!("{} m: must be >= 0", d.width));
@@ -604,7 +621,7 @@ impl Scene {
                 ),
             );
         }
-        if d.x1 - d.width / 2.0 > g.width || d.x1 + d.width / 2.0 < 0.0 {
+        if d.width > 0.0 && (d.x1 - d.width / 2.0 > g.width || d.x1 + d.width / 2.0 < 0.0) {
             err!(
                 "drive.x1",
                 format!(
@@ -635,7 +652,10 @@ impl Scene {
                     format!("{} rad: allowed range is [-pi, pi]", c.angle),
                 );
             }
-            let (dx, dz) = (c.angle.cos() * c.length / 2.0, c.angle.sin() * c.length / 2.0);
+            let (dx, dz) = (
+                c.angle.cos() * c.length / 2.0,
+                c.angle.sin() * c.length / 2.0,
+            );
             if !inside(c.x1 - dx, c.x3 - dz) || !inside(c.x1 + dx, c.x3 + dz) {
                 err!(
                     "crack.x1",
@@ -735,7 +755,8 @@ mod tests {
 
     #[test]
     fn scene_files_merge_over_the_paper() {
-        let s = Scene::from_str("[material]\nC11 = 100e9\n[crack]\nenabled = false\n", true).unwrap();
+        let s =
+            Scene::from_str("[material]\nC11 = 100e9\n[crack]\nenabled = false\n", true).unwrap();
         assert_eq!(s.material.C11, 100e9);
         assert!(!s.crack.enabled);
         assert_eq!(s.probe2, Scene::paper().probe2);

@@ -48,7 +48,11 @@ pub enum EngineError {
     /// Bad scene parameters (each naming its field).
     Scene(SceneError),
     /// The run became unstable.
-    BlowUp { step: u64, time: f64, message: String },
+    BlowUp {
+        step: u64,
+        time: f64,
+        message: String,
+    },
     /// A call the simulation cannot honour (e.g. going back in time).
     Usage(String),
 }
@@ -57,8 +61,15 @@ impl fmt::Display for EngineError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             EngineError::Scene(e) => write!(f, "{e}"),
-            EngineError::BlowUp { step, time, message } => {
-                write!(f, "numerical blow-up at step {step} (t = {time:.6e} s): {message}")
+            EngineError::BlowUp {
+                step,
+                time,
+                message,
+            } => {
+                write!(
+                    f,
+                    "numerical blow-up at step {step} (t = {time:.6e} s): {message}"
+                )
             }
             EngineError::Usage(m) => write!(f, "{m}"),
         }
@@ -131,8 +142,18 @@ impl ProbeStencil {
         let (tx, tz) = (fx - ix as f64, fz - iz as f64);
         let i = iz * lat.nx + ix;
         ProbeStencil {
-            idx: [i as u32, (i + 1) as u32, (i + lat.nx) as u32, (i + lat.nx + 1) as u32],
-            w: [(1.0 - tx) * (1.0 - tz), tx * (1.0 - tz), (1.0 - tx) * tz, tx * tz],
+            idx: [
+                i as u32,
+                (i + 1) as u32,
+                (i + lat.nx) as u32,
+                (i + lat.nx + 1) as u32,
+            ],
+            w: [
+                (1.0 - tx) * (1.0 - tz),
+                tx * (1.0 - tz),
+                (1.0 - tx) * tz,
+                tx * tz,
+            ],
         }
     }
 
@@ -182,7 +203,15 @@ impl Operator {
 
     /// a = (eq. 6) / rho for the displacement field (u1, u3); s1, s3 are
     /// scratch of the particle count.
-    fn apply(&self, u1: &[f64], u3: &[f64], s1: &mut [f64], s3: &mut [f64], a1: &mut [f64], a3: &mut [f64]) {
+    fn apply(
+        &self,
+        u1: &[f64],
+        u3: &[f64],
+        s1: &mut [f64],
+        s3: &mut [f64],
+        a1: &mut [f64],
+        a3: &mut [f64],
+    ) {
         let n = self.nb.len();
         let (start, index, coef) = (&self.nb.start, &self.nb.index, &self.coef);
         // Pass 1, eq. (1): strains, then the combined divergence arguments.
@@ -224,7 +253,12 @@ enum DriveState {
     /// Eq. (10) with the current amplitude.
     Burst { amplitude: f64 },
     /// u3 = value + slope (t - t0) for t in [t0, t1], held outside.
-    Direct { value: f64, slope: f64, t0: f64, t1: f64 },
+    Direct {
+        value: f64,
+        slope: f64,
+        t0: f64,
+        t1: f64,
+    },
 }
 
 /// A running simulation of a scene.
@@ -283,17 +317,27 @@ impl Simulation {
         let warnings = scene.validate()?;
         let s = scene.clone();
         let l0 = s.mesh.spacing;
-        let lattice = Lattice::new(s.geometry.width, s.geometry.height, l0);
+        let lattice = Lattice::with_periodicity(
+            s.geometry.width,
+            s.geometry.height,
+            l0,
+            [s.geometry.periodic_x1, s.geometry.periodic_x3],
+        );
         let n = lattice.len();
         let offs = lattice_offsets(s.mesh.radius);
         let mps = Mps {
             re: s.mesh.radius * l0,
             n0: n0(s.mesh.radius, l0),
         };
-        let line = s
-            .crack
-            .enabled
-            .then(|| CrackLine::new(&lattice, s.crack.x1, s.crack.x3, s.crack.length, s.crack.angle));
+        let line = s.crack.enabled.then(|| {
+            CrackLine::new(
+                &lattice,
+                s.crack.x1,
+                s.crack.x3,
+                s.crack.length,
+                s.crack.angle,
+            )
+        });
         let mut nb = Neighbours {
             start: Vec::with_capacity(n + 1),
             index: Vec::with_capacity(n * offs.len()),
@@ -306,7 +350,7 @@ impl Simulation {
             let pi = lattice.position(i);
             for &(dx, dz) in &offs {
                 if let Some(j) = lattice.index(ix + dx as i64, iz + dz as i64) {
-                    let pj = lattice.position(j);
+                    let pj = [pi[0] + dx as f64 * l0, pi[1] + dz as f64 * l0];
                     if let Some(line) = &line {
                         if line.cuts(pi, pj) {
                             if i < j {
@@ -341,9 +385,14 @@ impl Simulation {
             0.0
         };
         let top = lattice.nz - 1;
-        let (a0, a1) = (s.drive.x1 - s.drive.width / 2.0, s.drive.x1 + s.drive.width / 2.0);
+        let (a0, a1) = (
+            s.drive.x1 - s.drive.width / 2.0,
+            s.drive.x1 + s.drive.width / 2.0,
+        );
         let tol = 1e-9 * l0;
+        let drive_on = s.drive.width > 0.0 && !s.geometry.periodic_x3;
         let driven: Vec<u32> = (0..lattice.nx)
+            .filter(|_| drive_on)
             .filter(|&ix| {
                 let x = ix as f64 * l0;
                 x >= a0 - tol && x <= a1 + tol
@@ -351,7 +400,7 @@ impl Simulation {
             .map(|ix| (top * lattice.nx + ix) as u32)
             .collect();
         let mut warnings = warnings;
-        if driven.is_empty() {
+        if drive_on && driven.is_empty() {
             return Err(SceneError(vec![FieldError {
                 field: "drive.width",
                 message: format!(
@@ -492,7 +541,12 @@ impl Simulation {
     /// in [t0, t1], held at the end values outside [m, m/s, s, s].
     pub fn set_direct_drive(&mut self, value: f64, slope: f64, t0: f64, t1: f64) {
         if let DriveState::Direct { .. } = self.drive {
-            self.drive = DriveState::Direct { value, slope, t0, t1 };
+            self.drive = DriveState::Direct {
+                value,
+                slope,
+                t0,
+                t1,
+            };
         }
     }
 
@@ -509,7 +563,12 @@ impl Simulation {
                     0.0
                 }
             }
-            DriveState::Direct { value, slope, t0, t1 } => {
+            DriveState::Direct {
+                value,
+                slope,
+                t0,
+                t1,
+            } => {
                 let t = (self.t_start + n as f64 * self.dt).clamp(t0, t1.max(t0));
                 value + slope * (t - t0)
             }
@@ -521,8 +580,14 @@ impl Simulation {
         if self.scene.solver.geometry == GeometricForm::Current {
             self.op.refresh(&self.u1, &self.u3);
         }
-        self.op
-            .apply(&self.u1, &self.u3, &mut self.s1, &mut self.s3, &mut self.a1, &mut self.a3);
+        self.op.apply(
+            &self.u1,
+            &self.u3,
+            &mut self.s1,
+            &mut self.s3,
+            &mut self.a1,
+            &mut self.a3,
+        );
         self.add_contact(false);
         let dt = self.dt;
         // Eq. (7) and (8), symplectic Euler.
@@ -544,6 +609,25 @@ impl Simulation {
         self.prev = self.cur;
         self.cur = self.measure();
         self.cur.drive_u3 = ud;
+    }
+
+    /// The acceleration of every particle at the current state, eq. (6)
+    /// plus eq. (9), before the drive constraint [m/s^2] (a diagnostic: it
+    /// allocates).
+    pub fn acceleration(&mut self) -> (Vec<f64>, Vec<f64>) {
+        if self.scene.solver.geometry == GeometricForm::Current {
+            self.op.refresh(&self.u1, &self.u3);
+        }
+        self.op.apply(
+            &self.u1,
+            &self.u3,
+            &mut self.s1,
+            &mut self.s3,
+            &mut self.a1,
+            &mut self.a3,
+        );
+        self.add_contact(false);
+        (self.a1.clone(), self.a3.clone())
     }
 
     /// Eq. (9): contact accelerations added to a1, a3. With `all` every
@@ -593,13 +677,13 @@ impl Simulation {
                 ratio = closed as f64 / f.pairs.len() as f64;
             }
         }
-        let d = self.driven[0] as usize;
+        let drive_u3 = self.driven.first().map_or(0.0, |&d| self.u3[d as usize]);
         Outputs {
             probe: [self.probes[0].read(&self.u1), self.probes[0].read(&self.u3)],
             probe2: [self.probes[1].read(&self.u1), self.probes[1].read(&self.u3)],
             opening,
             contact_ratio: ratio,
-            drive_u3: self.u3[d],
+            drive_u3,
         }
     }
 
@@ -621,16 +705,22 @@ impl Simulation {
     /// Step until the grid time reaches `t_end` (within 1e-6 dt), checking
     /// for a blow-up; `progress` is called with the fraction done every
     /// 1/64th of the way.
-    pub fn advance_to(&mut self, t_end: f64, mut progress: impl FnMut(f64)) -> Result<(), EngineError> {
+    pub fn advance_to(
+        &mut self,
+        t_end: f64,
+        mut progress: impl FnMut(f64),
+    ) -> Result<(), EngineError> {
         let remaining = (t_end - self.time()) / self.dt;
         if !remaining.is_finite() {
-            return Err(EngineError::Usage(format!("cannot advance to t = {t_end} s")));
+            return Err(EngineError::Usage(format!(
+                "cannot advance to t = {t_end} s"
+            )));
         }
         let n = (remaining - 1e-6).ceil().max(0.0) as u64;
         let every = (n / 64).max(1);
         for k in 0..n {
             self.step();
-            if self.step % BLOWUP_CHECK_INTERVAL == 0 || k + 1 == n {
+            if self.step.is_multiple_of(BLOWUP_CHECK_INTERVAL) || k + 1 == n {
                 self.check_blowup()?;
             }
             if (k + 1) % every == 0 {
@@ -642,7 +732,7 @@ impl Simulation {
 
     fn check_blowup(&self) -> Result<(), EngineError> {
         let limit = BLOWUP_FRACTION * self.lattice.l0;
-        let big = |f: &[f64]| f.iter().position(|x| !(x.abs() <= limit));
+        let big = |f: &[f64]| f.iter().position(|x| x.is_nan() || x.abs() > limit);
         if let Some(i) = big(&self.u1).or_else(|| big(&self.u3)) {
             let p = self.lattice.position(i);
             return Err(EngineError::BlowUp {
@@ -666,8 +756,14 @@ impl Simulation {
         if self.scene.solver.geometry == GeometricForm::Current {
             self.op.refresh(&self.u1, &self.u3);
         }
-        self.op
-            .apply(&self.u1, &self.u3, &mut self.s1, &mut self.s3, &mut self.a1, &mut self.a3);
+        self.op.apply(
+            &self.u1,
+            &self.u3,
+            &mut self.s1,
+            &mut self.s3,
+            &mut self.a1,
+            &mut self.a3,
+        );
         let mut strain = 0.0;
         for i in 0..self.u1.len() {
             strain -= 0.5 * m * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
@@ -726,8 +822,14 @@ impl Simulation {
                 break;
             }
             x1.iter_mut().chain(x3.iter_mut()).for_each(|v| *v /= norm);
-            self.op
-                .apply(&x1, &x3, &mut self.s1, &mut self.s3, &mut self.a1, &mut self.a3);
+            self.op.apply(
+                &x1,
+                &x3,
+                &mut self.s1,
+                &mut self.s3,
+                &mut self.a1,
+                &mut self.a3,
+            );
             self.u1 = std::mem::take(&mut x1);
             self.u3 = std::mem::take(&mut x3);
             self.add_contact(true);
@@ -763,7 +865,12 @@ impl Simulation {
     pub fn state(&self) -> State {
         let (amplitude, direct) = match self.drive {
             DriveState::Burst { amplitude } => (amplitude, [0.0; 4]),
-            DriveState::Direct { value, slope, t0, t1 } => (f64::NAN, [value, slope, t0, t1]),
+            DriveState::Direct {
+                value,
+                slope,
+                t0,
+                t1,
+            } => (f64::NAN, [value, slope, t0, t1]),
         };
         State {
             step: self.step,
@@ -817,6 +924,7 @@ impl Simulation {
 fn pair_stretch(n: [f64; 2], rest: f64, du: [f64; 2]) -> (f64, [f64; 2]) {
     let r = [rest * n[0] + du[0], rest * n[1] + du[1]];
     let len = (r[0] * r[0] + r[1] * r[1]).sqrt();
-    let delta = (2.0 * rest * (n[0] * du[0] + n[1] * du[1]) + du[0] * du[0] + du[1] * du[1]) / (len + rest);
+    let delta =
+        (2.0 * rest * (n[0] * du[0] + n[1] * du[1]) + du[0] * du[0] + du[1] * du[1]) / (len + rest);
     (delta, [r[0] / len, r[1] / len])
 }
