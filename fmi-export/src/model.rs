@@ -47,6 +47,23 @@ pub struct ModelError {
 }
 
 impl ModelError {
+    /// A warning: logged, the call succeeds with fmi2Warning.
+    pub fn warning(category: &'static str, message: impl Into<String>) -> Self {
+        ModelError {
+            status: Status::Warning,
+            category,
+            message: message.into(),
+        }
+    }
+    /// From fmi2DoStep: the step could not be completed (StepFailed); from a
+    /// setter: the value was not taken (fmi2Discard); elsewhere an error.
+    pub fn discard(category: &'static str, message: impl Into<String>) -> Self {
+        ModelError {
+            status: Status::Discard,
+            category,
+            message: message.into(),
+        }
+    }
     pub fn error(category: &'static str, message: impl Into<String>) -> Self {
         ModelError {
             status: Status::Error,
@@ -86,7 +103,9 @@ pub trait Fmi2Model: Sized + Send + 'static {
     /// The modelIdentifier of the modelDescription.
     const MODEL_IDENTIFIER: &'static str;
     /// Log categories declared in the modelDescription (fmi2SetDebugLogging
-    /// with no categories enables all of them).
+    /// with no categories enables all of them). Must contain
+    /// [`crate::LAYER_LOG_CATEGORIES`], the layer's own; debug builds of the
+    /// layer refuse to instantiate otherwise.
     const LOG_CATEGORIES: &'static [&'static str];
     /// A saved state (fmi2GetFMUstate).
     type State: Clone + Send + 'static;
