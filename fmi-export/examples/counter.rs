@@ -109,7 +109,10 @@ impl Fmi2Model for Counter {
 
     fn exit_initialization_mode(&mut self, _log: &dyn Log) -> Result<(), ModelError> {
         if !(self.s.tau.is_finite() && self.s.tau > 0.0) {
-            return Err(ModelError::error(CAT, format!("tau = {} must be > 0", self.s.tau)));
+            return Err(ModelError::error(
+                CAT,
+                format!("tau = {} must be > 0", self.s.tau),
+            ));
         }
         Ok(())
     }
@@ -125,7 +128,10 @@ impl Fmi2Model for Counter {
         if (current_time - self.s.time).abs() > tol {
             return Err(ModelError::error(
                 CAT,
-                format!("currentCommunicationPoint {current_time} is not the time {}", self.s.time),
+                format!(
+                    "currentCommunicationPoint {current_time} is not the time {}",
+                    self.s.time
+                ),
             ));
         }
         match std::mem::take(&mut self.s.mode) {
@@ -187,13 +193,24 @@ impl Fmi2Model for Counter {
         }
     }
 
-    fn set_real(&mut self, vr: ValueRef, value: f64, phase: Phase, _log: &dyn Log) -> Result<(), ModelError> {
+    fn set_real(
+        &mut self,
+        vr: ValueRef,
+        value: f64,
+        phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
         let before_init = matches!(phase, Phase::Instantiated | Phase::InitializationMode);
         match vr {
             0 if value.is_finite() => self.s.u = value,
             0 => return Err(ModelError::error(CAT, format!("u = {value} is not finite"))),
             1 if before_init => self.s.x = value,
-            1 => return Err(ModelError::error(CAT, "x is an output after initialization")),
+            1 => {
+                return Err(ModelError::error(
+                    CAT,
+                    "x is an output after initialization",
+                ))
+            }
             2 if before_init => self.s.tau = value,
             2 => return Err(ModelError::error(CAT, "tau is fixed after initialization")),
             _ => return Err(unknown(vr, "Real")),
@@ -201,7 +218,13 @@ impl Fmi2Model for Counter {
         Ok(())
     }
 
-    fn set_integer(&mut self, vr: ValueRef, value: i32, _phase: Phase, _log: &dyn Log) -> Result<(), ModelError> {
+    fn set_integer(
+        &mut self,
+        vr: ValueRef,
+        value: i32,
+        _phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
         match vr {
             11 if value == 666 => panic!("mode 666 requested"),
             11 => self.s.mode = value,
@@ -211,7 +234,13 @@ impl Fmi2Model for Counter {
         Ok(())
     }
 
-    fn set_boolean(&mut self, vr: ValueRef, value: bool, _phase: Phase, _log: &dyn Log) -> Result<(), ModelError> {
+    fn set_boolean(
+        &mut self,
+        vr: ValueRef,
+        value: bool,
+        _phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
         match vr {
             20 => self.s.flag = value,
             _ => return Err(unknown(vr, "Boolean")),
@@ -219,12 +248,23 @@ impl Fmi2Model for Counter {
         Ok(())
     }
 
-    fn set_string(&mut self, vr: ValueRef, value: &str, phase: Phase, _log: &dyn Log) -> Result<(), ModelError> {
+    fn set_string(
+        &mut self,
+        vr: ValueRef,
+        value: &str,
+        phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
         match vr {
             30 if phase == Phase::Instantiated || phase == Phase::InitializationMode => {
                 self.s.label = value.to_owned()
             }
-            30 => return Err(ModelError::error(CAT, "label is fixed after initialization")),
+            30 => {
+                return Err(ModelError::error(
+                    CAT,
+                    "label is fixed after initialization",
+                ))
+            }
             _ => return Err(unknown(vr, "String")),
         }
         Ok(())

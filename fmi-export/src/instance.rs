@@ -84,8 +84,11 @@ impl<M: Fmi2Model> Instance<M> {
 
     /// A bad argument: logged, fmi2Error, no state change.
     pub(crate) fn arg_error(&self, f: Func, message: impl Display) -> Status {
-        self.logger
-            .log(Status::Error, LOG_STATUS_ERROR, &format!("{}: {message}", f.name()));
+        self.logger.log(
+            Status::Error,
+            LOG_STATUS_ERROR,
+            &format!("{}: {message}", f.name()),
+        );
         Status::Error
     }
 
@@ -98,7 +101,12 @@ impl<M: Fmi2Model> Instance<M> {
     /// restoring a state): success moves to `next`, a warning too; Discard
     /// (not defined for these functions) and Error move to Error, Fatal to
     /// Fatal.
-    pub(crate) fn lifecycle(&mut self, f: Func, r: Result<(), ModelError>, next: LayerState) -> Status {
+    pub(crate) fn lifecycle(
+        &mut self,
+        f: Func,
+        r: Result<(), ModelError>,
+        next: LayerState,
+    ) -> Status {
         let Err(e) = r else {
             self.enter(next);
             return Status::Ok;

@@ -122,7 +122,14 @@ macro_rules! export_fmi2 {
             n_categories: usize,
             categories: *const $crate::ffi::fmi2String,
         ) -> $crate::ffi::fmi2Status {
-            unsafe { $crate::shim::fmi2_set_debug_logging::<$model>(c, logging_on, n_categories, categories) }
+            unsafe {
+                $crate::shim::fmi2_set_debug_logging::<$model>(
+                    c,
+                    logging_on,
+                    n_categories,
+                    categories,
+                )
+            }
         }
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
@@ -195,13 +202,17 @@ macro_rules! export_fmi2 {
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2Terminate(c: $crate::ffi::fmi2Component) -> $crate::ffi::fmi2Status {
+        pub unsafe extern "C" fn fmi2Terminate(
+            c: $crate::ffi::fmi2Component,
+        ) -> $crate::ffi::fmi2Status {
             unsafe { $crate::shim::fmi2_terminate::<$model>(c) }
         }
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2Reset(c: $crate::ffi::fmi2Component) -> $crate::ffi::fmi2Status {
+        pub unsafe extern "C" fn fmi2Reset(
+            c: $crate::ffi::fmi2Component,
+        ) -> $crate::ffi::fmi2Status {
             unsafe { $crate::shim::fmi2_reset::<$model>(c) }
         }
 
@@ -338,7 +349,14 @@ macro_rules! export_fmi2 {
             serialized_state: *mut $crate::ffi::fmi2Byte,
             size: usize,
         ) -> $crate::ffi::fmi2Status {
-            unsafe { $crate::shim::fmi2_serialize_fmu_state::<$model>(c, fmu_state, serialized_state, size) }
+            unsafe {
+                $crate::shim::fmi2_serialize_fmu_state::<$model>(
+                    c,
+                    fmu_state,
+                    serialized_state,
+                    size,
+                )
+            }
         }
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
@@ -349,7 +367,14 @@ macro_rules! export_fmi2 {
             size: usize,
             fmu_state: *mut $crate::ffi::fmi2FMUstate,
         ) -> $crate::ffi::fmi2Status {
-            unsafe { $crate::shim::fmi2_de_serialize_fmu_state::<$model>(c, serialized_state, size, fmu_state) }
+            unsafe {
+                $crate::shim::fmi2_de_serialize_fmu_state::<$model>(
+                    c,
+                    serialized_state,
+                    size,
+                    fmu_state,
+                )
+            }
         }
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
@@ -385,7 +410,9 @@ macro_rules! export_fmi2 {
             order: *const $crate::ffi::fmi2Integer,
             value: *const $crate::ffi::fmi2Real,
         ) -> $crate::ffi::fmi2Status {
-            unsafe { $crate::shim::fmi2_set_real_input_derivatives::<$model>(c, vr, nvr, order, value) }
+            unsafe {
+                $crate::shim::fmi2_set_real_input_derivatives::<$model>(c, vr, nvr, order, value)
+            }
         }
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
@@ -397,7 +424,9 @@ macro_rules! export_fmi2 {
             order: *const $crate::ffi::fmi2Integer,
             value: *mut $crate::ffi::fmi2Real,
         ) -> $crate::ffi::fmi2Status {
-            unsafe { $crate::shim::fmi2_get_real_output_derivatives::<$model>(c, vr, nvr, order, value) }
+            unsafe {
+                $crate::shim::fmi2_get_real_output_derivatives::<$model>(c, vr, nvr, order, value)
+            }
         }
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
@@ -420,7 +449,9 @@ macro_rules! export_fmi2 {
 
         #[allow(non_snake_case, clippy::missing_safety_doc)]
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2CancelStep(c: $crate::ffi::fmi2Component) -> $crate::ffi::fmi2Status {
+        pub unsafe extern "C" fn fmi2CancelStep(
+            c: $crate::ffi::fmi2Component,
+        ) -> $crate::ffi::fmi2Status {
             unsafe { $crate::shim::fmi2_cancel_step::<$model>(c) }
         }
 

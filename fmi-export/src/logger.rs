@@ -71,8 +71,16 @@ pub(crate) struct LogSink {
 }
 
 impl LogSink {
-    pub(crate) fn new(callback: fmi2CallbackLogger, env: fmi2ComponentEnvironment, name: CString) -> Self {
-        LogSink { callback, env, name }
+    pub(crate) fn new(
+        callback: fmi2CallbackLogger,
+        env: fmi2ComponentEnvironment,
+        name: CString,
+    ) -> Self {
+        LogSink {
+            callback,
+            env,
+            name,
+        }
     }
 
     /// Passes one message to the callback, unfiltered.
@@ -111,7 +119,11 @@ pub(crate) struct Logger {
 }
 
 impl Logger {
-    pub(crate) fn new(sink: LogSink, categories: &'static [&'static str], logging_on: bool) -> Self {
+    pub(crate) fn new(
+        sink: LogSink,
+        categories: &'static [&'static str],
+        logging_on: bool,
+    ) -> Self {
         Logger {
             sink,
             categories,
@@ -144,7 +156,11 @@ impl Logger {
     /// - on, some categories: exactly those;
     /// - off, no categories: none (errors still reach the importer);
     /// - off, some categories: those are switched off, the rest unchanged.
-    pub(crate) fn set_debug_logging<'n>(&mut self, on: bool, names: &[&'n str]) -> Result<(), &'n str> {
+    pub(crate) fn set_debug_logging<'n>(
+        &mut self,
+        on: bool,
+        names: &[&'n str],
+    ) -> Result<(), &'n str> {
         let mut idx = Vec::with_capacity(names.len());
         for name in names {
             match self.categories.iter().position(|c| c == name) {
@@ -169,7 +185,12 @@ impl Logger {
     }
 
     /// Logs a layer message whose text is only built when it is enabled.
-    pub(crate) fn log_with(&self, status: Status, category: &str, message: impl FnOnce() -> String) {
+    pub(crate) fn log_with(
+        &self,
+        status: Status,
+        category: &str,
+        message: impl FnOnce() -> String,
+    ) {
         if status >= Status::Error || self.enabled(category) {
             self.log(status, category, &message());
         }
@@ -203,13 +224,20 @@ mod tests {
 
     #[test]
     fn escapes_percent_hash_and_nul() {
-        assert_eq!(escape_message("100% #r1# a\0b").to_str().unwrap(), "100%% ##r1## a\\0b");
+        assert_eq!(
+            escape_message("100% #r1# a\0b").to_str().unwrap(),
+            "100%% ##r1## a\\0b"
+        );
         assert_eq!(escape_message("plain").to_str().unwrap(), "plain");
     }
 
     fn logger(on: bool) -> Logger {
         let sink = LogSink::new(None, std::ptr::null_mut(), CString::new("x").unwrap());
-        Logger::new(sink, &["logEvents", "logStatusError", "logAll", "model"], on)
+        Logger::new(
+            sink,
+            &["logEvents", "logStatusError", "logAll", "model"],
+            on,
+        )
     }
 
     #[test]
@@ -226,7 +254,10 @@ mod tests {
         l.set_debug_logging(false, &["logAll"]).unwrap();
         assert!(!l.enabled("logAll") && l.enabled("model"));
         assert_eq!(l.set_debug_logging(true, &["model", "nope"]), Err("nope"));
-        assert!(!l.enabled("logAll") && l.enabled("model"), "nothing changed");
+        assert!(
+            !l.enabled("logAll") && l.enabled("model"),
+            "nothing changed"
+        );
         l.set_debug_logging(false, &[]).unwrap();
         assert!(!l.enabled("model"));
         assert!(logger(true).enabled("logAll"));

@@ -150,14 +150,34 @@ pub trait Fmi2Model: Sized + Send + 'static {
     /// instance; the layer copies it into a NUL-terminated buffer it owns.
     fn get_string(&self, vr: ValueRef, phase: Phase) -> Result<String, ModelError>;
 
-    fn set_real(&mut self, vr: ValueRef, value: f64, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
-    fn set_integer(&mut self, vr: ValueRef, value: i32, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
-    fn set_boolean(&mut self, vr: ValueRef, value: bool, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
-    fn set_string(&mut self, vr: ValueRef, value: &str, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
+    fn set_real(
+        &mut self,
+        vr: ValueRef,
+        value: f64,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
+    fn set_integer(
+        &mut self,
+        vr: ValueRef,
+        value: i32,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
+    fn set_boolean(
+        &mut self,
+        vr: ValueRef,
+        value: bool,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
+    fn set_string(
+        &mut self,
+        vr: ValueRef,
+        value: &str,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
 
     /// fmi2SetRealInputDerivatives, one entry.
     fn set_real_input_derivative(

@@ -53,7 +53,7 @@ impl<T: Copy> InArray<'_, T> {
     }
 
     /// A copy in memory the layer owns.
-    pub(crate) fn to_vec(&self) -> Vec<T> {
+    pub(crate) fn to_vec(self) -> Vec<T> {
         let mut v = Vec::with_capacity(self.len);
         if self.len > 0 {
             // SAFETY: `ptr` holds `len` readable elements (see `get`); `v` is
@@ -166,7 +166,9 @@ pub(crate) unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
 /// `c` must be NULL or a value returned by [`crate::shim::fmi2_instantiate`]
 /// for the same `M` and not yet freed, and no other reference to the instance
 /// may be live for `'a`.
-pub(crate) unsafe fn instance_mut<'a, M: Fmi2Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+pub(crate) unsafe fn instance_mut<'a, M: Fmi2Model>(
+    c: fmi2Component,
+) -> Option<&'a mut Instance<M>> {
     let p = c as *mut Instance<M>;
     if p.is_null() || (p as usize) % align_of::<Instance<M>>() != 0 {
         return None;
@@ -184,7 +186,9 @@ pub(crate) unsafe fn instance_mut<'a, M: Fmi2Model>(c: fmi2Component) -> Option<
 /// `s` must be NULL or a value produced by fmi2GetFMUstate or
 /// fmi2DeSerializeFMUstate of an instance of the same `M`, not yet freed, and
 /// no other reference to it may be live for `'a`.
-pub(crate) unsafe fn saved_state_mut<'a, M: Fmi2Model>(s: fmi2FMUstate) -> Option<&'a mut SavedState<M>> {
+pub(crate) unsafe fn saved_state_mut<'a, M: Fmi2Model>(
+    s: fmi2FMUstate,
+) -> Option<&'a mut SavedState<M>> {
     let p = s as *mut SavedState<M>;
     if p.is_null() || (p as usize) % align_of::<SavedState<M>>() != 0 {
         return None;

@@ -24,7 +24,9 @@ pub fn decode_resource_location(location: &str) -> Result<Option<PathBuf>, Strin
         return Ok(Some(PathBuf::from(location)));
     };
     if !scheme.eq_ignore_ascii_case("file") {
-        return Err(format!("unsupported URI scheme '{scheme}:' in '{location}'"));
+        return Err(format!(
+            "unsupported URI scheme '{scheme}:' in '{location}'"
+        ));
     }
     let path = if let Some(after) = rest.strip_prefix("//") {
         let (host, path) = match after.find('/') {
@@ -155,7 +157,10 @@ mod tests {
     #[test]
     fn plain_paths_are_taken_as_is() {
         assert_eq!(dec("/tmp/a%20b"), Some(PathBuf::from("/tmp/a%20b")));
-        assert_eq!(dec(r"C:\fmu\resources"), Some(PathBuf::from(r"C:\fmu\resources")));
+        assert_eq!(
+            dec(r"C:\fmu\resources"),
+            Some(PathBuf::from(r"C:\fmu\resources"))
+        );
         assert_eq!(dec("relative/dir"), Some(PathBuf::from("relative/dir")));
     }
 

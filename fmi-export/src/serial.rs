@@ -132,7 +132,10 @@ mod tests {
                 payload: b"payload"
             }
         );
-        assert!(unframe("{g}", &frame("{g}", 1, 1, b"")).unwrap().payload.is_empty());
+        assert!(unframe("{g}", &frame("{g}", 1, 1, b""))
+            .unwrap()
+            .payload
+            .is_empty());
     }
 
     #[test]

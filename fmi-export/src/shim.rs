@@ -172,7 +172,10 @@ pub unsafe fn fmi2_set_debug_logging<M: Fmi2Model>(
     let body = |inst: &mut Instance<M>| {
         // SAFETY: `categories` holds `n_categories` strings (contract).
         let Some(list) = (unsafe { slice_or_empty(categories, n_categories) }) else {
-            return inst.arg_error(f, format!("categories is NULL, nCategories = {n_categories}"));
+            return inst.arg_error(
+                f,
+                format!("categories is NULL, nCategories = {n_categories}"),
+            );
         };
         let mut names = Vec::with_capacity(list.len());
         for (i, p) in list.iter().enumerate() {
@@ -261,13 +264,21 @@ unsafe fn instantiate<M: Fmi2Model>(
     // SAFETY: non-NULL and, by the contract, a valid struct; it is copied.
     let callbacks: fmi2CallbackFunctions = unsafe { functions.read() };
     let error = |sink: &LogSink, message: String| {
-        sink.emit(Status::Error, LOG_STATUS_ERROR, &format!("{}: {message}", f.name()));
+        sink.emit(
+            Status::Error,
+            LOG_STATUS_ERROR,
+            &format!("{}: {message}", f.name()),
+        );
     };
 
     // SAFETY: NULL or a NUL-terminated string (contract).
     let name = unsafe { c_str(instance_name) }.filter(|n| !n.is_empty());
     let Some(name) = name else {
-        let anonymous = LogSink::new(callbacks.logger, callbacks.componentEnvironment, c"?".into());
+        let anonymous = LogSink::new(
+            callbacks.logger,
+            callbacks.componentEnvironment,
+            c"?".into(),
+        );
         error(&anonymous, "instanceName is NULL or empty".into());
         return null;
     };
@@ -283,7 +294,10 @@ unsafe fn instantiate<M: Fmi2Model>(
         } else {
             format!("unknown fmuType {fmu_type}")
         };
-        error(s, format!("{what} is not supported; this FMU is Co-Simulation only"));
+        error(
+            s,
+            format!("{what} is not supported; this FMU is Co-Simulation only"),
+        );
         return null;
     }
     // SAFETY: NULL or a NUL-terminated string (contract).
@@ -329,7 +343,11 @@ unsafe fn instantiate<M: Fmi2Model>(
         format!("{}: instanceName {:?}", f.name(), name.to_string_lossy())
     });
     let warn = |message: String| {
-        logger.log(Status::Warning, LOG_STATUS_WARNING, &format!("{}: {message}", f.name()));
+        logger.log(
+            Status::Warning,
+            LOG_STATUS_WARNING,
+            &format!("{}: {message}", f.name()),
+        );
     };
     // SAFETY: NULL or a NUL-terminated string (contract).
     let resource_dir = match unsafe { c_str(fmu_resource_location) }.map(|r| r.to_str()) {
@@ -339,7 +357,9 @@ unsafe fn instantiate<M: Fmi2Model>(
             None
         }
         Some(Ok(uri)) => decode_resource_location(uri).unwrap_or_else(|why| {
-            warn(format!("fmuResourceLocation not usable ({why}); no resource directory"));
+            warn(format!(
+                "fmuResourceLocation not usable ({why}); no resource directory"
+            ));
             None
         }),
     };
@@ -357,7 +377,9 @@ unsafe fn instantiate<M: Fmi2Model>(
         }
     };
     let inst = Instance::new(model, logger, truth(visible));
-    event(&inst, || format!("{}: instantiated {}", f.name(), M::MODEL_IDENTIFIER));
+    event(&inst, || {
+        format!("{}: instantiated {}", f.name(), M::MODEL_IDENTIFIER)
+    });
     Box::into_raw(Box::new(inst)) as fmi2Component
 }
 
@@ -411,7 +433,10 @@ pub unsafe fn fmi2_setup_experiment<M: Fmi2Model>(
             return inst.arg_error(f, format!("stopTime {t} is not finite"));
         }
         trace(inst, || {
-            format!("{}: tolerance {tolerance:?}, startTime {start_time}, stopTime {stop_time:?}", f.name())
+            format!(
+                "{}: tolerance {tolerance:?}, startTime {start_time}, stopTime {stop_time:?}",
+                f.name()
+            )
         });
         let r = inst
             .model
@@ -551,7 +576,17 @@ pub unsafe fn fmi2_get_integer<M: Fmi2Model>(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     // SAFETY: module contract.
-    unsafe { get_values::<M, i32, fmi2Integer>(c, Func::GetInteger, vr, nvr, value, M::get_integer, |v| v) }
+    unsafe {
+        get_values::<M, i32, fmi2Integer>(
+            c,
+            Func::GetInteger,
+            vr,
+            nvr,
+            value,
+            M::get_integer,
+            |v| v,
+        )
+    }
 }
 
 /// fmi2GetBoolean.
@@ -566,13 +601,21 @@ pub unsafe fn fmi2_get_boolean<M: Fmi2Model>(
 ) -> fmi2Status {
     // SAFETY: module contract.
     unsafe {
-        get_values::<M, bool, fmi2Boolean>(c, Func::GetBoolean, vr, nvr, value, M::get_boolean, |v| {
-            if v {
-                fmi2True
-            } else {
-                fmi2False
-            }
-        })
+        get_values::<M, bool, fmi2Boolean>(
+            c,
+            Func::GetBoolean,
+            vr,
+            nvr,
+            value,
+            M::get_boolean,
+            |v| {
+                if v {
+                    fmi2True
+                } else {
+                    fmi2False
+                }
+            },
+        )
     }
 }
 
@@ -601,7 +644,10 @@ pub unsafe fn fmi2_get_string<M: Fmi2Model>(
         for (i, r) in vrs.iter().enumerate() {
             let got = inst.model.get_string(r, phase).and_then(|s| {
                 CString::new(s).map_err(|_| {
-                    ModelError::error(LOG_STATUS_ERROR, format!("the value of {r} contains a NUL byte"))
+                    ModelError::error(
+                        LOG_STATUS_ERROR,
+                        format!("the value of {r} contains a NUL byte"),
+                    )
                 })
             });
             match got {
@@ -695,7 +741,9 @@ pub unsafe fn fmi2_set_integer<M: Fmi2Model>(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     // SAFETY: module contract.
-    unsafe { set_values::<M, fmi2Integer, i32>(c, Func::SetInteger, vr, nvr, value, Ok, M::set_integer) }
+    unsafe {
+        set_values::<M, fmi2Integer, i32>(c, Func::SetInteger, vr, nvr, value, Ok, M::set_integer)
+    }
 }
 
 /// fmi2SetBoolean.
@@ -741,9 +789,15 @@ pub unsafe fn fmi2_set_string<M: Fmi2Model>(
     };
     // SAFETY: module contract.
     unsafe {
-        set_values::<M, fmi2String, &str>(c, Func::SetString, vr, nvr, value, to_str, |m, r, v, p, l| {
-            m.set_string(r, v, p, l)
-        })
+        set_values::<M, fmi2String, &str>(
+            c,
+            Func::SetString,
+            vr,
+            nvr,
+            value,
+            to_str,
+            |m, r, v, p, l| m.set_string(r, v, p, l),
+        )
     }
 }
 
@@ -765,7 +819,12 @@ fn save<M: Fmi2Model>(inst: &Instance<M>) -> SavedState<M> {
 ///
 /// # Safety
 /// `slot` points to one readable and writable `fmi2FMUstate` (contract).
-unsafe fn store<M: Fmi2Model>(inst: &Instance<M>, f: Func, slot: *mut fmi2FMUstate, saved: SavedState<M>) -> Status {
+unsafe fn store<M: Fmi2Model>(
+    inst: &Instance<M>,
+    f: Func,
+    slot: *mut fmi2FMUstate,
+    saved: SavedState<M>,
+) -> Status {
     // SAFETY: forwarded from the caller.
     let Some(mut slot) = (unsafe { out_ref(slot) }) else {
         return inst.arg_error(f, "FMUstate is NULL");
@@ -790,7 +849,10 @@ unsafe fn store<M: Fmi2Model>(inst: &Instance<M>, f: Func, slot: *mut fmi2FMUsta
 ///
 /// # Safety
 /// See the module documentation.
-pub unsafe fn fmi2_get_fmu_state<M: Fmi2Model>(c: fmi2Component, fmu_state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn fmi2_get_fmu_state<M: Fmi2Model>(
+    c: fmi2Component,
+    fmu_state: *mut fmi2FMUstate,
+) -> fmi2Status {
     let f = Func::GetFMUstate;
     let body = |inst: &mut Instance<M>| {
         let saved = save(inst);
@@ -806,7 +868,10 @@ pub unsafe fn fmi2_get_fmu_state<M: Fmi2Model>(c: fmi2Component, fmu_state: *mut
 ///
 /// # Safety
 /// See the module documentation.
-pub unsafe fn fmi2_set_fmu_state<M: Fmi2Model>(c: fmi2Component, fmu_state: fmi2FMUstate) -> fmi2Status {
+pub unsafe fn fmi2_set_fmu_state<M: Fmi2Model>(
+    c: fmi2Component,
+    fmu_state: fmi2FMUstate,
+) -> fmi2Status {
     let f = Func::SetFMUstate;
     let body = |inst: &mut Instance<M>| {
         // SAFETY: NULL or one of this FMU's states (contract).
@@ -829,7 +894,10 @@ pub unsafe fn fmi2_set_fmu_state<M: Fmi2Model>(c: fmi2Component, fmu_state: fmi2
 ///
 /// # Safety
 /// See the module documentation.
-pub unsafe fn fmi2_free_fmu_state<M: Fmi2Model>(c: fmi2Component, fmu_state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn fmi2_free_fmu_state<M: Fmi2Model>(
+    c: fmi2Component,
+    fmu_state: *mut fmi2FMUstate,
+) -> fmi2Status {
     let f = Func::FreeFMUstate;
     let body = |inst: &mut Instance<M>| {
         // SAFETY: NULL or one in/out state pointer (contract).
@@ -884,7 +952,10 @@ pub unsafe fn fmi2_serialized_fmu_state_size<M: Fmi2Model>(
         let Some(mut out) = (unsafe { out_ref(size) }) else {
             return inst.arg_error(f, "size is NULL");
         };
-        out.set(0, serial::framed_len(M::serialize_state(&saved.model).len()));
+        out.set(
+            0,
+            serial::framed_len(M::serialize_state(&saved.model).len()),
+        );
         Status::Ok
     };
     // SAFETY: module contract.
@@ -959,8 +1030,11 @@ pub unsafe fn fmi2_de_serialize_fmu_state<M: Fmi2Model>(
             Ok(m) => m,
             Err(e) => {
                 // Nothing of the instance changed: always fmi2Error.
-                inst.logger
-                    .log(Status::Error, e.category, &format!("{}: {}", f.name(), e.message));
+                inst.logger.log(
+                    Status::Error,
+                    e.category,
+                    &format!("{}: {}", f.name(), e.message),
+                );
                 return Status::Error;
             }
         };
@@ -993,7 +1067,10 @@ pub unsafe fn fmi2_get_directional_derivative<M: Fmi2Model>(
 ) -> fmi2Status {
     let f = Func::GetDirectionalDerivative;
     let body = |inst: &mut Instance<M>| {
-        inst.arg_error(f, "not provided by this FMU (providesDirectionalDerivative=\"false\")")
+        inst.arg_error(
+            f,
+            "not provided by this FMU (providesDirectionalDerivative=\"false\")",
+        )
     };
     // SAFETY: module contract.
     unsafe { guarded::<M>(c, f, body) }
@@ -1030,9 +1107,12 @@ pub unsafe fn fmi2_set_real_input_derivatives<M: Fmi2Model>(
         let phase = inst.phase_now();
         let mut status = Status::Ok;
         for i in 0..nvr {
-            let r = inst
-                .model
-                .set_real_input_derivative(vrs.get(i), orders.get(i), values.get(i), phase);
+            let r = inst.model.set_real_input_derivative(
+                vrs.get(i),
+                orders.get(i),
+                values.get(i),
+                phase,
+            );
             if let Err(e) = r {
                 status = status.max(inst.value_error(f, &e, false));
                 if Instance::<M>::stops(status) {
@@ -1072,7 +1152,10 @@ pub unsafe fn fmi2_get_real_output_derivatives<M: Fmi2Model>(
         };
         let mut status = Status::Ok;
         for i in 0..nvr {
-            match inst.model.get_real_output_derivative(vrs.get(i), orders.get(i)) {
+            match inst
+                .model
+                .get_real_output_derivative(vrs.get(i), orders.get(i))
+            {
                 Ok(v) => out.set(i, v),
                 Err(e) => {
                     status = status.max(inst.value_error(f, &e, false));
@@ -1104,7 +1187,10 @@ pub unsafe fn fmi2_do_step<M: Fmi2Model>(
     let (t, h) = (current_communication_point, communication_step_size);
     let body = |inst: &mut Instance<M>| {
         if !(h.is_finite() && h > 0.0) {
-            return inst.arg_error(f, format!("communicationStepSize {h} is not finite and > 0"));
+            return inst.arg_error(
+                f,
+                format!("communicationStepSize {h} is not finite and > 0"),
+            );
         }
         if !t.is_finite() {
             return inst.arg_error(f, format!("currentCommunicationPoint {t} is not finite"));

@@ -263,7 +263,12 @@ mod tests {
             GetStringStatus,
         ];
         for f in all {
-            assert_eq!(f.allows(LayerState::Fatal), f == FreeInstance, "{}", f.name());
+            assert_eq!(
+                f.allows(LayerState::Fatal),
+                f == FreeInstance,
+                "{}",
+                f.name()
+            );
         }
     }
 
@@ -284,7 +289,14 @@ mod tests {
         ] {
             assert!(f.allows(LayerState::Error), "{}", f.name());
         }
-        for f in [DoStep, SetReal, SetInteger, Terminate, ExitInitializationMode, GetStatus] {
+        for f in [
+            DoStep,
+            SetReal,
+            SetInteger,
+            Terminate,
+            ExitInitializationMode,
+            GetStatus,
+        ] {
             assert!(!f.allows(LayerState::Error), "{}", f.name());
         }
     }

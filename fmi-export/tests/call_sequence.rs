@@ -12,7 +12,8 @@ fn assert_illegal(inst: &Inst, func: &str, state: &str) {
     assert_eq!(last.status, fmi2Error);
     assert_eq!(last.category, "logStatusError");
     assert!(
-        last.text().starts_with(&format!("{func}: illegal call sequence (state {state})")),
+        last.text()
+            .starts_with(&format!("{func}: illegal call sequence (state {state})")),
         "{last:?}"
     );
 }
@@ -48,7 +49,11 @@ fn illegal_calls_return_error_and_change_nothing() {
     assert_illegal(&inst, "fmi2EnterInitializationMode", "InitializationMode");
     assert_eq!(inst.terminate(), fmi2Error);
     assert_illegal(&inst, "fmi2Terminate", "InitializationMode");
-    assert_eq!(inst.get_reals(&[X]).0, fmi2OK, "getters are allowed from here on");
+    assert_eq!(
+        inst.get_reals(&[X]).0,
+        fmi2OK,
+        "getters are allowed from here on"
+    );
 
     // StepComplete.
     assert_eq!(inst.exit_init(), fmi2OK);
@@ -61,7 +66,11 @@ fn illegal_calls_return_error_and_change_nothing() {
     assert_eq!(inst.cancel_step(), fmi2Error);
     assert_illegal(&inst, "fmi2CancelStep", "StepComplete");
     assert!(inst.logged("no step is ever in progress"));
-    assert_eq!(inst.step(0.0, 0.1), fmi2OK, "still StepComplete after all that");
+    assert_eq!(
+        inst.step(0.0, 0.1),
+        fmi2OK,
+        "still StepComplete after all that"
+    );
 
     // Terminated.
     assert_eq!(inst.terminate(), fmi2OK);
@@ -74,7 +83,11 @@ fn illegal_calls_return_error_and_change_nothing() {
     assert_eq!(inst.terminate(), fmi2Error);
     assert_illegal(&inst, "fmi2Terminate", "Terminated");
     assert_eq!(inst.boolean_status(fmi2Terminated), (fmi2OK, fmi2False));
-    assert_eq!(inst.get_state(&mut st), fmi2OK, "FMU states are allowed here");
+    assert_eq!(
+        inst.get_state(&mut st),
+        fmi2OK,
+        "FMU states are allowed here"
+    );
     assert_eq!(inst.free_state(&mut st), fmi2OK);
     assert_eq!(inst.reset(), fmi2OK);
     assert_eq!(inst.setup(0.0), fmi2OK, "back in Instantiated");
@@ -83,11 +96,20 @@ fn illegal_calls_return_error_and_change_nothing() {
 #[test]
 fn instantiate_refusals() {
     let fmu = Fmu::load();
-    let bad_guid = fmu.instantiate_with(Some("g"), fmi2CoSimulation, Some("{not-the-guid}"), None, false);
+    let bad_guid = fmu.instantiate_with(
+        Some("g"),
+        fmi2CoSimulation,
+        Some("{not-the-guid}"),
+        None,
+        false,
+    );
     assert!(bad_guid.c.is_null());
     let r = bad_guid.records();
     assert_eq!(r.len(), 1);
-    assert_eq!((r[0].status, r[0].category.as_str(), r[0].instance.as_str()), (fmi2Error, "logStatusError", "g"));
+    assert_eq!(
+        (r[0].status, r[0].category.as_str(), r[0].instance.as_str()),
+        (fmi2Error, "logStatusError", "g")
+    );
     assert!(r[0].text().contains("GUID mismatch"), "{r:?}");
 
     let me = fmu.instantiate_with(Some("me"), fmi2ModelExchange, Some(GUID), None, false);
@@ -109,14 +131,23 @@ fn instantiate_refusals() {
         assert!(r[0].text().contains("instanceName is NULL or empty"));
     }
 
-    let refused = fmu.instantiate_with(Some("refuse me"), fmi2CoSimulation, Some(GUID), None, false);
+    let refused =
+        fmu.instantiate_with(Some("refuse me"), fmi2CoSimulation, Some(GUID), None, false);
     assert!(refused.c.is_null());
     assert!(refused.logged("fmi2Instantiate: this instance name is refused"));
 
     let guid = std::ffi::CString::new(GUID).unwrap();
     // SAFETY: NULL callbacks are checked by the layer.
     let c = unsafe {
-        (fmu.instantiate)(c"x".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0)
+        (fmu.instantiate)(
+            c"x".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0,
+        )
     };
     assert!(c.is_null());
 }
@@ -155,7 +186,15 @@ fn null_component_is_an_error_everywhere() {
             (fmu.serialized_fmu_state_size)(n, st, &mut size),
             (fmu.serialize_fmu_state)(n, st, std::ptr::null_mut(), 0),
             (fmu.de_serialize_fmu_state)(n, std::ptr::null(), 0, &mut st),
-            (fmu.get_directional_derivative)(n, vr.as_ptr(), 1, vr.as_ptr(), 1, r.as_ptr(), r.as_mut_ptr()),
+            (fmu.get_directional_derivative)(
+                n,
+                vr.as_ptr(),
+                1,
+                vr.as_ptr(),
+                1,
+                r.as_ptr(),
+                r.as_mut_ptr(),
+            ),
             (fmu.set_real_input_derivatives)(n, vr.as_ptr(), 1, i.as_ptr(), r.as_ptr()),
             (fmu.get_real_output_derivatives)(n, vr.as_ptr(), 1, i.as_ptr(), r.as_mut_ptr()),
             (fmu.do_step)(n, 0.0, 0.1, 0),
@@ -185,28 +224,72 @@ fn null_arrays_and_bad_arguments() {
     // SAFETY: each NULL is paired with a non-zero length, which the layer
     // refuses before reading; other arrays have one element.
     unsafe {
-        assert_eq!((fmu.get_real)(c, std::ptr::null(), 1, v.as_mut_ptr()), fmi2Error);
+        assert_eq!(
+            (fmu.get_real)(c, std::ptr::null(), 1, v.as_mut_ptr()),
+            fmi2Error
+        );
         assert!(inst.logged("fmi2GetReal: vr[] or value[] is NULL, nvr = 1"));
-        assert_eq!((fmu.get_real)(c, vr.as_ptr(), 1, std::ptr::null_mut()), fmi2Error);
-        assert_eq!((fmu.set_real)(c, vr.as_ptr(), 1, std::ptr::null()), fmi2Error);
-        assert_eq!((fmu.get_string)(c, vr.as_ptr(), 1, std::ptr::null_mut()), fmi2Error);
-        assert_eq!((fmu.set_string)(c, [LABEL].as_ptr(), 1, null_string.as_ptr()), fmi2Error);
+        assert_eq!(
+            (fmu.get_real)(c, vr.as_ptr(), 1, std::ptr::null_mut()),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.set_real)(c, vr.as_ptr(), 1, std::ptr::null()),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.get_string)(c, vr.as_ptr(), 1, std::ptr::null_mut()),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.set_string)(c, [LABEL].as_ptr(), 1, null_string.as_ptr()),
+            fmi2Error
+        );
         assert!(inst.logged("fmi2SetString: value[0] is NULL"));
-        assert_eq!((fmu.set_string)(c, [LABEL].as_ptr(), 1, not_utf8.as_ptr()), fmi2Error);
+        assert_eq!(
+            (fmu.set_string)(c, [LABEL].as_ptr(), 1, not_utf8.as_ptr()),
+            fmi2Error
+        );
         assert!(inst.logged("fmi2SetString: value[0] is not UTF-8"));
-        assert_eq!((fmu.set_debug_logging)(c, 1, 2, std::ptr::null()), fmi2Error);
-        assert_eq!((fmu.set_debug_logging)(c, 1, 1, null_string.as_ptr()), fmi2Error);
+        assert_eq!(
+            (fmu.set_debug_logging)(c, 1, 2, std::ptr::null()),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.set_debug_logging)(c, 1, 1, null_string.as_ptr()),
+            fmi2Error
+        );
         assert!(inst.logged("categories[0] is NULL"));
         assert_eq!((fmu.get_fmu_state)(c, std::ptr::null_mut()), fmi2Error);
         assert_eq!((fmu.set_fmu_state)(c, std::ptr::null_mut()), fmi2Error);
-        assert_eq!((fmu.free_fmu_state)(c, std::ptr::null_mut()), fmi2OK, "like free(NULL)");
-        assert_eq!((fmu.setup_experiment)(c, 0, 0.0, f64::NAN, 0, 0.0), fmi2Error);
+        assert_eq!(
+            (fmu.free_fmu_state)(c, std::ptr::null_mut()),
+            fmi2OK,
+            "like free(NULL)"
+        );
+        assert_eq!(
+            (fmu.setup_experiment)(c, 0, 0.0, f64::NAN, 0, 0.0),
+            fmi2Error
+        );
     }
     // Step sizes and communication points.
-    for (t, h) in [(0.0, f64::NAN), (0.0, 0.0), (0.0, -0.1), (0.0, f64::INFINITY), (f64::NAN, 0.1), (f64::INFINITY, 0.1)] {
+    for (t, h) in [
+        (0.0, f64::NAN),
+        (0.0, 0.0),
+        (0.0, -0.1),
+        (0.0, f64::INFINITY),
+        (f64::NAN, 0.1),
+        (f64::INFINITY, 0.1),
+    ] {
         inst.clear_log();
         assert_eq!(inst.step(t, h), fmi2Error, "t = {t}, h = {h}");
-        assert!(inst.records().iter().any(|r| r.text().contains("fmi2DoStep: c")), "{:?}", inst.records());
+        assert!(
+            inst.records()
+                .iter()
+                .any(|r| r.text().contains("fmi2DoStep: c")),
+            "{:?}",
+            inst.records()
+        );
     }
     // None of that changed the state.
     assert_eq!(inst.step(0.0, 0.1), fmi2OK);
@@ -250,7 +333,11 @@ fn model_errors_escalate() {
     assert!(inst.logged("fmi2ExitInitializationMode: tau = -1 must be > 0"));
     assert_eq!(inst.exit_init(), fmi2Error);
     assert_illegal(&inst, "fmi2ExitInitializationMode", "Error");
-    assert_eq!(inst.get_reals(&[TAU]), (fmi2OK, vec![-1.0]), "getters work in Error");
+    assert_eq!(
+        inst.get_reals(&[TAU]),
+        (fmi2OK, vec![-1.0]),
+        "getters work in Error"
+    );
     assert_eq!(inst.set_debug_logging(true, &[]), fmi2OK);
     assert_eq!(inst.reset(), fmi2OK);
     inst.init(0.0, 1.0, 0.0);
@@ -309,8 +396,16 @@ fn a_panicking_model_becomes_fatal() {
     assert_eq!(inst.set_integers(&[MODE], &[666]), fmi2Fatal);
     let r = inst.records();
     let fatal = r.last().expect("logged");
-    assert_eq!((fatal.status, fatal.category.as_str()), (fmi2Fatal, "logStatusFatal"));
-    assert!(fatal.text().contains("fmi2SetInteger: panic: mode 666 requested"), "{fatal:?}");
+    assert_eq!(
+        (fatal.status, fatal.category.as_str()),
+        (fmi2Fatal, "logStatusFatal")
+    );
+    assert!(
+        fatal
+            .text()
+            .contains("fmi2SetInteger: panic: mode 666 requested"),
+        "{fatal:?}"
+    );
 
     let mut st: fmi2FMUstate = std::ptr::null_mut();
     assert_eq!(inst.step(0.1, 0.1), fmi2Error);

@@ -35,7 +35,11 @@ fn get_set_state_rewinds_exactly() {
 
     assert_eq!(inst.free_state(&mut st), fmi2OK);
     assert!(st.is_null());
-    assert_eq!(inst.free_state(&mut st), fmi2OK, "*FMUstate == NULL is fine");
+    assert_eq!(
+        inst.free_state(&mut st),
+        fmi2OK,
+        "*FMUstate == NULL is fine"
+    );
 }
 
 #[test]
@@ -62,7 +66,11 @@ fn set_state_restores_the_state_machine() {
     assert_eq!(inst.get_state(&mut fresh), fmi2OK);
     inst.init(0.0, 1.0, 0.0);
     assert_eq!(inst.set_state(fresh), fmi2OK);
-    assert_eq!(inst.step(0.0, 0.1), fmi2Error, "Instantiated again: no stepping");
+    assert_eq!(
+        inst.step(0.0, 0.1),
+        fmi2Error,
+        "Instantiated again: no stepping"
+    );
     assert_eq!(inst.setup(0.0), fmi2OK);
     assert_eq!(inst.free_state(&mut st), fmi2OK);
     assert_eq!(inst.free_state(&mut fresh), fmi2OK);
@@ -86,7 +94,12 @@ fn serialize_free_deserialize_into_a_new_instance() {
 
     let b = fmu.instantiate("restored");
     let mut restored: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(b.deserialize(&blob, &mut restored), fmi2OK, "{:?}", b.records());
+    assert_eq!(
+        b.deserialize(&blob, &mut restored),
+        fmi2OK,
+        "{:?}",
+        b.records()
+    );
     assert!(!restored.is_null());
     // b is in Instantiated; the state brings it to StepComplete at t = 7 H.
     assert_eq!(b.set_state(restored), fmi2OK);
@@ -112,24 +125,52 @@ fn wrong_sizes_and_corrupted_blobs_are_rejected() {
     let mut large = vec![0u8; blob.len() + 1];
     // SAFETY: buffers of the stated sizes; NULL is refused.
     unsafe {
-        assert_eq!((fmu.serialize_fmu_state)(inst.c, st, small.as_mut_ptr() as *mut fmi2Byte, small.len()), fmi2Error);
-        assert_eq!((fmu.serialize_fmu_state)(inst.c, st, large.as_mut_ptr() as *mut fmi2Byte, large.len()), fmi2Error);
-        assert_eq!((fmu.serialize_fmu_state)(inst.c, st, std::ptr::null_mut(), blob.len()), fmi2Error);
+        assert_eq!(
+            (fmu.serialize_fmu_state)(inst.c, st, small.as_mut_ptr() as *mut fmi2Byte, small.len()),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.serialize_fmu_state)(inst.c, st, large.as_mut_ptr() as *mut fmi2Byte, large.len()),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.serialize_fmu_state)(inst.c, st, std::ptr::null_mut(), blob.len()),
+            fmi2Error
+        );
         let mut size = 0;
-        assert_eq!((fmu.serialized_fmu_state_size)(inst.c, std::ptr::null_mut(), &mut size), fmi2Error);
-        assert_eq!((fmu.serialized_fmu_state_size)(inst.c, st, std::ptr::null_mut()), fmi2Error);
-        assert_eq!((fmu.serialized_fmu_state_size)(inst.c, st, &mut size), fmi2OK);
+        assert_eq!(
+            (fmu.serialized_fmu_state_size)(inst.c, std::ptr::null_mut(), &mut size),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.serialized_fmu_state_size)(inst.c, st, std::ptr::null_mut()),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.serialized_fmu_state_size)(inst.c, st, &mut size),
+            fmi2OK
+        );
         assert_eq!(size, blob.len());
     }
-    assert!(inst.logged(&format!("size {} is not the serialized size {}", blob.len() - 1, blob.len())));
+    assert!(inst.logged(&format!(
+        "size {} is not the serialized size {}",
+        blob.len() - 1,
+        blob.len()
+    )));
 
     let payload = &blob[serial::HEADER_LEN..blob.len() - serial::TRAILER_LEN];
     let mut bad: Vec<(&str, Vec<u8>)> = vec![
         ("empty", Vec::new()),
         ("truncated", blob[..blob.len() - 1].to_vec()),
         ("header only", blob[..serial::HEADER_LEN].to_vec()),
-        ("foreign GUID", serial::frame("{another-fmu}", 3, 3, payload)),
-        ("wrong payload length for the model", serial::frame(GUID, 3, 3, &payload[1..])),
+        (
+            "foreign GUID",
+            serial::frame("{another-fmu}", 3, 3, payload),
+        ),
+        (
+            "wrong payload length for the model",
+            serial::frame(GUID, 3, 3, &payload[1..]),
+        ),
         ("invalid layer state", serial::frame(GUID, 8, 3, payload)),
         ("invalid phase", serial::frame(GUID, 3, 9, payload)),
     ];
@@ -163,9 +204,17 @@ fn wrong_sizes_and_corrupted_blobs_are_rejected() {
     let mut out: fmi2FMUstate = std::ptr::null_mut();
     // SAFETY: NULL buffers and out-pointers are refused.
     unsafe {
-        assert_eq!((fmu.de_serialize_fmu_state)(inst.c, std::ptr::null(), blob.len(), &mut out), fmi2Error);
         assert_eq!(
-            (fmu.de_serialize_fmu_state)(inst.c, blob.as_ptr() as *const fmi2Byte, blob.len(), std::ptr::null_mut()),
+            (fmu.de_serialize_fmu_state)(inst.c, std::ptr::null(), blob.len(), &mut out),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.de_serialize_fmu_state)(
+                inst.c,
+                blob.as_ptr() as *const fmi2Byte,
+                blob.len(),
+                std::ptr::null_mut()
+            ),
             fmi2Error
         );
     }

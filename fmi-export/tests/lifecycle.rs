@@ -43,7 +43,10 @@ fn integer_boolean_string_variables() {
     assert_eq!(inst.set_booleans(&[FLAG], &[fmi2True]), fmi2OK);
     assert_eq!(inst.enter_init(), fmi2OK);
     assert_eq!(inst.exit_init(), fmi2OK);
-    assert_eq!(inst.get_strings(&[LABEL, LABEL]), (fmi2OK, vec!["héllo %d #r1#".to_owned(); 2]));
+    assert_eq!(
+        inst.get_strings(&[LABEL, LABEL]),
+        (fmi2OK, vec!["héllo %d #r1#".to_owned(); 2])
+    );
     assert_eq!(inst.get_booleans(&[FLAG]), (fmi2OK, vec![fmi2True]));
     // Any non-zero C int is true.
     assert_eq!(inst.set_booleans(&[FLAG], &[7]), fmi2OK);
@@ -54,9 +57,18 @@ fn integer_boolean_string_variables() {
     // Zero-length calls with NULL arrays are fine.
     // SAFETY: nvr = 0, so the NULL arrays are never read or written.
     unsafe {
-        assert_eq!((fmu.get_real)(inst.c, std::ptr::null(), 0, std::ptr::null_mut()), fmi2OK);
-        assert_eq!((fmu.set_integer)(inst.c, std::ptr::null(), 0, std::ptr::null()), fmi2OK);
-        assert_eq!((fmu.get_string)(inst.c, std::ptr::null(), 0, std::ptr::null_mut()), fmi2OK);
+        assert_eq!(
+            (fmu.get_real)(inst.c, std::ptr::null(), 0, std::ptr::null_mut()),
+            fmi2OK
+        );
+        assert_eq!(
+            (fmu.set_integer)(inst.c, std::ptr::null(), 0, std::ptr::null()),
+            fmi2OK
+        );
+        assert_eq!(
+            (fmu.get_string)(inst.c, std::ptr::null(), 0, std::ptr::null_mut()),
+            fmi2OK
+        );
     }
 }
 
@@ -69,14 +81,47 @@ fn input_and_output_derivatives() {
     let mut dx = [f64::NAN];
     // SAFETY: one-element arrays.
     unsafe {
-        assert_eq!((fmu.get_real_output_derivatives)(inst.c, [X].as_ptr(), 1, [1].as_ptr(), dx.as_mut_ptr()), fmi2OK);
+        assert_eq!(
+            (fmu.get_real_output_derivatives)(
+                inst.c,
+                [X].as_ptr(),
+                1,
+                [1].as_ptr(),
+                dx.as_mut_ptr()
+            ),
+            fmi2OK
+        );
         assert_eq!(dx[0], 0.5);
-        assert_eq!((fmu.get_real_output_derivatives)(inst.c, [X].as_ptr(), 1, [2].as_ptr(), dx.as_mut_ptr()), fmi2Error);
-        assert_eq!((fmu.set_real_input_derivatives)(inst.c, [U].as_ptr(), 1, [1].as_ptr(), [10.0].as_ptr()), fmi2OK);
-        assert_eq!((fmu.set_real_input_derivatives)(inst.c, [X].as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr()), fmi2Error);
+        assert_eq!(
+            (fmu.get_real_output_derivatives)(
+                inst.c,
+                [X].as_ptr(),
+                1,
+                [2].as_ptr(),
+                dx.as_mut_ptr()
+            ),
+            fmi2Error
+        );
+        assert_eq!(
+            (fmu.set_real_input_derivatives)(
+                inst.c,
+                [U].as_ptr(),
+                1,
+                [1].as_ptr(),
+                [10.0].as_ptr()
+            ),
+            fmi2OK
+        );
+        assert_eq!(
+            (fmu.set_real_input_derivatives)(inst.c, [X].as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr()),
+            fmi2Error
+        );
     }
     assert_eq!(inst.step(0.0, 0.1), fmi2OK);
-    assert!((inst.real(U) - 2.0).abs() < 1e-12, "u ramps with du/dt = 10");
+    assert!(
+        (inst.real(U) - 2.0).abs() < 1e-12,
+        "u ramps with du/dt = 10"
+    );
     // SAFETY: one-element arrays.
     let s = unsafe {
         (fmu.get_directional_derivative)(
@@ -106,12 +151,27 @@ fn status_getters() {
     let mut s = std::ptr::null();
     // SAFETY: valid out-pointers.
     unsafe {
-        assert_eq!((fmu.get_status)(inst.c, fmi2DoStepStatus, &mut st), fmi2Discard);
-        assert_eq!((fmu.get_status)(inst.c, fmi2PendingStatus, &mut st), fmi2Discard);
-        assert_eq!((fmu.get_integer_status)(inst.c, fmi2LastSuccessfulTime, &mut i), fmi2Discard);
-        assert_eq!((fmu.get_string_status)(inst.c, fmi2PendingStatus, &mut s), fmi2Discard);
+        assert_eq!(
+            (fmu.get_status)(inst.c, fmi2DoStepStatus, &mut st),
+            fmi2Discard
+        );
+        assert_eq!(
+            (fmu.get_status)(inst.c, fmi2PendingStatus, &mut st),
+            fmi2Discard
+        );
+        assert_eq!(
+            (fmu.get_integer_status)(inst.c, fmi2LastSuccessfulTime, &mut i),
+            fmi2Discard
+        );
+        assert_eq!(
+            (fmu.get_string_status)(inst.c, fmi2PendingStatus, &mut s),
+            fmi2Discard
+        );
         assert_eq!((fmu.get_status)(inst.c, 42, &mut st), fmi2Error);
-        assert_eq!((fmu.get_real_status)(inst.c, fmi2LastSuccessfulTime, std::ptr::null_mut()), fmi2Error);
+        assert_eq!(
+            (fmu.get_real_status)(inst.c, fmi2LastSuccessfulTime, std::ptr::null_mut()),
+            fmi2Error
+        );
     }
     assert!(inst.logged("fmi2GetStatus(fmi2DoStepStatus): no asynchronous step is pending"));
     assert!(inst.logged("unknown fmi2StatusKind 42"));
@@ -134,7 +194,11 @@ fn reset_and_rerun_is_bit_identical() {
     // Reset is also allowed after fmi2Terminate.
     assert_eq!(inst.terminate(), fmi2OK);
     assert_eq!(inst.reset(), fmi2OK);
-    assert_eq!(inst.get_integers(&[STEPS]).0, fmi2Error, "no getters in Instantiated");
+    assert_eq!(
+        inst.get_integers(&[STEPS]).0,
+        fmi2Error,
+        "no getters in Instantiated"
+    );
     inst.init(0.0, 0.7, 0.25);
     assert_eq!(inst.get_integers(&[STEPS]), (fmi2OK, vec![0]));
 }
@@ -192,7 +256,13 @@ fn instances_in_two_threads() {
 fn a_thousand_instantiate_free_cycles() {
     let fmu = Fmu::load();
     for i in 0..1000 {
-        let mut inst = fmu.instantiate_with(Some(&format!("cycle{i}")), fmi2CoSimulation, Some(GUID), None, i % 2 == 0);
+        let mut inst = fmu.instantiate_with(
+            Some(&format!("cycle{i}")),
+            fmi2CoSimulation,
+            Some(GUID),
+            None,
+            i % 2 == 0,
+        );
         assert!(!inst.c.is_null());
         if i % 10 == 0 {
             inst.init(0.0, 1.0, 0.0);
@@ -217,10 +287,24 @@ fn resource_location_reaches_the_model() {
         true,
     );
     assert!(!inst.c.is_null());
-    assert!(inst.logged(r#"resources at Some("/tmp/my fmu/resources")"#), "{:?}", inst.records());
-    let inst = fmu.instantiate_with(Some("res"), fmi2CoSimulation, Some(GUID), Some("http://example.org/r"), true);
+    assert!(
+        inst.logged(r#"resources at Some("/tmp/my fmu/resources")"#),
+        "{:?}",
+        inst.records()
+    );
+    let inst = fmu.instantiate_with(
+        Some("res"),
+        fmi2CoSimulation,
+        Some(GUID),
+        Some("http://example.org/r"),
+        true,
+    );
     assert!(!inst.c.is_null(), "an unusable location is only a warning");
-    let w = inst.records().into_iter().find(|r| r.status == fmi2Warning).expect("a warning");
+    let w = inst
+        .records()
+        .into_iter()
+        .find(|r| r.status == fmi2Warning)
+        .expect("a warning");
     assert_eq!(w.category, "logStatusWarning");
     assert!(w.text().contains("unsupported URI scheme"));
     assert!(inst.logged("resources at None"));
@@ -237,7 +321,11 @@ fn logging_filters_and_escaping() {
     assert_eq!(inst.set_debug_logging(true, &[]), fmi2OK);
     assert_eq!(inst.step(0.1, 0.1), fmi2OK);
     let r = inst.records();
-    assert!(r.iter().any(|r| r.category == "logAll" && r.text().contains("fmi2DoStep: t = 0.1")), "{r:?}");
+    assert!(
+        r.iter()
+            .any(|r| r.category == "logAll" && r.text().contains("fmi2DoStep: t = 0.1")),
+        "{r:?}"
+    );
     assert!(r.iter().all(|r| r.instance == "log" && r.status == fmi2OK));
 
     inst.clear_log();
@@ -245,7 +333,10 @@ fn logging_filters_and_escaping() {
     assert_eq!(inst.step(0.2, 0.1), fmi2OK);
     assert!(inst.records().is_empty(), "logAll is off now");
     assert_eq!(inst.terminate(), fmi2OK);
-    assert!(inst.records().iter().any(|r| r.category == "logEvents" && r.text() == "fmi2Terminate"));
+    assert!(inst
+        .records()
+        .iter()
+        .any(|r| r.category == "logEvents" && r.text() == "fmi2Terminate"));
     assert_eq!(inst.reset(), fmi2OK);
     inst.init(0.0, 1.0, 0.0);
 
@@ -254,7 +345,11 @@ fn logging_filters_and_escaping() {
     assert_eq!(inst.set_debug_logging(true, &["logCounter"]), fmi2OK);
     assert_eq!(inst.set_integers(&[MODE], &[3]), fmi2OK);
     assert_eq!(inst.step(0.0, 0.1), fmi2Warning);
-    let w = inst.records().into_iter().find(|r| r.status == fmi2Warning).expect("warning logged");
+    let w = inst
+        .records()
+        .into_iter()
+        .find(|r| r.status == fmi2Warning)
+        .expect("warning logged");
     assert_eq!(w.category, "logCounter");
     assert_eq!(w.raw, "100%% sure about ##r1##");
     assert_eq!(w.text(), "100% sure about #r1#");
@@ -265,12 +360,20 @@ fn logging_filters_and_escaping() {
     assert_eq!(inst.set_reals(&[99], &[1.0]), fmi2Error);
     let e = inst.records();
     assert_eq!(e.len(), 1, "{e:?}");
-    assert_eq!((e[0].status, e[0].category.as_str()), (fmi2Error, "logCounter"));
-    assert!(e[0].text().contains("fmi2SetReal: no Real variable with value reference 99"));
+    assert_eq!(
+        (e[0].status, e[0].category.as_str()),
+        (fmi2Error, "logCounter")
+    );
+    assert!(e[0]
+        .text()
+        .contains("fmi2SetReal: no Real variable with value reference 99"));
 
     // Unknown categories are refused and change nothing.
     inst.clear_log();
-    assert_eq!(inst.set_debug_logging(true, &["logAll", "logNoSuchThing"]), fmi2Error);
+    assert_eq!(
+        inst.set_debug_logging(true, &["logAll", "logNoSuchThing"]),
+        fmi2Error
+    );
     assert!(inst.logged("unknown log category \"logNoSuchThing\""));
     inst.clear_log();
     assert_eq!(inst.step(0.1, 0.1), fmi2OK);
@@ -278,7 +381,11 @@ fn logging_filters_and_escaping() {
 
     // loggingOn at instantiation enables everything.
     let on = fmu.instantiate_with(Some("on"), fmi2CoSimulation, Some(GUID), None, true);
-    assert!(on.records().iter().any(|r| r.category == "logEvents"), "{:?}", on.records());
+    assert!(
+        on.records().iter().any(|r| r.category == "logEvents"),
+        "{:?}",
+        on.records()
+    );
 }
 
 #[test]
@@ -295,16 +402,36 @@ fn a_null_logger_is_allowed() {
     };
     // SAFETY: valid strings and callbacks; the component is freed once.
     unsafe {
-        let c = (fmu.instantiate)(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 1);
+        let c = (fmu.instantiate)(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            0,
+            1,
+        );
         assert!(!c.is_null());
-        assert_eq!((fmu.do_step)(c, 0.0, 0.1, 0), fmi2Error, "illegal, logged nowhere");
+        assert_eq!(
+            (fmu.do_step)(c, 0.0, 0.1, 0),
+            fmi2Error,
+            "illegal, logged nowhere"
+        );
         assert_eq!((fmu.set_debug_logging)(c, 1, 0, std::ptr::null()), fmi2OK);
         assert_eq!((fmu.enter_initialization_mode)(c), fmi2OK);
         assert_eq!((fmu.exit_initialization_mode)(c), fmi2OK);
         assert_eq!((fmu.do_step)(c, 0.0, 0.1, 0), fmi2OK);
         (fmu.free_instance)(c);
         // Bad GUID without a logger: NULL, nothing to log to.
-        let bad = (fmu.instantiate)(name.as_ptr(), fmi2CoSimulation, c"{x}".as_ptr(), std::ptr::null(), &callbacks, 0, 1);
+        let bad = (fmu.instantiate)(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            c"{x}".as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            0,
+            1,
+        );
         assert!(bad.is_null());
     }
 }

@@ -81,9 +81,16 @@ unsafe extern "C" fn collect(
     }
 }
 
-type Fixed = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
-type Variadic =
-    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+type Fixed =
+    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
+type Variadic = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
 
 /// The collecting logger as an `fmi2CallbackLogger` (see the module docs).
 pub fn collecting_logger() -> fmi2CallbackLogger {
@@ -236,7 +243,11 @@ impl Fmu {
 
     pub fn instantiate(&self, name: &str) -> Inst<'_> {
         let inst = self.instantiate_with(Some(name), fmi2CoSimulation, Some(GUID), None, false);
-        assert!(!inst.c.is_null(), "instantiate failed: {:?}", inst.records());
+        assert!(
+            !inst.c.is_null(),
+            "instantiate failed: {:?}",
+            inst.records()
+        );
         inst
     }
 
@@ -319,9 +330,16 @@ impl Inst<'_> {
     }
 
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> fmi2Status {
-        let owned: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap()).collect();
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap())
+            .collect();
         let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        let p = if ptrs.is_empty() { std::ptr::null() } else { ptrs.as_ptr() };
+        let p = if ptrs.is_empty() {
+            std::ptr::null()
+        } else {
+            ptrs.as_ptr()
+        };
         // SAFETY: see the impl comment.
         unsafe { (self.fmu.set_debug_logging)(self.c, on as fmi2Boolean, ptrs.len(), p) }
     }
@@ -399,13 +417,25 @@ impl Inst<'_> {
                 return (s, Vec::new());
             }
             let mut buf = vec![0u8; size];
-            let s = (self.fmu.serialize_fmu_state)(self.c, state, buf.as_mut_ptr() as *mut fmi2Byte, size);
+            let s = (self.fmu.serialize_fmu_state)(
+                self.c,
+                state,
+                buf.as_mut_ptr() as *mut fmi2Byte,
+                size,
+            );
             (s, buf)
         }
     }
     pub fn deserialize(&self, blob: &[u8], state: &mut fmi2FMUstate) -> fmi2Status {
         // SAFETY: see the impl comment.
-        unsafe { (self.fmu.de_serialize_fmu_state)(self.c, blob.as_ptr() as *const fmi2Byte, blob.len(), state) }
+        unsafe {
+            (self.fmu.de_serialize_fmu_state)(
+                self.c,
+                blob.as_ptr() as *const fmi2Byte,
+                blob.len(),
+                state,
+            )
+        }
     }
 
     pub fn real_status(&self, kind: fmi2StatusKind) -> (fmi2Status, f64) {
