@@ -9,7 +9,8 @@ use crate::ffi::{
 };
 use crate::model::{Log, Status};
 
-/// Category of the layer's call trace (every call, when enabled).
+/// Category of the layer's call trace (fmi2Instantiate, fmi2SetupExperiment
+/// and fmi2DoStep with their arguments).
 pub const LOG_ALL: &str = "logAll";
 /// Category of the layer's life-cycle messages (instantiate, modes, reset).
 pub const LOG_EVENTS: &str = "logEvents";

@@ -1,6 +1,8 @@
 //! A minimal FMI 2.0 importer for the integration tests: loads the counter
 //! example (target/<profile>/examples/libcounter.so, built by `cargo test`
 //! before the tests run) with libloading and wraps its 34 functions.
+//! `cargo test --test NAME` alone does not rebuild examples: run plain
+//! `cargo test -p fmi-export` after changing the layer.
 //!
 //! The logger callback: stable Rust cannot define a C-variadic function, so
 //! `collect` is an ordinary `extern "C"` function of the five fixed
