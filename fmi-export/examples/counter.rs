@@ -17,6 +17,7 @@
 //! `mode`: 0 normal, 1 the next step is discarded, 2 the next step fails
 //! (Error), 3 the next step logs a warning containing '%' and '#', 4 the next
 //! step is Fatal. Setting `mode` to 666 panics (to test the panic guard).
+#![deny(unsafe_op_in_unsafe_fn)]
 
 use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
 

@@ -79,7 +79,15 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
+/// A `&CStr` from a NUL-terminated byte string, at compile time.
+pub(crate) const fn c_string(bytes: &'static [u8]) -> &'static std::ffi::CStr {
+    match std::ffi::CStr::from_bytes_with_nul(bytes) {
+        Ok(s) => s,
+        Err(_) => panic!("not a NUL-terminated string"),
+    }
+}
+
 /// The value of fmi2GetTypesPlatform.
-pub const fmi2TypesPlatform: &std::ffi::CStr = c"default";
+pub const fmi2TypesPlatform: &std::ffi::CStr = c_string(b"default\0");
 /// The value of fmi2GetVersion.
-pub const fmi2Version: &std::ffi::CStr = c"2.0";
+pub const fmi2Version: &std::ffi::CStr = c_string(b"2.0\0");

@@ -132,6 +132,9 @@ unsafe fn guarded<M: Fmi2Model>(
     }
 }
 
+/// The instance name used when fmi2Instantiate got none.
+const UNNAMED_INSTANCE: &std::ffi::CStr = crate::ffi::c_string(b"?\0");
+
 fn trace<M: Fmi2Model>(inst: &Instance<M>, message: impl FnOnce() -> String) {
     inst.logger.log_with(Status::Ok, LOG_ALL, message);
 }
@@ -277,7 +280,7 @@ unsafe fn instantiate<M: Fmi2Model>(
         let anonymous = LogSink::new(
             callbacks.logger,
             callbacks.componentEnvironment,
-            c"?".into(),
+            CString::from(UNNAMED_INSTANCE),
         );
         error(&anonymous, "instanceName is NULL or empty".into());
         return null;
