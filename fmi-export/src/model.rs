@@ -23,7 +23,9 @@ pub enum Status {
 
 /// Where the instance is in the FMI 2.0 co-simulation state machine, passed
 /// to the setters so the model can check a variable's variability and
-/// causality against it.
+/// causality against it. In the layer's StepFailed, StepCanceled and Error
+/// states the model is given the phase those states were entered from
+/// (getters are allowed there; setters are not).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
     /// After fmi2Instantiate or fmi2Reset, before fmi2EnterInitializationMode.
@@ -192,7 +194,11 @@ pub trait Fmi2Model: Sized + Send + 'static {
 
     /// fmi2GetFMUstate.
     fn get_state(&self) -> Self::State;
-    /// fmi2SetFMUstate.
+    /// fmi2SetFMUstate. May be called in any state but Fatal, with a state
+    /// saved in any other phase (e.g. a StepComplete state into an instance
+    /// that is only Instantiated, after fmi2DeSerializeFMUstate); the layer
+    /// restores its own state machine. An error escalates like a life-cycle
+    /// error.
     fn set_state(&mut self, state: &Self::State) -> Result<(), ModelError>;
     /// The model's part of a serialized state; the layer adds a header
     /// (magic, format version, GUID hash, length, checksum) around it.
