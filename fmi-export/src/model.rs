@@ -23,7 +23,9 @@ pub enum Status {
 
 /// Where the instance is in the FMI 2.0 co-simulation state machine, passed
 /// to the setters so the model can check a variable's variability and
-/// causality against it.
+/// causality against it. In the layer's StepFailed, StepCanceled and Error
+/// states the model is given the phase those states were entered from
+/// (getters are allowed there; setters are not).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
     /// After fmi2Instantiate or fmi2Reset, before fmi2EnterInitializationMode.
@@ -47,6 +49,23 @@ pub struct ModelError {
 }
 
 impl ModelError {
+    /// A warning: logged, the call succeeds with fmi2Warning.
+    pub fn warning(category: &'static str, message: impl Into<String>) -> Self {
+        ModelError {
+            status: Status::Warning,
+            category,
+            message: message.into(),
+        }
+    }
+    /// From fmi2DoStep: the step could not be completed (StepFailed); from a
+    /// setter: the value was not taken (fmi2Discard); elsewhere an error.
+    pub fn discard(category: &'static str, message: impl Into<String>) -> Self {
+        ModelError {
+            status: Status::Discard,
+            category,
+            message: message.into(),
+        }
+    }
     pub fn error(category: &'static str, message: impl Into<String>) -> Self {
         ModelError {
             status: Status::Error,
@@ -86,7 +105,9 @@ pub trait Fmi2Model: Sized + Send + 'static {
     /// The modelIdentifier of the modelDescription.
     const MODEL_IDENTIFIER: &'static str;
     /// Log categories declared in the modelDescription (fmi2SetDebugLogging
-    /// with no categories enables all of them).
+    /// with no categories enables all of them). Must contain
+    /// [`crate::LAYER_LOG_CATEGORIES`], the layer's own; debug builds of the
+    /// layer refuse to instantiate otherwise.
     const LOG_CATEGORIES: &'static [&'static str];
     /// A saved state (fmi2GetFMUstate).
     type State: Clone + Send + 'static;
@@ -131,14 +152,34 @@ pub trait Fmi2Model: Sized + Send + 'static {
     /// instance; the layer copies it into a NUL-terminated buffer it owns.
     fn get_string(&self, vr: ValueRef, phase: Phase) -> Result<String, ModelError>;
 
-    fn set_real(&mut self, vr: ValueRef, value: f64, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
-    fn set_integer(&mut self, vr: ValueRef, value: i32, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
-    fn set_boolean(&mut self, vr: ValueRef, value: bool, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
-    fn set_string(&mut self, vr: ValueRef, value: &str, phase: Phase, log: &dyn Log)
-        -> Result<(), ModelError>;
+    fn set_real(
+        &mut self,
+        vr: ValueRef,
+        value: f64,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
+    fn set_integer(
+        &mut self,
+        vr: ValueRef,
+        value: i32,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
+    fn set_boolean(
+        &mut self,
+        vr: ValueRef,
+        value: bool,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
+    fn set_string(
+        &mut self,
+        vr: ValueRef,
+        value: &str,
+        phase: Phase,
+        log: &dyn Log,
+    ) -> Result<(), ModelError>;
 
     /// fmi2SetRealInputDerivatives, one entry.
     fn set_real_input_derivative(
@@ -153,7 +194,11 @@ pub trait Fmi2Model: Sized + Send + 'static {
 
     /// fmi2GetFMUstate.
     fn get_state(&self) -> Self::State;
-    /// fmi2SetFMUstate.
+    /// fmi2SetFMUstate. May be called in any state but Fatal, with a state
+    /// saved in any other phase (e.g. a StepComplete state into an instance
+    /// that is only Instantiated, after fmi2DeSerializeFMUstate); the layer
+    /// restores its own state machine. An error escalates like a life-cycle
+    /// error.
     fn set_state(&mut self, state: &Self::State) -> Result<(), ModelError>;
     /// The model's part of a serialized state; the layer adds a header
     /// (magic, format version, GUID hash, length, checksum) around it.
