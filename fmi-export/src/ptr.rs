@@ -22,7 +22,7 @@ fn plausible_array<T>(p: *const T, n: usize) -> bool {
         return true;
     }
     !p.is_null()
-        && (p as usize) % align_of::<T>() == 0
+        && (p as usize).is_multiple_of(align_of::<T>())
         && n.checked_mul(size_of::<T>().max(1))
             .is_some_and(|bytes| bytes <= isize::MAX as usize)
 }
@@ -170,7 +170,7 @@ pub(crate) unsafe fn instance_mut<'a, M: Fmi2Model>(
     c: fmi2Component,
 ) -> Option<&'a mut Instance<M>> {
     let p = c as *mut Instance<M>;
-    if p.is_null() || (p as usize) % align_of::<Instance<M>>() != 0 {
+    if p.is_null() || !(p as usize).is_multiple_of(align_of::<Instance<M>>()) {
         return None;
     }
     // SAFETY: `p` is non-NULL and aligned and, by the caller's contract, a
@@ -190,7 +190,7 @@ pub(crate) unsafe fn saved_state_mut<'a, M: Fmi2Model>(
     s: fmi2FMUstate,
 ) -> Option<&'a mut SavedState<M>> {
     let p = s as *mut SavedState<M>;
-    if p.is_null() || (p as usize) % align_of::<SavedState<M>>() != 0 {
+    if p.is_null() || !(p as usize).is_multiple_of(align_of::<SavedState<M>>()) {
         return None;
     }
     // SAFETY: `p` is non-NULL and aligned and, by the caller's contract, a

@@ -257,17 +257,47 @@ mod tests {
         }
     }
 
+    /// Goal: the current-configuration form of eq. (1) under a uniform
+    /// stretch eps along x1. Reference: by hand, to first order in eps: a
+    /// pair of initial direction (cos a, sin a) stretches to
+    /// |r| = r0 (1 + eps cos^2 a), its weight drops by (r_e / r0) eps cos^2 a,
+    /// its direction turns, and n0 stays the initial one, so
+    /// <grad u1>_1 = eps d/n0 sum cos^2 a [w (1 + eps sin^2 a) - eps (r_e/r0) cos^2 a]
+    /// = eps (1 - 2.2 eps): a first-order geometric error of
+    /// the paper's operator (about 2.2 eps relative).
+    /// Tolerance: 1e-2 of that correction (the eps^2 terms dropped).
     #[test]
-    fn current_form_sees_a_rigid_translation_as_no_strain() {
+    fn current_form_gradient_under_a_uniform_stretch() {
         let (_, k, r0, nb, interior) = setup();
-        // Deformed positions of a uniform stretch of 1e-4 along x1: the
-        // current-configuration gradient of u1 = 1e-4 x is still 1e-4 (to
-        // first order) and the translation part is invisible.
-        let u: Vec<f64> = r0.iter().map(|p| 1e-4 * p[0] + 1e-8).collect();
+        let eps = 1e-4;
+        let u: Vec<f64> = r0.iter().map(|p| eps * p[0] + 1e-8).collect();
         let r: Vec<[f64; 2]> = r0.iter().zip(&u).map(|(p, du)| [p[0] + du, p[1]]).collect();
         let g = gradient(&k, &r0, &r, &nb, &u);
+        let offs = lattice_offsets(2.1);
+        let rr = |o: &(i32, i32)| ((o.0 * o.0 + o.1 * o.1) as f64).sqrt();
+        let c2 = |o: &(i32, i32)| (o.0 * o.0) as f64 / rr(o).powi(2);
+        let n0: f64 = offs.iter().map(|o| 2.1 / rr(o) - 1.0).sum();
+        let expect = eps * DIM / n0
+            * offs
+                .iter()
+                .map(|o| {
+                    c2(o)
+                        * ((2.1 / rr(o) - 1.0) * (1.0 + eps * (1.0 - c2(o)))
+                            - eps * 2.1 / rr(o) * c2(o))
+                })
+                .sum::<f64>();
+        let correction = (eps - expect).abs();
+        assert!(
+            correction > 2.0 * eps * eps && correction < 2.5 * eps * eps,
+            "{correction}"
+        );
         for &i in &interior {
-            assert!((g[i][0] - 1e-4).abs() < 2e-8, "{:?}", g[i]);
+            assert!(
+                (g[i][0] - expect).abs() < 1e-2 * correction,
+                "{:?} vs {expect}",
+                g[i]
+            );
+            assert!(g[i][1].abs() < 1e-15);
         }
     }
 }

@@ -405,8 +405,8 @@ impl Default for Scene {
         let crack = Crack::default();
         Scene {
             probe2: Probe {
-                x1: crack.x1,
-                x3: crack.x3 - 0.010,
+                x1: 0.025,
+                x3: 0.0275,
             },
             crack,
             material: Material::default(),

@@ -1,0 +1,745 @@
+//! The MpsCrack model: the engine behind the FMI 2.0 variables of the
+//! model-description crate.
+//!
+//! Parameters are held in a [`Scene`] (the FMU's parameter names are the
+//! scene's); the [`Simulation`] is built at fmi2ExitInitializationMode. A
+//! `scene.file` gives a base scene; every parameter the importer sets
+//! explicitly overrides the file's value.
+
+use crate::engine::scene::{DriveMode, Value};
+use crate::engine::solver::{Outputs, State as SimState};
+use crate::engine::{EngineError, Scene, Simulation};
+use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
+use model_description::{by_vr, vr, Causality, Kind, Variability, Variable};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+const ERR: &str = "logStatusError";
+const WARN: &str = "logStatusWarning";
+const PROGRESS: &str = "logProgress";
+const SCENE: &str = "logScene";
+
+/// More internal steps than this in one fmi2DoStep are refused (a guard
+/// against a step size given in the wrong unit hanging the importer).
+pub const MAX_STEPS_PER_DO_STEP: f64 = 1.0e7;
+
+/// Communication points may differ from the FMU's time by this fraction of
+/// the internal time step.
+pub const TIME_TOLERANCE: f64 = 1e-3;
+
+/// One FMU instance.
+pub struct MpsCrack {
+    resource_dir: Option<PathBuf>,
+    /// Parameters as set (over the scene file at initialization).
+    scene: Scene,
+    /// Names of the parameters set explicitly.
+    explicit: Vec<&'static str>,
+    scene_file: String,
+    sim: Option<Simulation>,
+    start_time: f64,
+    stop_time: Option<f64>,
+    time: f64,
+    /// drive.amplitude and its first derivative for the next step.
+    input: f64,
+    input_derivative: f64,
+    outputs: Outputs,
+}
+
+/// A saved instance.
+#[derive(Clone)]
+pub struct MpsCrackState {
+    header: Header,
+    sim: Option<SimState>,
+}
+
+/// Everything of a saved state but the particle fields (serialized as JSON).
+#[derive(Clone, Serialize, Deserialize, PartialEq, Debug)]
+struct Header {
+    scene: Scene,
+    explicit: Vec<String>,
+    scene_file: String,
+    start_time: f64,
+    stop_time: Option<f64>,
+    time: f64,
+    input: f64,
+    input_derivative: f64,
+    outputs: [f64; 7],
+    sim: Option<SimHeader>,
+}
+
+#[derive(Clone, Serialize, Deserialize, PartialEq, Debug)]
+struct SimHeader {
+    step: u64,
+    t_start: f64,
+    prev: [f64; 7],
+    cur: [f64; 7],
+    amplitude: Option<f64>,
+    direct: [f64; 4],
+    particles: usize,
+}
+
+fn pack(o: &Outputs) -> [f64; 7] {
+    [
+        o.probe[0],
+        o.probe[1],
+        o.probe2[0],
+        o.probe2[1],
+        o.opening,
+        o.contact_ratio,
+        o.drive_u3,
+    ]
+}
+
+fn unpack(a: &[f64; 7]) -> Outputs {
+    Outputs {
+        probe: [a[0], a[1]],
+        probe2: [a[2], a[3]],
+        opening: a[4],
+        contact_ratio: a[5],
+        drive_u3: a[6],
+    }
+}
+
+fn engine_error(e: EngineError) -> ModelError {
+    ModelError::error(ERR, e.to_string())
+}
+
+impl MpsCrack {
+    fn variable(kind: Kind, r: ValueRef) -> Result<&'static Variable, ModelError> {
+        by_vr(kind, r).ok_or_else(|| {
+            ModelError::error(
+                ERR,
+                format!("unknown value reference {r} for a {kind:?} variable"),
+            )
+        })
+    }
+
+    /// Whether `v` may be set in `phase`; the error names the variable.
+    fn check_settable(v: &Variable, phase: Phase) -> Result<(), ModelError> {
+        let ok = match (v.causality, v.variability) {
+            (Causality::Input, _) => phase != Phase::Terminated,
+            (Causality::Parameter, Variability::Fixed) => {
+                matches!(phase, Phase::Instantiated | Phase::InitializationMode)
+            }
+            (Causality::Parameter, Variability::Tunable) => phase != Phase::Terminated,
+            _ => false,
+        };
+        if ok {
+            return Ok(());
+        }
+        let why = match v.causality {
+            Causality::Output | Causality::CalculatedParameter => {
+                "is computed by the FMU and cannot be set".to_string()
+            }
+            _ => format!(
+                "is a fixed parameter: it can be set only before fmi2ExitInitializationMode (now {phase:?})"
+            ),
+        };
+        Err(ModelError::error(ERR, format!("'{}' {why}", v.name)))
+    }
+
+    fn check_range(v: &Variable, x: f64) -> Result<(), ModelError> {
+        let unit = v.unit.map(|u| format!(" {u}")).unwrap_or_default();
+        if !x.is_finite() {
+            return Err(ModelError::error(
+                ERR,
+                format!("'{}' = {x}: must be a finite number", v.name),
+            ));
+        }
+        let lo = v.min.unwrap_or(f64::NEG_INFINITY);
+        let hi = v.max.unwrap_or(f64::INFINITY);
+        if x < lo || x > hi {
+            return Err(ModelError::error(
+                ERR,
+                format!(
+                    "'{}' = {x}{unit} is outside the allowed range [{lo}, {hi}]{unit}",
+                    v.name
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn set_value(&mut self, v: &'static Variable, value: Value) -> Result<(), ModelError> {
+        self.scene
+            .set(v.name, value)
+            .map_err(|e| ModelError::error(ERR, format!("'{}': {}", e.field, e.message)))?;
+        if !self.explicit.contains(&v.name) {
+            self.explicit.push(v.name);
+        }
+        Ok(())
+    }
+
+    /// The scene to build: the scene file (if any) with the explicitly set
+    /// parameters over it.
+    fn effective_scene(&self) -> Result<Scene, ModelError> {
+        if self.scene_file.is_empty() {
+            return Ok(self.scene.clone());
+        }
+        let mut path = PathBuf::from(&self.scene_file);
+        if path.is_relative() {
+            match &self.resource_dir {
+                Some(dir) => path = dir.join(path),
+                None => {
+                    return Err(ModelError::error(
+                        ERR,
+                        format!(
+                            "'scene.file' = '{}' is relative but the importer gave no fmuResourceLocation",
+                            self.scene_file
+                        ),
+                    ))
+                }
+            }
+        }
+        let mut s = Scene::from_file(&path)
+            .map_err(|e| ModelError::error(ERR, format!("'scene.file': {e}")))?;
+        for &name in &self.explicit {
+            if let Some(v) = self.scene.get(name) {
+                s.set(name, v)
+                    .map_err(|e| ModelError::error(ERR, e.to_string()))?;
+            }
+        }
+        Ok(s)
+    }
+
+    fn fresh(resource_dir: Option<PathBuf>) -> Self {
+        MpsCrack {
+            resource_dir,
+            scene: Scene::paper(),
+            explicit: Vec::new(),
+            scene_file: String::new(),
+            sim: None,
+            start_time: 0.0,
+            stop_time: None,
+            time: 0.0,
+            input: Scene::paper().drive.amplitude,
+            input_derivative: 0.0,
+            outputs: Outputs::default(),
+        }
+    }
+
+    fn header(&self) -> Header {
+        Header {
+            scene: self.scene.clone(),
+            explicit: self.explicit.iter().map(|s| s.to_string()).collect(),
+            scene_file: self.scene_file.clone(),
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            time: self.time,
+            input: self.input,
+            input_derivative: self.input_derivative,
+            outputs: pack(&self.outputs),
+            sim: self.sim.as_ref().map(|s| {
+                let st = s.state();
+                SimHeader {
+                    step: st.step,
+                    t_start: st.t_start,
+                    prev: pack(&st.prev),
+                    cur: pack(&st.cur),
+                    amplitude: st.amplitude.is_finite().then_some(st.amplitude),
+                    direct: st.direct,
+                    particles: s.particles(),
+                }
+            }),
+        }
+    }
+}
+
+impl Fmi2Model for MpsCrack {
+    const MODEL_IDENTIFIER: &'static str = model_description::MODEL_IDENTIFIER;
+    const LOG_CATEGORIES: &'static [&'static str] = model_description::LOG_CATEGORIES;
+    type State = MpsCrackState;
+
+    fn guid() -> &'static str {
+        model_description::guid()
+    }
+
+    fn instantiate(info: &InstanceInfo, _log: &dyn Log) -> Result<Self, ModelError> {
+        Ok(MpsCrack::fresh(info.resource_dir.clone()))
+    }
+
+    fn setup_experiment(
+        &mut self,
+        _tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        if !start_time.is_finite() {
+            return Err(ModelError::error(
+                ERR,
+                format!("startTime = {start_time}: must be finite"),
+            ));
+        }
+        if let Some(stop) = stop_time {
+            if stop.is_nan() || stop < start_time {
+                return Err(ModelError::error(
+                    ERR,
+                    format!("stopTime = {stop} s must not be before startTime = {start_time} s"),
+                ));
+            }
+        }
+        self.start_time = start_time;
+        self.stop_time = stop_time;
+        self.time = start_time;
+        Ok(())
+    }
+
+    fn enter_initialization_mode(&mut self, _log: &dyn Log) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self, log: &dyn Log) -> Result<(), ModelError> {
+        let mut scene = self.effective_scene()?;
+        scene.drive.amplitude = self.input;
+        let mut sim = Simulation::new(&scene, self.start_time).map_err(engine_error)?;
+        for w in sim.warnings() {
+            log.log(Status::Warning, WARN, w);
+        }
+        if log.enabled(SCENE) {
+            let faces = sim.faces().map_or(0, |f| f.pairs.len());
+            log.log(
+                Status::Ok,
+                SCENE,
+                &format!(
+                    "{} x {} = {} particles (l0 = {} m), dt = {:.4e} s (stability limit {:.4e} s), crack: {}, {} face pairs, drive: {:?}",
+                    sim.lattice().nx,
+                    sim.lattice().nz,
+                    sim.particles(),
+                    scene.mesh.spacing,
+                    sim.dt(),
+                    sim.stability_limit(),
+                    if scene.crack.enabled { "yes" } else { "no" },
+                    faces,
+                    scene.drive.mode
+                ),
+            );
+        }
+        if scene.drive.mode == DriveMode::Direct {
+            sim.set_direct_drive(self.input, 0.0, self.start_time, self.start_time);
+        }
+        self.outputs = sim.outputs_at(self.start_time);
+        self.scene = scene;
+        self.sim = Some(sim);
+        self.time = self.start_time;
+        Ok(())
+    }
+
+    fn do_step(
+        &mut self,
+        current_time: f64,
+        h: f64,
+        _no_set_fmu_state_prior: bool,
+        log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        let Some(sim) = self.sim.as_mut() else {
+            return Err(ModelError::error(
+                ERR,
+                "fmi2DoStep before the simulation was built",
+            ));
+        };
+        let dt = sim.dt();
+        let tol = TIME_TOLERANCE * dt;
+        if (current_time - self.time).abs() > tol {
+            return Err(ModelError::error(
+                ERR,
+                format!(
+                    "fmi2DoStep: currentCommunicationPoint = {current_time:.12e} s differs from the FMU time {:.12e} s by more than {tol:.3e} s (1e-3 of the internal step)",
+                    self.time
+                ),
+            ));
+        }
+        let t_end = self.time + h;
+        if let Some(stop) = self.stop_time {
+            if t_end > stop + tol {
+                return Err(ModelError::error(
+                    ERR,
+                    format!("fmi2DoStep: the step to {t_end:.6e} s passes stopTime = {stop:.6e} s"),
+                ));
+            }
+        }
+        let steps = h / dt;
+        if steps > MAX_STEPS_PER_DO_STEP {
+            return Err(ModelError::error(
+                ERR,
+                format!(
+                    "fmi2DoStep: h = {h:e} s is {steps:.3e} internal steps of {dt:.4e} s, more than {MAX_STEPS_PER_DO_STEP:e} in one call; use smaller communication steps"
+                ),
+            ));
+        }
+        match self.scene.drive.mode {
+            DriveMode::Burst => sim.set_amplitude(self.input),
+            DriveMode::Direct => {
+                sim.set_direct_drive(self.input, self.input_derivative, self.time, t_end)
+            }
+        }
+        let long = steps >= 20_000.0 && log.enabled(PROGRESS);
+        let mut next = 0.1;
+        let from = self.time;
+        sim.advance_to(t_end, |f| {
+            if long && f + 1e-12 >= next {
+                log.log(
+                    Status::Ok,
+                    PROGRESS,
+                    &format!("step {from:.6e} -> {t_end:.6e} s: {:.0}% done", f * 100.0),
+                );
+                next += 0.1;
+            }
+        })
+        .map_err(engine_error)?;
+        self.outputs = sim.outputs_at(t_end);
+        self.time = t_end;
+        self.input_derivative = 0.0;
+        Ok(())
+    }
+
+    fn terminate(&mut self, _log: &dyn Log) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    fn reset(&mut self, _log: &dyn Log) -> Result<(), ModelError> {
+        *self = MpsCrack::fresh(self.resource_dir.take());
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn get_real(&self, r: ValueRef, _phase: Phase) -> Result<f64, ModelError> {
+        let v = Self::variable(Kind::Real, r)?;
+        let o = &self.outputs;
+        Ok(match r {
+            vr::DRIVE_AMPLITUDE => self.input,
+            vr::PROBE_U1 => o.probe[0],
+            vr::PROBE_U3 => o.probe[1],
+            vr::PROBE2_U1 => o.probe2[0],
+            vr::PROBE2_U3 => o.probe2[1],
+            vr::CRACK_OPENING => o.opening,
+            vr::CRACK_CONTACT_RATIO => o.contact_ratio,
+            vr::DRIVE_U3 => o.drive_u3,
+            vr::SOLVER_TIME_STEP => match &self.sim {
+                Some(s) => s.dt(),
+                None => self.scene.time_step(),
+            },
+            vr::SOLVER_STABILITY_LIMIT => match &self.sim {
+                Some(s) => s.stability_limit(),
+                None => {
+                    return Err(ModelError::error(
+                        ERR,
+                        "'solver.stabilityLimit' is measured at fmi2ExitInitializationMode; it is not known before",
+                    ))
+                }
+            },
+            _ => match self.scene.get(v.name) {
+                Some(Value::Real(x)) => x,
+                _ => return Err(ModelError::error(ERR, format!("'{}' is not readable as Real", v.name))),
+            },
+        })
+    }
+
+    fn get_integer(&self, r: ValueRef, _phase: Phase) -> Result<i32, ModelError> {
+        let v = Self::variable(Kind::Integer, r)?;
+        if r == vr::MESH_PARTICLES {
+            let n = match &self.sim {
+                Some(s) => s.particles(),
+                None => {
+                    let g = &self.scene.geometry;
+                    crate::engine::lattice::Lattice::with_periodicity(
+                        g.width,
+                        g.height,
+                        self.scene.mesh.spacing,
+                        [g.periodic_x1, g.periodic_x3],
+                    )
+                    .len()
+                }
+            };
+            return Ok(n.min(i32::MAX as usize) as i32);
+        }
+        match self.scene.get(v.name) {
+            Some(Value::Integer(i)) => Ok(i),
+            _ => Err(ModelError::error(
+                ERR,
+                format!("'{}' is not readable as Integer", v.name),
+            )),
+        }
+    }
+
+    fn get_boolean(&self, r: ValueRef, _phase: Phase) -> Result<bool, ModelError> {
+        let v = Self::variable(Kind::Boolean, r)?;
+        match self.scene.get(v.name) {
+            Some(Value::Boolean(b)) => Ok(b),
+            _ => Err(ModelError::error(
+                ERR,
+                format!("'{}' is not readable as Boolean", v.name),
+            )),
+        }
+    }
+
+    fn get_string(&self, r: ValueRef, _phase: Phase) -> Result<String, ModelError> {
+        Self::variable(Kind::String, r)?;
+        Ok(self.scene_file.clone())
+    }
+
+    fn set_real(
+        &mut self,
+        r: ValueRef,
+        value: f64,
+        phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        let v = Self::variable(Kind::Real, r)?;
+        Self::check_settable(v, phase)?;
+        Self::check_range(v, value)?;
+        if r == vr::DRIVE_AMPLITUDE {
+            self.input = value;
+            return Ok(());
+        }
+        self.set_value(v, Value::Real(value))
+    }
+
+    fn set_integer(
+        &mut self,
+        r: ValueRef,
+        value: i32,
+        phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        let v = Self::variable(Kind::Integer, r)?;
+        Self::check_settable(v, phase)?;
+        Self::check_range(v, value as f64)?;
+        self.set_value(v, Value::Integer(value))
+    }
+
+    fn set_boolean(
+        &mut self,
+        r: ValueRef,
+        value: bool,
+        phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        let v = Self::variable(Kind::Boolean, r)?;
+        Self::check_settable(v, phase)?;
+        self.set_value(v, Value::Boolean(value))
+    }
+
+    fn set_string(
+        &mut self,
+        r: ValueRef,
+        value: &str,
+        phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        let v = Self::variable(Kind::String, r)?;
+        Self::check_settable(v, phase)?;
+        self.scene_file = value.to_string();
+        Ok(())
+    }
+
+    fn set_real_input_derivative(
+        &mut self,
+        r: ValueRef,
+        order: i32,
+        value: f64,
+        phase: Phase,
+    ) -> Result<(), ModelError> {
+        if r != vr::DRIVE_AMPLITUDE {
+            return Err(ModelError::error(
+                ERR,
+                format!("fmi2SetRealInputDerivatives: value reference {r} is not an input (only drive.amplitude, vr {})", vr::DRIVE_AMPLITUDE),
+            ));
+        }
+        if order != 1 {
+            return Err(ModelError::error(
+                ERR,
+                format!("fmi2SetRealInputDerivatives: order {order} for 'drive.amplitude'; only order 1 is supported"),
+            ));
+        }
+        if !value.is_finite() {
+            return Err(ModelError::error(
+                ERR,
+                format!("fmi2SetRealInputDerivatives: the derivative of 'drive.amplitude' = {value}: must be finite"),
+            ));
+        }
+        if phase == Phase::Terminated {
+            return Err(ModelError::error(
+                ERR,
+                "fmi2SetRealInputDerivatives after fmi2Terminate",
+            ));
+        }
+        self.input_derivative = value;
+        Ok(())
+    }
+
+    fn get_real_output_derivative(&self, r: ValueRef, order: i32) -> Result<f64, ModelError> {
+        Err(ModelError::error(
+            ERR,
+            format!("fmi2GetRealOutputDerivatives (vr {r}, order {order}): output derivatives are not provided (maxOutputDerivativeOrder = 0)"),
+        ))
+    }
+
+    fn get_state(&self) -> MpsCrackState {
+        MpsCrackState {
+            header: self.header(),
+            sim: self.sim.as_ref().map(|s| s.state()),
+        }
+    }
+
+    fn set_state(&mut self, st: &MpsCrackState) -> Result<(), ModelError> {
+        let h = &st.header;
+        let explicit: Vec<&'static str> = h
+            .explicit
+            .iter()
+            .filter_map(|n| model_description::by_name(n).map(|v| v.name))
+            .collect();
+        match (&h.sim, &st.sim) {
+            (Some(sh), Some(ss)) => {
+                let reuse = self.sim.as_ref().is_some_and(|s| s.scene() == &h.scene);
+                if !reuse {
+                    self.sim = Some(Simulation::new(&h.scene, ss.t_start).map_err(engine_error)?);
+                }
+                let sim = self.sim.as_mut().expect("built above");
+                if sim.particles() != sh.particles {
+                    return Err(ModelError::error(
+                        ERR,
+                        "the FMU state does not match its scene",
+                    ));
+                }
+                sim.restore(ss).map_err(engine_error)?;
+            }
+            _ => self.sim = None,
+        }
+        self.scene = h.scene.clone();
+        self.explicit = explicit;
+        self.scene_file = h.scene_file.clone();
+        self.start_time = h.start_time;
+        self.stop_time = h.stop_time;
+        self.time = h.time;
+        self.input = h.input;
+        self.input_derivative = h.input_derivative;
+        self.outputs = unpack(&h.outputs);
+        Ok(())
+    }
+
+    fn serialize_state(st: &MpsCrackState) -> Vec<u8> {
+        let json = serde_json::to_vec(&st.header).expect("the header holds finite numbers only");
+        let mut out =
+            Vec::with_capacity(8 + json.len() + st.sim.as_ref().map_or(0, |s| 32 * s.u1.len()));
+        out.extend_from_slice(&(json.len() as u64).to_le_bytes());
+        out.extend_from_slice(&json);
+        if let Some(s) = &st.sim {
+            for f in [&s.u1, &s.u3, &s.v1, &s.v3] {
+                for x in f.iter() {
+                    out.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+        }
+        out
+    }
+
+    fn deserialize_state(bytes: &[u8]) -> Result<MpsCrackState, ModelError> {
+        let bad = |why: &str| ModelError::error(ERR, format!("fmi2DeSerializeFMUstate: {why}"));
+        if bytes.len() < 8 {
+            return Err(bad("the model payload is shorter than its length field"));
+        }
+        let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) as usize;
+        let rest = &bytes[8..];
+        if n > rest.len() {
+            return Err(bad("the header length exceeds the payload"));
+        }
+        let header: Header = serde_json::from_slice(&rest[..n])
+            .map_err(|e| bad(&format!("the header does not parse: {e}")))?;
+        let fields = &rest[n..];
+        let sim = match &header.sim {
+            None => {
+                if !fields.is_empty() {
+                    return Err(bad("particle data without a simulation"));
+                }
+                None
+            }
+            Some(sh) => {
+                let want = sh
+                    .particles
+                    .checked_mul(32)
+                    .ok_or_else(|| bad("particle count overflows"))?;
+                if fields.len() != want {
+                    return Err(bad(&format!(
+                        "expected {want} bytes of particle data for {} particles, found {}",
+                        sh.particles,
+                        fields.len()
+                    )));
+                }
+                let read = |k: usize| -> Vec<f64> {
+                    fields[k * 8 * sh.particles..(k + 1) * 8 * sh.particles]
+                        .chunks_exact(8)
+                        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                        .collect()
+                };
+                let st = SimState {
+                    step: sh.step,
+                    t_start: sh.t_start,
+                    u1: read(0),
+                    u3: read(1),
+                    v1: read(2),
+                    v3: read(3),
+                    prev: unpack(&sh.prev),
+                    cur: unpack(&sh.cur),
+                    amplitude: sh.amplitude.unwrap_or(f64::NAN),
+                    direct: sh.direct,
+                };
+                if st
+                    .u1
+                    .iter()
+                    .chain(&st.u3)
+                    .chain(&st.v1)
+                    .chain(&st.v3)
+                    .any(|x| !x.is_finite())
+                {
+                    return Err(bad("the particle data holds non-finite numbers"));
+                }
+                Some(st)
+            }
+        };
+        header
+            .scene
+            .validate()
+            .map_err(|e| bad(&format!("the saved scene is invalid: {e}")))?;
+        Ok(MpsCrackState { header, sim })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_description::{Start, VARIABLES};
+
+    /// The modelDescription's start values are the engine's paper scene.
+    #[test]
+    fn start_values_are_the_paper_scene() {
+        let s = Scene::paper();
+        for v in VARIABLES {
+            let Some(start) = v.start else { continue };
+            if v.name == "scene.file" {
+                continue;
+            }
+            let got = s
+                .get(v.name)
+                .unwrap_or_else(|| panic!("{} is not a scene parameter", v.name));
+            let want = match start {
+                Start::Real(x) => Value::Real(x),
+                Start::Integer(i) => Value::Integer(i),
+                Start::Boolean(b) => Value::Boolean(b),
+                Start::String(_) => unreachable!(),
+            };
+            assert_eq!(got, want, "{}", v.name);
+        }
+    }
+
+    /// Every scene parameter is an FMU variable.
+    #[test]
+    fn every_scene_parameter_is_in_the_interface() {
+        for name in crate::engine::scene::PARAMETER_NAMES {
+            assert!(model_description::by_name(name).is_some(), "{name}");
+        }
+    }
+}
