@@ -13,6 +13,7 @@ pub mod operators;
 pub mod run;
 pub mod scene;
 pub mod solver;
+pub mod stencil;
 
 pub use scene::Scene;
 pub use solver::{EngineError, Outputs, Simulation};

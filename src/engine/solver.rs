@@ -28,7 +28,9 @@ use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
 use super::scene::{DriveMode, FieldError, GeometricForm, Scene, SceneError};
+use super::stencil::{accelerate_run, strain_run, Moduli, Stencil};
 use std::fmt;
+use std::sync::Arc;
 
 /// Steps between two checks for a numerical blow-up.
 const BLOWUP_CHECK_INTERVAL: u64 = 32;
@@ -169,7 +171,16 @@ impl ProbeStencil {
     }
 }
 
-/// The linear operator of eq. (6) on the lattice (divided by rho).
+/// A run of consecutive particles of one row, all regular (the fixed
+/// stencil applies) or all not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Run {
+    start: usize,
+    end: usize,
+    regular: bool,
+}
+
+/// The operator of eq. (6) on the lattice (divided by rho).
 #[derive(Debug, Clone)]
 struct Operator {
     nb: Neighbours,
@@ -179,11 +190,14 @@ struct Operator {
     /// form, refreshed each step in the current-configuration form).
     coef: Vec<PairCoefficients>,
     mps: Mps,
-    /// (C11 - 2 C55) / rho, C13 / rho, (C33 - 2 C55) / rho, 2 C55 / rho.
-    a11: f64,
-    b13: f64,
-    a33: f64,
-    g55: f64,
+    m: Moduli,
+    /// The fixed stencil of the regular particles (linearised form with
+    /// the twelve-neighbour radius).
+    stencil: Option<Stencil>,
+    /// Every particle in index order, in runs within rows.
+    runs: Vec<Run>,
+    /// Particles outside the regular runs.
+    irregular: Vec<u32>,
 }
 
 impl Operator {
@@ -201,8 +215,41 @@ impl Operator {
         }
     }
 
-    /// a = (eq. 6) / rho for the displacement field (u1, u3); s1, s3 are
-    /// scratch of the particle count.
+    /// Pass 1 at particle i from its interaction list, eq. (1): (s1, s3).
+    #[inline]
+    fn strain_at(&self, i: usize, u1: &[f64], u3: &[f64]) -> (f64, f64) {
+        let (s, e) = (self.nb.start[i] as usize, self.nb.start[i + 1] as usize);
+        let (ui1, ui3) = (u1[i], u3[i]);
+        let (mut e11, mut e33) = (0.0, 0.0);
+        for (&j, c) in self.nb.index[s..e].iter().zip(&self.coef[s..e]) {
+            let j = j as usize;
+            e11 += (u1[j] - ui1) * c.gx;
+            e33 += (u3[j] - ui3) * c.gz;
+        }
+        let m = &self.m;
+        (m.a11 * e11 + m.b13 * e33, m.b13 * e11 + m.a33 * e33)
+    }
+
+    /// Pass 2 at particle i from its interaction list, eq. (2)-(3): the
+    /// acceleration (a1, a3).
+    #[inline]
+    fn accel_at(&self, i: usize, u1: &[f64], u3: &[f64], s1: &[f64], s3: &[f64]) -> (f64, f64) {
+        let (s, e) = (self.nb.start[i] as usize, self.nb.start[i + 1] as usize);
+        let (ui1, ui3, si1, si3) = (u1[i], u3[i], s1[i], s3[i]);
+        let (mut d1, mut d3, mut l1, mut l3) = (0.0, 0.0, 0.0, 0.0);
+        for (&j, c) in self.nb.index[s..e].iter().zip(&self.coef[s..e]) {
+            let j = j as usize;
+            d1 += (s1[j] + si1) * c.gx;
+            d3 += (s3[j] + si3) * c.gz;
+            l1 += (u1[j] - ui1) * c.lap;
+            l3 += (u3[j] - ui3) * c.lap;
+        }
+        (d1 + self.m.g55 * l1, d3 + self.m.g55 * l3)
+    }
+
+    /// a = (eq. 6) / rho for the displacement field (u1, u3) by the plain
+    /// interaction lists (the reference every fast path is tested
+    /// against); s1, s3 are scratch of the particle count.
     fn apply(
         &self,
         u1: &[f64],
@@ -213,38 +260,40 @@ impl Operator {
         a3: &mut [f64],
     ) {
         let n = self.nb.len();
-        let (start, index, coef) = (&self.nb.start, &self.nb.index, &self.coef);
-        // Pass 1, eq. (1): strains, then the combined divergence arguments.
         for i in 0..n {
-            let (s, e) = (start[i] as usize, start[i + 1] as usize);
-            let (ui1, ui3) = (u1[i], u3[i]);
-            let (mut e11, mut e33) = (0.0, 0.0);
-            for p in s..e {
-                let j = index[p] as usize;
-                let c = &coef[p];
-                e11 += (u1[j] - ui1) * c.gx;
-                e33 += (u3[j] - ui3) * c.gz;
-            }
-            s1[i] = self.a11 * e11 + self.b13 * e33;
-            s3[i] = self.b13 * e11 + self.a33 * e33;
+            (s1[i], s3[i]) = self.strain_at(i, u1, u3);
         }
-        // Pass 2, eq. (2) and (3).
         for i in 0..n {
-            let (s, e) = (start[i] as usize, start[i + 1] as usize);
-            let (ui1, ui3, si1, si3) = (u1[i], u3[i], s1[i], s3[i]);
-            let (mut d1, mut d3, mut l1, mut l3) = (0.0, 0.0, 0.0, 0.0);
-            for p in s..e {
-                let j = index[p] as usize;
-                let c = &coef[p];
-                d1 += (s1[j] + si1) * c.gx;
-                d3 += (s3[j] + si3) * c.gz;
-                l1 += (u1[j] - ui1) * c.lap;
-                l3 += (u3[j] - ui3) * c.lap;
-            }
-            a1[i] = d1 + self.g55 * l1;
-            a3[i] = d3 + self.g55 * l3;
+            (a1[i], a3[i]) = self.accel_at(i, u1, u3, s1, s3);
         }
     }
+}
+
+/// Split `K` arrays at the same band boundaries and run `f` on each band in
+/// parallel (rayon join, no allocation): `f(start, end, chunks)` gets the
+/// band's particle range and the arrays' slices of it.
+fn par_bands<const K: usize, F>(bands: &[usize], base: usize, arrays: [&mut [f64]; K], f: &F)
+where
+    F: Fn(usize, usize, [&mut [f64]; K]) + Sync,
+{
+    // bands = [b0, b1, ..., bT]: band k is [b_k, b_{k+1}).
+    if bands.len() <= 2 {
+        f(bands[0], bands[bands.len() - 1], arrays);
+        return;
+    }
+    let mid = bands.len() / 2;
+    let cut = bands[mid] - base;
+    let mut left: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
+    let mut right: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
+    for (k, a) in arrays.into_iter().enumerate() {
+        let (l, r) = a.split_at_mut(cut);
+        left[k] = l;
+        right[k] = r;
+    }
+    rayon::join(
+        || par_bands(&bands[..=mid], base, left, f),
+        || par_bands(&bands[mid..], bands[mid], right, f),
+    );
 }
 
 /// How the drive is given.
@@ -262,7 +311,7 @@ enum DriveState {
 }
 
 /// A running simulation of a scene.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Simulation {
     scene: Scene,
     lattice: Lattice,
@@ -286,6 +335,14 @@ pub struct Simulation {
     s3: Vec<f64>,
     a1: Vec<f64>,
     a3: Vec<f64>,
+    /// The displacements of the next step (the fast path writes them while
+    /// its pass 2 still reads the current ones).
+    un1: Vec<f64>,
+    un3: Vec<f64>,
+    /// Worker threads (None: one thread).
+    pool: Option<Arc<rayon::ThreadPool>>,
+    /// Particle index boundaries of the threads' row bands.
+    bands: Vec<usize>,
     /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
     prev: Outputs,
     cur: Outputs,
@@ -367,16 +424,43 @@ impl Simulation {
         }
         let coef = r0.iter().map(|&d| mps.coefficients(d, d)).collect();
         let m = &s.material;
+        let stencil = match s.solver.geometry {
+            GeometricForm::Linearised => Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx),
+            GeometricForm::Current => None,
+        };
+        let (runs, irregular) = classify(&lattice, &nb, stencil.as_ref());
         let op = Operator {
             nb,
             r0,
             coef,
             mps,
-            a11: (m.C11 - 2.0 * m.C55) / m.density,
-            b13: m.C13 / m.density,
-            a33: (m.C33 - 2.0 * m.C55) / m.density,
-            g55: 2.0 * m.C55 / m.density,
+            m: Moduli {
+                a11: (m.C11 - 2.0 * m.C55) / m.density,
+                b13: m.C13 / m.density,
+                a33: (m.C33 - 2.0 * m.C55) / m.density,
+                g55: 2.0 * m.C55 / m.density,
+            },
+            stencil,
+            runs,
+            irregular,
         };
+        let threads = match s.solver.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            t => t as usize,
+        };
+        let pool = if threads > 1 {
+            Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| {
+                        EngineError::Usage(format!("cannot start {threads} worker threads: {e}"))
+                    })?,
+            ))
+        } else {
+            None
+        };
+        let bands = bands(&lattice, threads);
         let faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
         let contact_gain = if faces.is_some() {
@@ -454,6 +538,10 @@ impl Simulation {
             s3: vec![0.0; n],
             a1: vec![0.0; n],
             a3: vec![0.0; n],
+            un1: vec![0.0; n],
+            un3: vec![0.0; n],
+            pool,
+            bands,
             prev: Outputs::default(),
             cur: Outputs::default(),
             warnings,
@@ -575,8 +663,19 @@ impl Simulation {
         }
     }
 
-    /// One time step t_k -> t_{k+1}.
+    /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
+    /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
+        if self.op.stencil.is_some() {
+            self.step_stencil();
+        } else {
+            self.step_reference();
+        }
+    }
+
+    /// One time step by the plain interaction lists of every particle: the
+    /// reference implementation of eq. (1)-(10).
+    pub fn step_reference(&mut self) {
         if self.scene.solver.geometry == GeometricForm::Current {
             self.op.refresh(&self.u1, &self.u3);
         }
@@ -594,17 +693,106 @@ impl Simulation {
         for i in 0..self.u1.len() {
             self.v1[i] += dt * self.a1[i];
             self.v3[i] += dt * self.a3[i];
-            self.u1[i] += dt * self.v1[i];
-            self.u3[i] += dt * self.v3[i];
+            self.un1[i] = self.u1[i] + dt * self.v1[i];
+            self.un3[i] = self.u3[i] + dt * self.v3[i];
         }
+        self.finish_step();
+    }
+
+    /// One time step with the fixed stencil on the regular runs, in row
+    /// bands over the worker threads. Every particle's arithmetic is the
+    /// same whatever the band layout, so results do not depend on the
+    /// thread count.
+    fn step_stencil(&mut self) {
+        let op = &self.op;
+        let st = op.stencil.as_ref().expect("stencil path");
+        let (u1, u3) = (&self.u1[..], &self.u3[..]);
+        let bands = &self.bands[..];
+        // Pass 1, eq. (1).
+        let pass1 = |b0: usize, _b1: usize, [s1, s3]: [&mut [f64]; 2]| {
+            for r in runs_in(&op.runs, b0, _b1) {
+                let (lo, hi) = (r.start - b0, r.end - b0);
+                if r.regular {
+                    strain_run(st, &op.m, u1, u3, r.start, &mut s1[lo..hi], &mut s3[lo..hi]);
+                } else {
+                    for i in r.start..r.end {
+                        (s1[i - b0], s3[i - b0]) = op.strain_at(i, u1, u3);
+                    }
+                }
+            }
+        };
+        let arrays = [&mut self.s1[..], &mut self.s3[..]];
+        match &self.pool {
+            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
+            None => pass1(0, u1.len(), arrays),
+        }
+        // Pass 2, eq. (2)-(3); the regular runs also update, eq. (7)-(8).
+        let (s1, s3) = (&self.s1[..], &self.s3[..]);
+        let dt = self.dt;
+        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
+            for r in runs_in(&op.runs, b0, b1) {
+                let (lo, hi) = (r.start - b0, r.end - b0);
+                if r.regular {
+                    accelerate_run(
+                        st,
+                        &op.m,
+                        dt,
+                        s1,
+                        s3,
+                        u1,
+                        u3,
+                        r.start,
+                        &mut v1[lo..hi],
+                        &mut v3[lo..hi],
+                        &mut un1[lo..hi],
+                        &mut un3[lo..hi],
+                    );
+                } else {
+                    for i in r.start..r.end {
+                        (a1[i - b0], a3[i - b0]) = op.accel_at(i, u1, u3, s1, s3);
+                    }
+                }
+            }
+        };
+        let arrays = [
+            &mut self.v1[..],
+            &mut self.v3[..],
+            &mut self.un1[..],
+            &mut self.un3[..],
+            &mut self.a1[..],
+            &mut self.a3[..],
+        ];
+        match &self.pool {
+            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass2)),
+            None => pass2(0, u1.len(), arrays),
+        }
+        // Contact (eq. 9) acts on face particles, which are never regular;
+        // then eq. (7)-(8) for the particles off the regular runs.
+        self.add_contact(false);
+        for &i in &self.op.irregular {
+            let i = i as usize;
+            self.v1[i] += dt * self.a1[i];
+            self.v3[i] += dt * self.a3[i];
+            self.un1[i] = self.u1[i] + dt * self.v1[i];
+            self.un3[i] = self.u3[i] + dt * self.v3[i];
+        }
+        self.finish_step();
+    }
+
+    /// The drive constraint on the new displacements, then they become the
+    /// current ones.
+    fn finish_step(&mut self) {
+        let dt = self.dt;
         let ud = self.drive_at(self.step + 1);
         for &i in &self.driven {
             let i = i as usize;
             // The face lands on u_in(t_{k+1}); its velocity is the one that
             // takes it there.
-            self.v3[i] = (ud - (self.u3[i] - dt * self.v3[i])) / dt;
-            self.u3[i] = ud;
+            self.v3[i] = (ud - self.u3[i]) / dt;
+            self.un3[i] = ud;
         }
+        std::mem::swap(&mut self.u1, &mut self.un1);
+        std::mem::swap(&mut self.u3, &mut self.un3);
         self.step += 1;
         self.prev = self.cur;
         self.cur = self.measure();
@@ -916,6 +1104,55 @@ impl Simulation {
         };
         Ok(())
     }
+}
+
+/// The runs of `runs` inside the particle range [b0, b1) (runs never
+/// straddle a band boundary: both are row-aligned).
+fn runs_in(runs: &[Run], b0: usize, b1: usize) -> impl Iterator<Item = &Run> {
+    let first = runs.partition_point(|r| r.end <= b0);
+    runs[first..].iter().take_while(move |r| r.start < b1)
+}
+
+/// Split every row into runs of regular particles (whose interaction list
+/// is exactly the stencil's twelve neighbours, in order) and the rest.
+fn classify(lat: &Lattice, nb: &Neighbours, stencil: Option<&Stencil>) -> (Vec<Run>, Vec<u32>) {
+    let offs = stencil.map(|s| s.offsets()).unwrap_or_default();
+    let regular = |i: usize| {
+        stencil.is_some() && {
+            let list = nb.of(i);
+            list.len() == offs.len()
+                && list
+                    .iter()
+                    .zip(&offs)
+                    .all(|(&j, &o)| j as isize == i as isize + o)
+        }
+    };
+    let mut runs: Vec<Run> = Vec::new();
+    let mut irregular = Vec::new();
+    for iz in 0..lat.nz {
+        for ix in 0..lat.nx {
+            let i = iz * lat.nx + ix;
+            let r = regular(i);
+            if !r {
+                irregular.push(i as u32);
+            }
+            match runs.last_mut() {
+                Some(last) if last.regular == r && ix > 0 => last.end = i + 1,
+                _ => runs.push(Run {
+                    start: i,
+                    end: i + 1,
+                    regular: r,
+                }),
+            }
+        }
+    }
+    (runs, irregular)
+}
+
+/// Row-aligned particle ranges, one per thread, of near-equal size.
+fn bands(lat: &Lattice, threads: usize) -> Vec<usize> {
+    let t = threads.clamp(1, lat.nz);
+    (0..=t).map(|k| (k * lat.nz / t) * lat.nx).collect()
 }
 
 /// |r| - rest and r / |r| for r = rest n + du, computed without the

@@ -1,0 +1,208 @@
+//! The linearised operator of eq. (6) as a fixed stencil.
+//!
+//! In the linearised form every interior particle of the regular lattice
+//! (all twelve neighbours of r_e = 2.1 l0 present, no interaction cut by the
+//! crack) has the same coefficients, so passes 1 and 2 are branch-free
+//! sweeps over runs of such particles. With the symmetric lattice the sums
+//! of eq. (1)-(3) pair up: for the gradient and divergence weights
+//! `c_k = d/n0 w_k x_k / r_k^2` of opposite neighbours are opposite, so the
+//! centre value drops out and
+//!
+//! ```text
+//! e11 = c1 (u[+1] - u[-1]) + c2 (u[+2] - u[-2]) + cd (u[+1+nx] + u[+1-nx] - u[-1+nx] - u[-1-nx])
+//! ```
+//!
+//! (and the same along x3 with the row stride), and the Laplacian is
+//! `l1 (sum of the 4 nearest - 4 u) + ld (4 diagonal - 4 u) + l2 (4 second-nearest - 4 u)`.
+//! Particles near surfaces and the crack keep their own per-interaction
+//! coefficients (the compressed neighbour lists). Both give eq. (1)-(3) to
+//! round-off; a test checks it.
+
+use super::kernel::{lattice_offsets, weight};
+use super::operators::DIM;
+
+/// The coefficients shared by every regular particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stencil {
+    /// Row stride (particles per row).
+    pub nx: usize,
+    /// Gradient / divergence weights of the nearest, second-nearest and
+    /// diagonal neighbours [1/m].
+    pub c1: f64,
+    pub c2: f64,
+    pub cd: f64,
+    /// Laplacian weights of the nearest, diagonal and second-nearest
+    /// neighbours [1/m^2].
+    pub l1: f64,
+    pub ld: f64,
+    pub l2: f64,
+}
+
+impl Stencil {
+    /// The stencil for spacing l0 and radius r_e / l0, if the radius gives
+    /// exactly the twelve-neighbour set the sweeps are written for.
+    pub fn new(radius: f64, l0: f64, n0: f64, nx: usize) -> Option<Stencil> {
+        let offs = lattice_offsets(radius);
+        let twelve = offs.len() == 12 && offs.iter().all(|&(dx, dz)| dx * dx + dz * dz <= 4);
+        if !twelve || radius <= 2.0 || radius > 5f64.sqrt() {
+            return None;
+        }
+        let re = radius * l0;
+        let g = |r: f64| DIM / n0 * weight(r, re);
+        Some(Stencil {
+            nx,
+            c1: g(l0) * l0 / (l0 * l0),
+            c2: g(2.0 * l0) * (2.0 * l0) / (4.0 * l0 * l0),
+            cd: g(2f64.sqrt() * l0) * l0 / (2.0 * l0 * l0),
+            l1: 2.0 * DIM / n0 * weight(l0, re) / (l0 * l0),
+            ld: 2.0 * DIM / n0 * weight(2f64.sqrt() * l0, re) / (2.0 * l0 * l0),
+            l2: 2.0 * DIM / n0 * weight(2.0 * l0, re) / (4.0 * l0 * l0),
+        })
+    }
+
+    /// The offsets (dx, dz) of the twelve neighbours in the order of
+    /// [`lattice_offsets`] (what a regular particle's neighbour list holds).
+    pub fn offsets(&self) -> Vec<isize> {
+        lattice_offsets(2.1)
+            .iter()
+            .map(|&(dx, dz)| dz as isize * self.nx as isize + dx as isize)
+            .collect()
+    }
+}
+
+/// Material constants of eq. (6) divided by rho.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moduli {
+    /// (C11 - 2 C55) / rho
+    pub a11: f64,
+    /// C13 / rho
+    pub b13: f64,
+    /// (C33 - 2 C55) / rho
+    pub a33: f64,
+    /// 2 C55 / rho
+    pub g55: f64,
+}
+
+/// The `n` values of `f` starting at index `a + off`.
+#[inline(always)]
+fn shifted(f: &[f64], a: usize, n: usize, off: isize) -> &[f64] {
+    let lo = (a as isize + off) as usize;
+    &f[lo..lo + n]
+}
+
+/// Pass 1 over the regular run of particles [a, b): the strains by eq. (1)
+/// and the divergence arguments s1 = (C11 - 2 C55) e11 + C13 e33,
+/// s3 = C13 e11 + (C33 - 2 C55) e33 (per rho), written to `s1`, `s3`
+/// (slices of the run's length).
+#[inline(never)]
+pub fn strain_run(
+    st: &Stencil,
+    m: &Moduli,
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    s1: &mut [f64],
+    s3: &mut [f64],
+) {
+    let n = s1.len();
+    let s3 = &mut s3[..n];
+    let nx = st.nx;
+    let b = a + n;
+    let sl = |f, off| shifted(f, a, b - a, off);
+    let nxi = nx as isize;
+    let (xe1, xw1, xe2, xw2) = (sl(u1, 1), sl(u1, -1), sl(u1, 2), sl(u1, -2));
+    let (xne, xnw, xse, xsw) = (
+        sl(u1, nxi + 1),
+        sl(u1, nxi - 1),
+        sl(u1, 1 - nxi),
+        sl(u1, -1 - nxi),
+    );
+    let (zn1, zs1, zn2, zs2) = (sl(u3, nxi), sl(u3, -nxi), sl(u3, 2 * nxi), sl(u3, -2 * nxi));
+    let (zne, znw, zse, zsw) = (
+        sl(u3, nxi + 1),
+        sl(u3, nxi - 1),
+        sl(u3, 1 - nxi),
+        sl(u3, -1 - nxi),
+    );
+    for k in 0..n {
+        let e11 = st.c1 * (xe1[k] - xw1[k])
+            + st.c2 * (xe2[k] - xw2[k])
+            + st.cd * ((xne[k] + xse[k]) - (xnw[k] + xsw[k]));
+        let e33 = st.c1 * (zn1[k] - zs1[k])
+            + st.c2 * (zn2[k] - zs2[k])
+            + st.cd * ((zne[k] + znw[k]) - (zse[k] + zsw[k]));
+        s1[k] = m.a11 * e11 + m.b13 * e33;
+        s3[k] = m.b13 * e11 + m.a33 * e33;
+    }
+}
+
+/// Pass 2 and the update over the regular run [a, b): the acceleration by
+/// eq. (2)-(3), then eq. (7) v += dt a and eq. (8) u_next = u + dt v.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+pub fn accelerate_run(
+    st: &Stencil,
+    m: &Moduli,
+    dt: f64,
+    s1: &[f64],
+    s3: &[f64],
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    v1: &mut [f64],
+    v3: &mut [f64],
+    un1: &mut [f64],
+    un3: &mut [f64],
+) {
+    let n = v1.len();
+    let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
+    let nx = st.nx as isize;
+    let b = a + n;
+    let sl = |f, off| shifted(f, a, b - a, off);
+    // Divergence of s1 I1 along x1 and of s3 I3 along x3.
+    let (pe1, pw1, pe2, pw2) = (sl(s1, 1), sl(s1, -1), sl(s1, 2), sl(s1, -2));
+    let (pne, pnw, pse, psw) = (
+        sl(s1, nx + 1),
+        sl(s1, nx - 1),
+        sl(s1, 1 - nx),
+        sl(s1, -1 - nx),
+    );
+    let (qn1, qs1, qn2, qs2) = (sl(s3, nx), sl(s3, -nx), sl(s3, 2 * nx), sl(s3, -2 * nx));
+    let (qne, qnw, qse, qsw) = (
+        sl(s3, nx + 1),
+        sl(s3, nx - 1),
+        sl(s3, 1 - nx),
+        sl(s3, -1 - nx),
+    );
+    let lap = |f: &[f64], out: &mut [f64]| {
+        let sl = |off| shifted(f, a, n, off);
+        let (c, e1, w1, n1, s1_) = (sl(0), sl(1), sl(-1), sl(nx), sl(-nx));
+        let (ne, nw, se, sw) = (sl(nx + 1), sl(nx - 1), sl(1 - nx), sl(-1 - nx));
+        let (e2, w2, n2, s2) = (sl(2), sl(-2), sl(2 * nx), sl(-2 * nx));
+        let out = &mut out[..n];
+        for k in 0..n {
+            let c4 = 4.0 * c[k];
+            out[k] = st.l1 * (((e1[k] + w1[k]) + (n1[k] + s1_[k])) - c4)
+                + st.ld * (((ne[k] + nw[k]) + (se[k] + sw[k])) - c4)
+                + st.l2 * (((e2[k] + w2[k]) + (n2[k] + s2[k])) - c4);
+        }
+    };
+    // The Laplacians go through the output slices first (no allocation).
+    lap(u1, un1);
+    lap(u3, un3);
+    let (c1, c3) = (sl(u1, 0), sl(u3, 0));
+    for k in 0..n {
+        let d1 = st.c1 * (pe1[k] - pw1[k])
+            + st.c2 * (pe2[k] - pw2[k])
+            + st.cd * ((pne[k] + pse[k]) - (pnw[k] + psw[k]));
+        let d3 = st.c1 * (qn1[k] - qs1[k])
+            + st.c2 * (qn2[k] - qs2[k])
+            + st.cd * ((qne[k] + qnw[k]) - (qse[k] + qsw[k]));
+        let a1 = d1 + m.g55 * un1[k];
+        let a3 = d3 + m.g55 * un3[k];
+        v1[k] += dt * a1;
+        v3[k] += dt * a3;
+        un1[k] = c1[k] + dt * v1[k];
+        un3[k] = c3[k] + dt * v3[k];
+    }
+}
