@@ -77,3 +77,43 @@ fn results_are_bit_identical_for_any_thread_count() {
         );
     }
 }
+
+/// Goal: the computed stability limit is the real one, and a blow-up past
+/// it is caught and reported, not returned as NaN.
+/// Setup: the paper's scene at l0 = 1 mm (crack and contact included),
+/// stepped 4,000 times without the initialization check at 0.99 and 1.02
+/// times the limit the engine computed. Near the limit (Courant ~1.95) the
+/// elastic operator sets it; the contact springs, k = k' m / dt^2, are the
+/// softer part there.
+/// Reference: the computed limit. Tolerance: the run at 0.99 stays bounded;
+/// the run at 1.02 fails with a blow-up error within the 4,000 steps.
+#[test]
+fn the_computed_stability_limit_separates_stable_from_unstable() {
+    let mut s = Scene::paper();
+    s.mesh.spacing = 1e-3;
+    s.solver.threads = 1;
+    s.solver.courant = 1.5;
+    let probe = Simulation::new(&s, 0.0).unwrap();
+    let limit_courant = s.solver.courant * probe.stability_limit() / probe.dt();
+    let run = |factor: f64| {
+        let mut t = s.clone();
+        t.solver.courant = limit_courant * factor;
+        let mut sim = Simulation::new_without_stability_check(&t, 0.0).unwrap();
+        let stop = 4000.0 * sim.dt();
+        sim.advance_to(stop, |_| {})
+    };
+    assert!(Simulation::new(
+        &{
+            let mut t = s.clone();
+            t.solver.courant = limit_courant * 1.001;
+            t
+        },
+        0.0
+    )
+    .is_err());
+    assert!(run(0.99).is_ok());
+    match run(1.02) {
+        Err(mpscrack::engine::EngineError::BlowUp { step, .. }) => assert!(step <= 4000),
+        other => panic!("expected a blow-up, got {other:?}"),
+    }
+}

@@ -371,6 +371,18 @@ impl Simulation {
     /// validate, lay out the lattice, cut the crack, compute the stability
     /// limit and refuse a time step above it.
     pub fn new(scene: &Scene, t_start: f64) -> Result<Self, EngineError> {
+        Simulation::build(scene, t_start, true)
+    }
+
+    /// As [`Simulation::new`] but without refusing a time step above the
+    /// stability limit: for the tests that show what the limit protects
+    /// against (a blow-up, detected and reported).
+    #[doc(hidden)]
+    pub fn new_without_stability_check(scene: &Scene, t_start: f64) -> Result<Self, EngineError> {
+        Simulation::build(scene, t_start, false)
+    }
+
+    fn build(scene: &Scene, t_start: f64, check_stability: bool) -> Result<Self, EngineError> {
         let warnings = scene.validate()?;
         let s = scene.clone();
         let l0 = s.mesh.spacing;
@@ -549,7 +561,7 @@ impl Simulation {
         };
         sim.stability_limit = sim.compute_stability_limit();
         let limit = sim.stability_limit * (1.0 - STABILITY_MARGIN);
-        if dt > limit {
+        if check_stability && dt > limit {
             let max_courant = sim.scene.solver.courant * limit / dt;
             return Err(SceneError(vec![FieldError {
                 field: "solver.courant",
@@ -1042,11 +1054,82 @@ impl Simulation {
         self.u3 = saved.1;
         self.a1.iter_mut().for_each(|v| *v = 0.0);
         self.a3.iter_mut().for_each(|v| *v = 0.0);
+        // The power iteration approaches lambda_max from below; the interior
+        // Fourier symbol bounds the bulk modes exactly.
+        let lambda = lambda.max(self.interior_symbol_max());
         if lambda > 0.0 {
             2.0 / lambda.sqrt()
         } else {
             f64::INFINITY
         }
+    }
+
+    /// The largest eigenvalue of eq. (6)'s symbol on the infinite lattice:
+    /// for a mode exp(i k.x) the gradient and divergence are i g_a(k),
+    /// g_a = d/n0 sum w r_a sin(k.r) / r^2, the Laplacian -L(k),
+    /// L = 2d/n0 sum w (1 - cos(k.r)) / r^2, so omega^2 is the larger
+    /// eigenvalue of [[A11 g1^2 + G L, B13 g1 g3], [B13 g1 g3, A33 g3^2 + G L]]
+    /// (per rho). Scanned over the quarter of the Brillouin zone (the
+    /// symbol is even in k) on a 96 x 96 grid refined around the maximum.
+    fn interior_symbol_max(&self) -> f64 {
+        let l0 = self.lattice.l0;
+        let offs = lattice_offsets(self.scene.mesh.radius);
+        let re = self.scene.mesh.radius;
+        let w: Vec<(f64, f64, f64, f64)> = offs
+            .iter()
+            .map(|&(dx, dz)| {
+                let (x, z) = (dx as f64, dz as f64);
+                let r2 = x * x + z * z;
+                (x, z, super::kernel::weight(r2.sqrt(), re), r2)
+            })
+            .collect();
+        let n0: f64 = w.iter().map(|t| t.2).sum();
+        let m = &self.op.m;
+        let omega2 = |kx: f64, kz: f64| {
+            let (mut g1, mut g3, mut lap) = (0.0, 0.0, 0.0);
+            for &(x, z, wt, r2) in &w {
+                let ph = kx * x + kz * z;
+                g1 += wt * x * ph.sin() / r2;
+                g3 += wt * z * ph.sin() / r2;
+                lap += wt * (1.0 - ph.cos()) / r2;
+            }
+            let (g1, g3, lap) = (2.0 / n0 * g1, 2.0 / n0 * g3, 4.0 / n0 * lap);
+            let a = m.a11 * g1 * g1 + m.g55 * lap;
+            let d = m.a33 * g3 * g3 + m.g55 * lap;
+            let b = m.b13 * g1 * g3;
+            (a + d) / 2.0 + (((a - d) / 2.0).powi(2) + b * b).sqrt()
+        };
+        let pi = std::f64::consts::PI;
+        let (mut best, mut at) = (0.0, (0.0, 0.0));
+        let n = 96;
+        for i in 0..=n {
+            for j in 0..=n {
+                let k = (pi * i as f64 / n as f64, pi * j as f64 / n as f64);
+                let v = omega2(k.0, k.1);
+                if v > best {
+                    best = v;
+                    at = k;
+                }
+            }
+        }
+        // Refine around the best grid point.
+        let mut h = pi / n as f64;
+        for _ in 0..30 {
+            let mut moved = false;
+            for (dx, dz) in [(h, 0.0), (-h, 0.0), (0.0, h), (0.0, -h)] {
+                let k = ((at.0 + dx).clamp(0.0, pi), (at.1 + dz).clamp(0.0, pi));
+                let v = omega2(k.0, k.1);
+                if v > best {
+                    best = v;
+                    at = k;
+                    moved = true;
+                }
+            }
+            if !moved {
+                h /= 2.0;
+            }
+        }
+        best / (l0 * l0)
     }
 
     /// Save the evolving state.

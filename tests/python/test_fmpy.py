@@ -1,0 +1,233 @@
+"""MpsCrack.fmu as fmpy users drive it.
+
+The FMU is the one `cargo run --release -p fmu -- build` writes
+(target/fmu/MpsCrack.fmu, or the path in MPSCRACK_FMU).
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+ROOT = Path(__file__).resolve().parents[2]
+FMU = Path(os.environ.get("MPSCRACK_FMU", ROOT / "target" / "fmu" / "MpsCrack.fmu"))
+
+# A coarse scene for the tests that check behaviour rather than physics.
+COARSE = {"mesh.spacing": 1e-3}
+
+
+@pytest.fixture(scope="module")
+def fmu_path():
+    if not FMU.exists():
+        pytest.fail(f"{FMU} is missing: run `cargo run --release -p fmu -- build` first")
+    return str(FMU)
+
+
+def level_db(t, x, f, f0):
+    """Level at exactly f relative to f0 of the unwindowed record [dB]."""
+    def amp(freq):
+        return abs(np.exp(-2j * np.pi * freq * t) @ x)
+    return 20 * np.log10(amp(f) / amp(f0))
+
+
+def test_validate_fmu_finds_no_problems(fmu_path):
+    assert validate_fmu(fmu_path) == []
+
+
+def test_simulate_fmu_reproduces_the_harmonics(fmu_path):
+    """Goal: the paper's claim through fmpy's simulate_fmu.
+
+    Setup: the paper's scene at l0 = 0.25 mm, the second probe 10 mm below
+    the crack, recorded to 40.5 us (one period before the bottom echo
+    reaches it). Reference: the same run without the crack. Tolerance: the
+    crack lifts the levels at exactly 2 and 3 MHz by more than 25 dB (the
+    engine's own test measures about 50 and 36 dB).
+    """
+    levels = {}
+    for crack in (True, False):
+        r = simulate_fmu(
+            fmu_path,
+            fmi_type="CoSimulation",
+            stop_time=40.5e-6,
+            output_interval=2e-8,
+            start_values={"mesh.spacing": 0.25e-3, "crack.enabled": crack},
+            output=["probe2.u3"],
+        )
+        t, x = r["time"], r["probe2.u3"]
+        assert np.all(np.isfinite(x))
+        levels[crack] = (level_db(t, x, 2e6, 1e6), level_db(t, x, 3e6, 1e6))
+    print("levels with / without crack [dB]:", levels)
+    assert levels[True][0] - levels[False][0] > 25
+    assert levels[True][1] - levels[False][1] > 25
+
+
+def test_direct_mode_follows_the_input_signal(fmu_path):
+    """Goal: in direct mode the top face follows the input, interpolated
+    inside each step from the input derivative.
+
+    Setup: a 1 MHz sine of 10 nm given every 0.1 us, output every 0.05 us;
+    fmpy passes the input derivatives. Reference: the input, linearly
+    interpolated. Tolerance: 1e-3 of the amplitude (the output is read on
+    the internal grid, linearly interpolated between its points).
+    """
+    ts = np.arange(0, 10e-6 + 1e-12, 0.1e-6)
+    signal = np.array(
+        list(zip(ts, 1e-8 * np.sin(2 * np.pi * 1e6 * ts))),
+        dtype=[("time", np.float64), ("drive.amplitude", np.float64)],
+    )
+    r = simulate_fmu(
+        fmu_path,
+        fmi_type="CoSimulation",
+        stop_time=10e-6,
+        output_interval=0.05e-6,
+        start_values={**COARSE, "drive.mode": 2},
+        input=signal,
+        set_input_derivatives=True,
+        output=["drive.u3", "probe.u3"],
+    )
+    expect = np.interp(r["time"], ts, signal["drive.amplitude"])
+    err = np.max(np.abs(r["drive.u3"] - expect))
+    assert err < 1e-3 * 1e-8, err
+    assert np.max(np.abs(r["drive.u3"])) > 0.9e-8
+
+
+def slave(fmu_path, name="instance"):
+    md = read_model_description(fmu_path)
+    unzipped = extract(fmu_path)
+    s = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzipped,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    return s, vrs
+
+
+def test_fmu2slave_master_loop_matches_simulate_fmu(fmu_path):
+    """Goal: a hand-written master loop gives what simulate_fmu gives.
+
+    Setup: coarse scene, probe moved near the top so the wave reaches it,
+    h = 0.1 us to 10 us. Reference: simulate_fmu with the same settings.
+    Tolerance: bit-identical (same FMU, same communication points).
+    """
+    start = {**COARSE, "probe.x3": 0.09}
+    ref = simulate_fmu(
+        fmu_path,
+        fmi_type="CoSimulation",
+        stop_time=10e-6,
+        output_interval=0.1e-6,
+        start_values=start,
+        output=["probe.u3"],
+    )
+    s, vrs = slave(fmu_path)
+    s.instantiate()
+    s.setupExperiment(startTime=0.0, stopTime=10e-6)
+    s.enterInitializationMode()
+    s.setReal([vrs["mesh.spacing"], vrs["probe.x3"]], [1e-3, 0.09])
+    s.exitInitializationMode()
+    out = [s.getReal([vrs["probe.u3"]])[0]]
+    t, h = 0.0, 0.1e-6
+    for k in range(100):
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t = (k + 1) * h
+        out.append(s.getReal([vrs["probe.u3"]])[0])
+    s.terminate()
+    s.freeInstance()
+    assert np.max(np.abs(ref["probe.u3"])) > 1e-9
+    assert np.array_equal(np.array(out), ref["probe.u3"])
+
+
+RESTORE = """
+import json, sys
+sys.path.insert(0, {here!r})
+from test_fmpy import slave
+s, vrs = slave({fmu!r}, "restored")
+s.instantiate()
+state = s.deSerializeFMUstate(open({blob!r}, "rb").read())
+s.setFMUstate(state)
+s.freeFMUstate(state)
+t, h, out = 5e-6, 0.1e-6, []
+for k in range(50):
+    s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    t = 5e-6 + (k + 1) * h
+    out.append(s.getReal([vrs["probe.u3"]])[0])
+print(json.dumps(out))
+"""
+
+
+def test_serialized_state_restores_in_another_process(fmu_path, tmp_path):
+    """Goal: canSerializeFMUstate means a state saved here continues
+    identically in another process. Reference: this process's own
+    continuation. Tolerance: bit-identical.
+    """
+    s, vrs = slave(fmu_path)
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setReal([vrs["mesh.spacing"], vrs["probe.x3"]], [1e-3, 0.09])
+    s.exitInitializationMode()
+    t, h = 0.0, 0.1e-6
+    for k in range(50):
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t = (k + 1) * h
+    state = s.getFMUstate()
+    blob = tmp_path / "state.bin"
+    blob.write_bytes(bytes(s.serializeFMUstate(state)))
+    s.freeFMUstate(state)
+    out = []
+    for k in range(50):
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t = 5e-6 + (k + 1) * h
+        out.append(s.getReal([vrs["probe.u3"]])[0])
+    s.terminate()
+    s.freeInstance()
+    code = RESTORE.format(here=str(Path(__file__).parent), fmu=fmu_path, blob=str(blob))
+    other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    restored = json.loads(other.stdout.strip().splitlines()[-1])
+    assert max(abs(v) for v in out) > 1e-9
+    assert restored == out
+
+
+def test_a_corrupted_state_is_refused(fmu_path):
+    s, vrs = slave(fmu_path)
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setReal([vrs["mesh.spacing"]], [1e-3])
+    s.exitInitializationMode()
+    state = s.getFMUstate()
+    blob = bytearray(s.serializeFMUstate(state))
+    s.freeFMUstate(state)
+    blob[len(blob) // 2] ^= 0xFF
+    with pytest.raises(Exception):
+        s.deSerializeFMUstate(bytes(blob))
+    # The instance is still usable after the refusal.
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-7)
+    s.terminate()
+    s.freeInstance()
+
+
+def test_bad_parameter_is_refused_with_its_name(fmu_path):
+    messages = []
+
+    def logger(component, instance, status, category, message):
+        messages.append(message.decode())
+
+    with pytest.raises(Exception):
+        simulate_fmu(
+            fmu_path,
+            fmi_type="CoSimulation",
+            stop_time=1e-6,
+            start_values={"material.density": -5.0},
+            logger=logger,
+            debug_logging=True,
+        )
+    assert any("material.density" in m for m in messages), messages
