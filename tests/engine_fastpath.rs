@@ -1,5 +1,6 @@
 //! The fast paths against the plain implementation of eq. (1)-(10).
 
+use mpscrack::engine::scene::GeometricForm;
 use mpscrack::engine::{Scene, Simulation};
 
 /// A small scene with free surfaces, a crack near the driven top face and
@@ -35,7 +36,20 @@ fn max_abs(f: &[f64]) -> f64 {
 /// ordered differently; measured about 1e-14).
 #[test]
 fn stencil_path_matches_the_reference() {
-    let s = scene(1);
+    compare_with_reference(GeometricForm::Linearised);
+}
+
+/// As above for the current-configuration form, whose sweeps compute the
+/// weights and directions of eq. (1)-(3) from r = r0 + u on the fly.
+/// Tolerance: the same (measured about 1e-14).
+#[test]
+fn current_configuration_sweep_matches_the_reference() {
+    compare_with_reference(GeometricForm::Current);
+}
+
+fn compare_with_reference(form: GeometricForm) {
+    let mut s = scene(1);
+    s.solver.geometry = form;
     let mut fast = Simulation::new(&s, 0.0).unwrap();
     let mut refr = Simulation::new(&s, 0.0).unwrap();
     let mut closed = 0.0f64;
@@ -52,7 +66,7 @@ fn stencil_path_matches_the_reference() {
     let d1: Vec<f64> = fu1.iter().zip(ru1).map(|(a, b)| a - b).collect();
     let d3: Vec<f64> = fu3.iter().zip(ru3).map(|(a, b)| a - b).collect();
     let err = max_abs(&d1).max(max_abs(&d3)) / scale;
-    println!("stencil vs reference after 600 steps: {err:.3e} of max |u3|");
+    println!("{form:?} sweep vs reference after 600 steps: {err:.3e} of max |u3|");
     assert!(err < 1e-10, "{err}");
 }
 
@@ -60,8 +74,16 @@ fn stencil_path_matches_the_reference() {
 /// Reference: one thread. Tolerance: bit-identical.
 #[test]
 fn results_are_bit_identical_for_any_thread_count() {
+    for form in [GeometricForm::Linearised, GeometricForm::Current] {
+        thread_invariance(form);
+    }
+}
+
+fn thread_invariance(form: GeometricForm) {
     let run = |threads| {
-        let mut sim = Simulation::new(&scene(threads), 0.0).unwrap();
+        let mut s = scene(threads);
+        s.solver.geometry = form;
+        let mut sim = Simulation::new(&s, 0.0).unwrap();
         for _ in 0..300 {
             sim.step();
         }

@@ -28,7 +28,10 @@ use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
 use super::scene::{DriveMode, FieldError, GeometricForm, Scene, SceneError};
-use super::stencil::{accelerate_run, strain_run, Moduli, Stencil};
+use super::stencil::{
+    accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
+    Stencil,
+};
 use std::fmt;
 use std::sync::Arc;
 
@@ -191,9 +194,13 @@ struct Operator {
     coef: Vec<PairCoefficients>,
     mps: Mps,
     m: Moduli,
-    /// The fixed stencil of the regular particles (linearised form with
-    /// the twelve-neighbour radius).
+    /// The fixed stencil of the regular particles (the twelve-neighbour
+    /// radius).
     stencil: Option<Stencil>,
+    /// The stencil's bonds, for the current-configuration sweeps.
+    bonds: Vec<Bond>,
+    /// Current-configuration form: coefficients from r = r0 + u.
+    current: bool,
     /// Every particle in index order, in runs within rows.
     runs: Vec<Run>,
     /// Particles outside the regular runs.
@@ -203,15 +210,20 @@ struct Operator {
 impl Operator {
     /// Coefficients from the current positions r = r0 + u.
     fn refresh(&mut self, u1: &[f64], u3: &[f64]) {
-        let n = self.nb.len();
-        for i in 0..n {
-            let (s, e) = (self.nb.start[i] as usize, self.nb.start[i + 1] as usize);
-            for p in s..e {
-                let j = self.nb.index[p] as usize;
-                let r0 = self.r0[p];
-                let r = [r0[0] + u1[j] - u1[i], r0[1] + u3[j] - u3[i]];
-                self.coef[p] = self.mps.coefficients(r0, r);
-            }
+        for i in 0..self.nb.len() {
+            self.refresh_at(i, u1, u3);
+        }
+    }
+
+    /// The coefficients of particle i's interactions from r = r0 + u.
+    #[inline]
+    fn refresh_at(&mut self, i: usize, u1: &[f64], u3: &[f64]) {
+        let (s, e) = (self.nb.start[i] as usize, self.nb.start[i + 1] as usize);
+        for p in s..e {
+            let j = self.nb.index[p] as usize;
+            let r0 = self.r0[p];
+            let r = [r0[0] + u1[j] - u1[i], r0[1] + u3[j] - u3[i]];
+            self.coef[p] = self.mps.coefficients(r0, r);
         }
     }
 
@@ -436,11 +448,12 @@ impl Simulation {
         }
         let coef = r0.iter().map(|&d| mps.coefficients(d, d)).collect();
         let m = &s.material;
-        let stencil = match s.solver.geometry {
-            GeometricForm::Linearised => Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx),
-            GeometricForm::Current => None,
-        };
+        let stencil = Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx);
         let (runs, irregular) = classify(&lattice, &nb, stencil.as_ref());
+        let bonds = stencil
+            .as_ref()
+            .map(|st| bonds(st, l0, mps.n0))
+            .unwrap_or_default();
         let op = Operator {
             nb,
             r0,
@@ -453,6 +466,8 @@ impl Simulation {
                 g55: 2.0 * m.C55 / m.density,
             },
             stencil,
+            bonds,
+            current: s.solver.geometry == GeometricForm::Current,
             runs,
             irregular,
         };
@@ -716,7 +731,14 @@ impl Simulation {
     /// same whatever the band layout, so results do not depend on the
     /// thread count.
     fn step_stencil(&mut self) {
+        if self.op.current {
+            for k in 0..self.op.irregular.len() {
+                let i = self.op.irregular[k] as usize;
+                self.op.refresh_at(i, &self.u1, &self.u3);
+            }
+        }
         let op = &self.op;
+        let re = op.mps.re;
         let st = op.stencil.as_ref().expect("stencil path");
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let bands = &self.bands[..];
@@ -724,7 +746,18 @@ impl Simulation {
         let pass1 = |b0: usize, _b1: usize, [s1, s3]: [&mut [f64]; 2]| {
             for r in runs_in(&op.runs, b0, _b1) {
                 let (lo, hi) = (r.start - b0, r.end - b0);
-                if r.regular {
+                if r.regular && op.current {
+                    strain_run_current(
+                        &op.bonds,
+                        re,
+                        &op.m,
+                        u1,
+                        u3,
+                        r.start,
+                        &mut s1[lo..hi],
+                        &mut s3[lo..hi],
+                    );
+                } else if r.regular {
                     strain_run(st, &op.m, u1, u3, r.start, &mut s1[lo..hi], &mut s3[lo..hi]);
                 } else {
                     for i in r.start..r.end {
@@ -744,7 +777,25 @@ impl Simulation {
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             for r in runs_in(&op.runs, b0, b1) {
                 let (lo, hi) = (r.start - b0, r.end - b0);
-                if r.regular {
+                if r.regular && op.current {
+                    accelerate_run_current(
+                        &op.bonds,
+                        re,
+                        &op.m,
+                        dt,
+                        s1,
+                        s3,
+                        u1,
+                        u3,
+                        r.start,
+                        &mut v1[lo..hi],
+                        &mut v3[lo..hi],
+                        &mut un1[lo..hi],
+                        &mut un3[lo..hi],
+                        &mut a1[lo..hi],
+                        &mut a3[lo..hi],
+                    );
+                } else if r.regular {
                     accelerate_run(
                         st,
                         &op.m,

@@ -206,3 +206,132 @@ pub fn accelerate_run(
         un3[k] = c3[k] + dt * v3[k];
     }
 }
+
+/// One of the twelve interactions of a regular particle, for the
+/// current-configuration sweeps: offset r0 [m], index offset, and the
+/// constant factors d/n0 / |r0| and 2d/n0 / |r0|^2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bond {
+    pub ox: f64,
+    pub oz: f64,
+    pub off: isize,
+    pub cg: f64,
+    pub cl: f64,
+}
+
+/// The twelve bonds of the stencil (in the order of the interaction lists).
+pub fn bonds(st: &Stencil, l0: f64, n0: f64) -> Vec<Bond> {
+    lattice_offsets(2.1)
+        .iter()
+        .map(|&(dx, dz)| {
+            let d0 = l0 * ((dx * dx + dz * dz) as f64).sqrt();
+            Bond {
+                ox: dx as f64 * l0,
+                oz: dz as f64 * l0,
+                off: dz as isize * st.nx as isize + dx as isize,
+                cg: DIM / n0 / d0,
+                cl: 2.0 * DIM / n0 / (d0 * d0),
+            }
+        })
+        .collect()
+}
+
+/// The current-configuration coefficients of a bond: with r = r0 + du,
+/// g = d/n0 w(|r|) / (|r0| |r|), w = r_e/|r| - 1, so g = cg (r_e/|r|^2 - 1/|r|)
+/// and the Laplacian weight cl (r_e/|r| - 1). Returns (g rx, g rz, lap).
+#[inline(always)]
+fn current(b: &Bond, re: f64, du1: f64, du3: f64) -> (f64, f64, f64) {
+    let (rx, rz) = (b.ox + du1, b.oz + du3);
+    let inv = 1.0 / (rx * rx + rz * rz).sqrt();
+    let g = b.cg * (re * inv * inv - inv);
+    (g * rx, g * rz, b.cl * (re * inv - 1.0))
+}
+
+/// Pass 1 of the current-configuration form over a regular run [a, a + n):
+/// eq. (1) with weights and directions from r = r0 + u.
+#[allow(clippy::too_many_arguments)]
+pub fn strain_run_current(
+    bonds: &[Bond],
+    re: f64,
+    m: &Moduli,
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    s1: &mut [f64],
+    s3: &mut [f64],
+) {
+    let n = s1.len();
+    let s3 = &mut s3[..n];
+    s1.fill(0.0);
+    s3.fill(0.0);
+    let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
+    for b in bonds {
+        let (j1, j3) = (shifted(u1, a, n, b.off), shifted(u3, a, n, b.off));
+        for k in 0..n {
+            let (du1, du3) = (j1[k] - c1[k], j3[k] - c3[k]);
+            let (gx, gz, _) = current(b, re, du1, du3);
+            s1[k] += du1 * gx;
+            s3[k] += du3 * gz;
+        }
+    }
+    for k in 0..n {
+        let (e11, e33) = (s1[k], s3[k]);
+        s1[k] = m.a11 * e11 + m.b13 * e33;
+        s3[k] = m.b13 * e11 + m.a33 * e33;
+    }
+}
+
+/// Pass 2 and the update of the current-configuration form over a regular
+/// run [a, a + n); `d1`, `d3` are scratch of the run's length.
+#[allow(clippy::too_many_arguments)]
+pub fn accelerate_run_current(
+    bonds: &[Bond],
+    re: f64,
+    m: &Moduli,
+    dt: f64,
+    s1: &[f64],
+    s3: &[f64],
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    v1: &mut [f64],
+    v3: &mut [f64],
+    un1: &mut [f64],
+    un3: &mut [f64],
+    d1: &mut [f64],
+    d3: &mut [f64],
+) {
+    let n = v1.len();
+    let (v3, un1, un3, d1, d3) = (
+        &mut v3[..n],
+        &mut un1[..n],
+        &mut un3[..n],
+        &mut d1[..n],
+        &mut d3[..n],
+    );
+    for f in [&mut *un1, &mut *un3, &mut *d1, &mut *d3] {
+        f.fill(0.0);
+    }
+    let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
+    let (p1, p3) = (shifted(s1, a, n, 0), shifted(s3, a, n, 0));
+    for b in bonds {
+        let (j1, j3) = (shifted(u1, a, n, b.off), shifted(u3, a, n, b.off));
+        let (q1, q3) = (shifted(s1, a, n, b.off), shifted(s3, a, n, b.off));
+        for k in 0..n {
+            let (du1, du3) = (j1[k] - c1[k], j3[k] - c3[k]);
+            let (gx, gz, lap) = current(b, re, du1, du3);
+            d1[k] += (q1[k] + p1[k]) * gx;
+            d3[k] += (q3[k] + p3[k]) * gz;
+            un1[k] += du1 * lap;
+            un3[k] += du3 * lap;
+        }
+    }
+    for k in 0..n {
+        let a1 = d1[k] + m.g55 * un1[k];
+        let a3 = d3[k] + m.g55 * un3[k];
+        v1[k] += dt * a1;
+        v3[k] += dt * a3;
+        un1[k] = c1[k] + dt * v1[k];
+        un3[k] = c3[k] + dt * v3[k];
+    }
+}
