@@ -246,3 +246,64 @@ fn current_configuration_form_departs_from_the_linearised_in_proportion_to_the_a
     assert!(d10 > 1e-4 && d10 < 1e-2, "{d10}");
     assert!((d10 / d1 / 10.0 - 1.0).abs() < 0.05, "{d10} {d1}");
 }
+
+/// Goal: an inclined crack cuts, pairs and claps like the horizontal one.
+/// Setup: the small scene with the crack at 30 degrees, driven hard enough
+/// from the top for the faces to close. Reference: geometry by hand: every
+/// pair joins a particle on the + side of the line to one on the - side, at
+/// most a diagonal apart; the staircase faces hold (cos a + sin a) L / l0
+/// particles each (8 here), and each is paired with its nearest partner
+/// across, so between L / l0 and 3 L / l0 pairs (measured: 17 for 6 mm, where
+/// the horizontal crack has 7: an inclined crack's contact is stiffer per
+/// unit length, see docs/method.md). Tolerance: exact for the geometry; the
+/// run stays finite and bounded.
+#[test]
+fn an_inclined_crack_is_cut_paired_and_claps() {
+    let mut s = small_cracked();
+    s.crack.angle = 30f64.to_radians();
+    s.drive.width = 0.02;
+    s.drive.x1 = 0.01;
+    let mut sim = Simulation::new(&s, 0.0).unwrap();
+    let faces = sim.faces().unwrap().clone();
+    let lat = sim.lattice().clone();
+    let l0 = lat.l0;
+    let per_l0 = s.crack.length / l0;
+    let np = faces.pairs.len() as f64;
+    assert!(np >= per_l0 && np <= 3.0 * per_l0, "{np} pairs");
+    for p in &faces.pairs {
+        let (pi, pj) = (lat.position(p.i as usize), lat.position(p.j as usize));
+        assert!(faces.line.side(pi) >= 0.0 && faces.line.side(pj) < 0.0);
+        assert!(p.rest <= 2f64.sqrt() * l0 * (1.0 + 1e-12));
+    }
+    let mut closed = 0.0f64;
+    for k in 1..=200 {
+        sim.advance_to(k as f64 * 5e-8, |_| {}).unwrap();
+        closed = closed.max(sim.outputs().contact_ratio);
+    }
+    assert!(closed > 0.0, "the faces never closed");
+}
+
+/// Goal: a scene file speaks the FMU's parameter names and merges over the
+/// paper's scene. Reference: the values written. Tolerance: exact.
+#[test]
+fn scene_files_use_the_parameter_names() {
+    let dir = std::env::temp_dir().join(format!("mpscrack-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("scene.toml");
+    std::fs::write(
+        &path,
+        "[crack]\nlength = 0.004\nangle = 0.5\n[mesh]\nspacing = 0.5e-3\n[solver]\ngeometry = \"current\"\n",
+    )
+    .unwrap();
+    let s = Scene::from_file(&path).unwrap();
+    assert_eq!(
+        s.get("crack.length"),
+        Some(mpscrack::engine::scene::Value::Real(0.004))
+    );
+    assert_eq!(
+        s.get("solver.geometry"),
+        Some(mpscrack::engine::scene::Value::Integer(2))
+    );
+    assert_eq!(s.material, Scene::paper().material);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
