@@ -139,15 +139,25 @@ impl MpsCrack {
     }
 
     fn check_range(v: &Variable, x: f64) -> Result<(), ModelError> {
-        let unit = v.unit.map(|u| format!(" {u}")).unwrap_or_default();
-        if !x.is_finite() {
-            return Err(ModelError::error(
-                ERR,
-                format!("'{}' = {x}: must be a finite number", v.name),
-            ));
-        }
+        // The dimensionless unit "1" is not printed ("= 10 1" reads badly).
+        let unit = v
+            .unit
+            .filter(|u| *u != "1")
+            .map(|u| format!(" {u}"))
+            .unwrap_or_default();
         let lo = v.min.unwrap_or(f64::NEG_INFINITY);
         let hi = v.max.unwrap_or(f64::INFINITY);
+        if !x.is_finite() {
+            let range = if v.min.is_some() || v.max.is_some() {
+                format!(" in the allowed range [{lo}, {hi}]{unit}")
+            } else {
+                String::new()
+            };
+            return Err(ModelError::error(
+                ERR,
+                format!("'{}' = {x}: must be a finite number{range}", v.name),
+            ));
+        }
         if x < lo || x > hi {
             return Err(ModelError::error(
                 ERR,
