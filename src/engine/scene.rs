@@ -542,10 +542,15 @@ impl Scene {
         if l0 <= 0.0 {
             err!("mesh.spacing", format!("{l0} m: must be > 0"));
         }
-        if !(1.0..=4.0).contains(&self.mesh.radius) {
+        // r_e = l0 reaches no neighbour (w(l0) = 0 and the lattice offsets
+        // are strictly inside r_e): the particles would not interact.
+        if !(self.mesh.radius > 1.0 && self.mesh.radius <= 4.0) {
             err!(
                 "mesh.radius",
-                format!("{}: allowed range is [1, 4] (r_e / l0)", self.mesh.radius),
+                format!(
+                    "{}: allowed range is (1, 4] (r_e / l0; r_e = l0 reaches no neighbour)",
+                    self.mesh.radius
+                ),
             );
         }
         if !(self.solver.courant > 0.0 && self.solver.courant <= 10.0) {
