@@ -462,7 +462,10 @@ impl Simulation {
         sim.stability_limit = sim.compute_stability_limit();
         let limit = sim.stability_limit * (1.0 - STABILITY_MARGIN);
         if dt > limit {
-            let max_courant = sim.scene.solver.courant * limit / dt;
+            if let Some(e) = sim.contact_stability_error() {
+                return Err(SceneError(vec![e]).into());
+            }
+            let max_courant = sim.max_stable_courant();
             return Err(SceneError(vec![FieldError {
                 field: "solver.courant",
                 message: format!(
@@ -477,6 +480,43 @@ impl Simulation {
         sim.cur = sim.measure();
         sim.prev = sim.cur;
         Ok(sim)
+    }
+
+    /// Stability is dt^2 lambda_max(K_el + k' / dt^2 K_c) <= (2 (1 - margin))^2
+    /// with the contact stiffness k' m / dt^2 of eq. (9): its part
+    /// k' lambda_max(K_c) does not depend on dt, so a too stiff penalty is
+    /// unstable at every time step. The error naming crack.penalty then.
+    fn contact_stability_error(&mut self) -> Option<FieldError> {
+        self.faces.as_ref()?;
+        let bound = (2.0 * (1.0 - STABILITY_MARGIN)).powi(2);
+        // dt^2 lambda_max of the springs alone: k' lambda_max(K_c).
+        let contact = self.max_eigenvalue(false, true) * self.dt * self.dt;
+        let penalty = self.scene.crack.penalty;
+        (contact >= bound).then(|| FieldError {
+            field: "crack.penalty",
+            message: format!(
+                "{penalty}: the crack-face contact springs k' m / dt^2 are unstable at every time step (a smaller solver.courant does not help); allowed range [0, {:.4}) for this lattice and mesh.radius",
+                penalty * bound / contact
+            ),
+        })
+    }
+
+    /// A courant number that passes the stability check: by Weyl's
+    /// inequality lambda_max(K_el + K_c) <= lambda_max(K_el) +
+    /// lambda_max(K_c), so dt^2 lambda_el + k' lambda_c <= bound suffices.
+    fn max_stable_courant(&mut self) -> f64 {
+        let courant = self.scene.solver.courant;
+        let limit = self.stability_limit * (1.0 - STABILITY_MARGIN);
+        if self.faces.is_none() {
+            return courant * limit / self.dt;
+        }
+        let bound = (2.0 * (1.0 - STABILITY_MARGIN)).powi(2);
+        let contact = self.max_eigenvalue(false, true) * self.dt * self.dt;
+        let elastic = self.max_eigenvalue(true, false);
+        if elastic <= 0.0 {
+            return courant * limit / self.dt;
+        }
+        courant * ((bound - contact).max(0.0) / elastic).sqrt() / self.dt
     }
 
     pub fn scene(&self) -> &Scene {
@@ -801,6 +841,17 @@ impl Simulation {
     /// operator (contacts engaged, driven u3 held), lambda_max by power
     /// iteration from a fixed pseudo-random start.
     fn compute_stability_limit(&mut self) -> f64 {
+        let lambda = self.max_eigenvalue(true, true);
+        if lambda > 0.0 {
+            2.0 / lambda.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// lambda_max of the linearised operator with the elastic part, the
+    /// contact springs, or both (driven u3 held), by power iteration.
+    fn max_eigenvalue(&mut self, elastic: bool, contact: bool) -> f64 {
         let n = self.u1.len();
         let mut seed = 0x9E3779B97F4A7C15u64;
         let mut rnd = || {
@@ -822,17 +873,24 @@ impl Simulation {
                 break;
             }
             x1.iter_mut().chain(x3.iter_mut()).for_each(|v| *v /= norm);
-            self.op.apply(
-                &x1,
-                &x3,
-                &mut self.s1,
-                &mut self.s3,
-                &mut self.a1,
-                &mut self.a3,
-            );
+            if elastic {
+                self.op.apply(
+                    &x1,
+                    &x3,
+                    &mut self.s1,
+                    &mut self.s3,
+                    &mut self.a1,
+                    &mut self.a3,
+                );
+            } else {
+                self.a1.iter_mut().for_each(|v| *v = 0.0);
+                self.a3.iter_mut().for_each(|v| *v = 0.0);
+            }
             self.u1 = std::mem::take(&mut x1);
             self.u3 = std::mem::take(&mut x3);
-            self.add_contact(true);
+            if contact {
+                self.add_contact(true);
+            }
             x1 = std::mem::take(&mut self.u1);
             x3 = std::mem::take(&mut self.u3);
             for &i in &self.driven {
@@ -854,11 +912,7 @@ impl Simulation {
         self.u3 = saved.1;
         self.a1.iter_mut().for_each(|v| *v = 0.0);
         self.a3.iter_mut().for_each(|v| *v = 0.0);
-        if lambda > 0.0 {
-            2.0 / lambda.sqrt()
-        } else {
-            f64::INFINITY
-        }
+        lambda
     }
 
     /// Save the evolving state.
