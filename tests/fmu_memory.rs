@@ -1,0 +1,118 @@
+//! Memory stays flat over many instance and FMU-state life cycles.
+//!
+//! A test binary of its own (a process of its own): the resident set size
+//! is a per-process number, and the simulations of tests/fmu_api.rs running
+//! in parallel threads would blur it. The tests here run one at a time (a
+//! mutex) for the same reason.
+
+mod fmu_common;
+
+use fmu_common::*;
+use std::sync::Mutex;
+
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+/// VmRSS of this process [bytes], from /proc/self/status.
+fn rss() -> usize {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    let line = status
+        .lines()
+        .find(|l| l.starts_with("VmRSS:"))
+        .expect("VmRSS line");
+    let kb: usize = line
+        .split_whitespace()
+        .nth(1)
+        .and_then(|x| x.parse().ok())
+        .expect("VmRSS value");
+    kb * 1024
+}
+
+const MB: usize = 1 << 20;
+
+/// Runs `cycle` `warm` times, then `n` times, and asserts the resident set
+/// grew by less than `allowed` bytes over the `n` cycles.
+fn assert_flat(what: &str, warm: usize, n: usize, allowed: usize, mut cycle: impl FnMut()) {
+    let _serial = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    for _ in 0..warm {
+        cycle();
+    }
+    let before = rss();
+    for _ in 0..n {
+        cycle();
+    }
+    let after = rss();
+    let grown = after.saturating_sub(before);
+    assert!(
+        grown < allowed,
+        "{what}: VmRSS grew by {:.1} MB over {n} cycles ({:.1} -> {:.1} MB)",
+        grown as f64 / MB as f64,
+        before as f64 / MB as f64,
+        after as f64 / MB as f64
+    );
+}
+
+/// Goal: fmi2Instantiate / fmi2FreeInstance release everything.
+/// Setup: 1000 cycles of instantiate (with the collecting logger and a
+/// resource location) and free, without initialization, after 50 warm-up
+/// cycles; every 10th cycle also logs a refused call.
+/// Reference: VmRSS before and after.
+/// Tolerance: 4 MB (an instance is a few kB: a leak of one per cycle would
+/// show as several MB).
+#[test]
+fn instantiate_free_cycles() {
+    let mut k = 0;
+    assert_flat("instantiate/free", 50, 1000, 4 * MB, || {
+        let mut inst = instantiate("cycle");
+        k += 1;
+        if k % 10 == 0 {
+            assert_eq!(inst.step(0.0, 1e-8), fmi2Error);
+        }
+        inst.free();
+    });
+}
+
+/// Goal: a simulation's memory (particle fields, neighbour lists, crack
+/// faces) is released by fmi2FreeInstance and by fmi2Reset.
+/// Setup: 30 cycles of instantiate, initialize (51 x 101 particles), 5
+/// steps, reset, initialize again, free, after 3 warm-up cycles.
+/// Reference: VmRSS before and after.
+/// Tolerance: 4 MB (a simulation holds about 2 MB).
+#[test]
+fn initialized_instance_cycles() {
+    let setup = Setup::small(1e-6);
+    assert_flat("init/free", 3, 30, 4 * MB, || {
+        let inst = instantiate("sim");
+        inst.init(&setup);
+        inst.run(0.0, 1e-7, 5);
+        assert_eq!(inst.reset(), fmi2OK);
+        inst.init(&setup);
+        drop(inst);
+    });
+}
+
+/// Goal: FMU states are released by fmi2FreeFMUstate, also when
+/// fmi2GetFMUstate overwrites an existing state and after (de)serializing.
+/// Setup: one initialized instance; 300 cycles of get, serialize,
+/// deserialize, set, free (both states), after 10 warm-up cycles; the
+/// overwrite path once per cycle.
+/// Reference: VmRSS before and after.
+/// Tolerance: 4 MB (a state holds 5151 x 32 B = 165 kB: a leak of one per
+/// cycle would be 50 MB).
+#[test]
+fn fmu_state_cycles() {
+    let inst = instantiate("states");
+    inst.init(&Setup::small(1e-6));
+    inst.run(0.0, 1e-7, 3);
+    assert_flat("FMU states", 10, 300, 4 * MB, || {
+        let mut st: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(inst.get_state(&mut st), fmi2OK);
+        assert_eq!(inst.get_state(&mut st), fmi2OK);
+        let (s, blob) = inst.serialize(st);
+        assert_eq!(s, fmi2OK);
+        let mut copy: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(inst.deserialize(&blob, &mut copy), fmi2OK);
+        assert_eq!(inst.set_state(copy), fmi2OK);
+        assert_eq!(inst.free_state(&mut st), fmi2OK);
+        assert_eq!(inst.free_state(&mut copy), fmi2OK);
+    });
+}
