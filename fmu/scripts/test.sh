@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The test command (what CI runs): formatting, lints, the Rust tests, the
+# packaged FMU, the C header check and the fmpy tests. Sets up everything it
+# needs on a fresh machine (a Python venv with fmpy from PyPI in .venv).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+step() { printf '\n== %s\n' "$*"; }
+
+step "toolchain"
+cargo --version
+if ! cargo fmt --version >/dev/null 2>&1 || ! cargo clippy --version >/dev/null 2>&1; then
+  rustup component add rustfmt clippy
+fi
+if ! gcc --version >/dev/null 2>&1; then
+  apt-get update -qq && apt-get install -y -qq gcc
+fi
+# plotters (the tool's PNG plots) needs fontconfig and a font.
+if ! dpkg -s libfontconfig1-dev fonts-dejavu-core >/dev/null 2>&1; then
+  apt-get update -qq && apt-get install -y -qq libfontconfig1-dev fonts-dejavu-core
+fi
+
+step "rustfmt"
+cargo fmt --all -- --check
+
+step "clippy"
+cargo clippy --workspace --all-targets -- -D warnings
+
+step "cargo test"
+cargo test --workspace
+
+step "package the FMU"
+cargo run --release -p fmu -- build
+
+step "C header is current and matches the FMI 2.0 headers"
+cargo run --release -p fmu -- header --check
+
+step "Python venv with fmpy"
+if [ ! -x .venv/bin/python ]; then
+  python3 -m venv .venv
+fi
+.venv/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
+CCODE=$(.venv/bin/python -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')
+bash fmu/check-header.sh "$CCODE"
+
+step "fmpy tests"
+.venv/bin/python -m pytest tests/python -q -p no:cacheprovider
