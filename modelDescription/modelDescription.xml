@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{0240a388-d102-bdcd-3c5c-d3a2f959b278}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{e28606b9-1c7d-f76d-5958-0dcede3cbd68}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -112,8 +112,8 @@
     <ScalarVariable name="crack.angle" valueReference="234" description="Angle [rad] of the crack to the x1 axis; 0 = horizontal, normal to the incident wave." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-3.1416" max="3.1416" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="crack.penalty" valueReference="235" description="Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack faces (eq. 9); the paper uses 0.1." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="10" start="0.1"/>
+    <ScalarVariable name="crack.penalty" valueReference="235" description="Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack faces (eq. 9); the paper uses 0.1. A face pair is a spring of frequency sqrt(2 k') / dt, unstable under symplectic Euler from k' = 2 on (slightly less with the elastic stiffness: refused at initialization with the bound)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="2" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="probe.x1" valueReference="240" description="Position x1 [m] of probe point A, from the left face." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="10" start="0.025"/>
@@ -130,20 +130,20 @@
     <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="1e-6" max="0.01" start="2.5e-4"/>
     </ScalarVariable>
-    <ScalarVariable name="mesh.radius" valueReference="251" description="Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="1" max="4" start="2.1"/>
+    <ScalarVariable name="mesh.radius" valueReference="251" description="Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]; above 1 so the nearest neighbours interact. 2.1 gives the 12 neighbours of the fast stencil." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1.01" max="4" start="2.1"/>
     </ScalarVariable>
     <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration, eq. (1)-(3) evaluated on the deformed positions." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6); 2 = the exact orthotropic equations (correct shear wave speed)." causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="2" start="1"/>
+    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (the only one so far; its shear waves run at sqrt(2 C55 / rho))." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="1" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="256" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.courant" valueReference="263" description="Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, c_max the fastest wave speed of the material." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="1e-3" max="1" start="0.3"/>
+    <ScalarVariable name="solver.courant" valueReference="263" description="Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, c_max the fastest wave speed of the material. The limit is measured for each scene at initialization (1.95 for the paper's material) and a step above it is refused." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1e-3" max="2" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="scene.file" valueReference="270" description="Path of a TOML or JSON scene file, relative to the FMU resources directory or absolute; empty = none." causality="parameter" variability="fixed" initial="exact">
       <String start=""/>

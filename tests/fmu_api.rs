@@ -534,7 +534,7 @@ fn bad_parameter_values() {
         &["'material.density' = -1", "allowed range [1, 100000] kg/m3"],
     );
     let s = inst.set_reals(&[vr::MESH_RADIUS], &[10.0]);
-    assert_error_logged(&inst, s, &["'mesh.radius' = 10", "allowed range [1, 4]"]);
+    assert_error_logged(&inst, s, &["'mesh.radius' = 10", "allowed range [1.01, 4]"]);
     let s = inst.set_integers(&[vr::DRIVE_MODE], &[3]);
     assert_error_logged(&inst, s, &["'drive.mode' = 3", "allowed range [1, 2]"]);
     let s = inst.set_reals(&[vr::MATERIAL_C11], &[f64::NAN]);
@@ -553,7 +553,7 @@ fn bad_parameter_values() {
     assert_error_logged(
         &inst,
         s,
-        &["'solver.courant' = 3", "allowed range [0.001, 1]"],
+        &["'solver.courant' = 3", "allowed range [0.001, 2]"],
     );
     let s = inst.set_integers(&[vr::SOLVER_THREADS], &[-1]);
     assert_error_logged(
@@ -610,8 +610,8 @@ fn bad_parameter_values() {
             vec!["mesh.spacing", "at least 5 across"],
         ),
         (
-            Setup::small(1e-5).real(vr::MESH_RADIUS, 1.0),
-            vec!["mesh.radius", "allowed range is (1, 4]"],
+            Setup::small(1e-5).real(vr::DRIVE_AMPLITUDE, 1e-4),
+            vec!["drive.amplitude", "small-strain"],
         ),
     ];
     for (setup, needles) in cases {
@@ -651,10 +651,20 @@ fn stability_limit_at_exit_init() {
         let s = inst.exit_init();
         (inst, s)
     };
-    // A penalty too stiff for every time step.
-    let stiff = Setup::small(1e-5).real(vr::CRACK_PENALTY, 10.0);
+    // A penalty too stiff for every time step (inside the interface's
+    // [0, 2], above the bound the elastic stiffness leaves).
+    let stiff = Setup::small(1e-5).real(vr::CRACK_PENALTY, 1.99);
     let (inst, s) = exit(&stiff);
     assert_error_logged(&inst, s, &["crack.penalty", "allowed range"]);
+    // A courant number above the elastic limit (1.949 for the paper's
+    // material, refused above 0.98 of it).
+    let fast = Setup::small(1e-5).real(vr::SOLVER_COURANT, 1.95);
+    let (inst, s) = exit(&fast);
+    assert_error_logged(
+        &inst,
+        s,
+        &["solver.courant", "stability limit", "allowed range (0, "],
+    );
     // Close to the penalty's bound, a large courant number fails: the
     // message's range must then be one that works.
     let setup = Setup::small(1e-5)
@@ -1308,35 +1318,34 @@ fn last_successful_time() {
 }
 
 // ---------------------------------------------------------------------------
-// 15. A blow-up is an error, never NaN outputs
+// 15. A drive beyond the model's range is refused, never run into NaN
 // ---------------------------------------------------------------------------
 
-/// Goal: a run that leaves the model's validity (a displacement beyond
-/// 0.2 l0, the engine's blow-up guard) ends with fmi2Error and a logged
-/// reason; the outputs stay finite (the last good values).
-/// Setup: the small scene; the input drive.amplitude (any finite value is
-/// accepted) raised to 1 mm = l0 after 10 good steps.
-/// Reference: the engine's check every 32 steps and at the end of a
-/// fmi2DoStep.
-/// Tolerance: exact statuses; finite outputs equal to those before the
-/// failed step.
+/// Goal: an input that would leave the model's validity (a drive amplitude
+/// beyond 0.05 l0, before the engine's blow-up guard at 0.2 l0) is refused
+/// when set, with the allowed range; the instance goes on with the last good
+/// input and finite outputs. (The blow-up guard itself is tested on the
+/// engine through a test-only path: no valid parameter set reaches it.)
+/// Setup: the small scene (l0 = 1 mm); drive.amplitude set to 1 mm after 10
+/// good steps.
+/// Reference: the range 0.05 l0 = 5e-5 m. Tolerance: exact statuses; the
+/// continuation equals a run that never saw the refused value.
 #[test]
-fn blow_up_is_an_error() {
-    let inst = instantiate("blowup");
+fn out_of_range_drive_is_refused() {
+    let inst = instantiate("bigdrive");
     inst.init(&Setup::small(1e-5));
     let good = inst.run(0.0, 1e-7, 10);
-    let (t, last) = *good.last().unwrap();
-    assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[1e-3]), fmi2OK);
-    let s = inst.step(t, 1e-7);
-    assert_error_logged(&inst, s, &["numerical blow-up", "exceeds 0.2 l0"]);
-    let after = inst.outputs();
-    assert_finite(&after, t);
-    for j in 0..7 {
-        assert_eq!(after[j].to_bits(), last[j].to_bits(), "{}", OUTPUT_NAMES[j]);
+    let (t, _) = *good.last().unwrap();
+    let s = inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[1e-3]);
+    assert_error_logged(&inst, s, &["drive.amplitude", "small-strain", "5e-5"]);
+    let after = inst.run(t, 1e-7, 5);
+    let reference = instantiate("reference");
+    reference.init(&Setup::small(1e-5));
+    let all = reference.run(0.0, 1e-7, 15);
+    for (a, b) in after.iter().zip(&all[10..]) {
+        assert_finite(&a.1, a.0);
+        assert_eq!(a.1.map(f64::to_bits), b.1.map(f64::to_bits));
     }
-    assert_eq!(inst.real_status(fmi2LastSuccessfulTime).0, fmi2Error);
-    assert_illegal(&inst, inst.step(t, 1e-7), "fmi2DoStep");
-    assert_eq!(inst.reset(), fmi2OK);
 }
 
 // ---------------------------------------------------------------------------

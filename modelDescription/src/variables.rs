@@ -610,9 +610,11 @@ pub const VARIABLES: &[Variable] = &[
         "1",
         0.1,
         0.0,
-        10.0,
+        2.0,
         "Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack \
-         faces (eq. 9); the paper uses 0.1.",
+         faces (eq. 9); the paper uses 0.1. A face pair is a spring of frequency \
+         sqrt(2 k') / dt, unstable under symplectic Euler from k' = 2 on (slightly less with \
+         the elastic stiffness: refused at initialization with the bound).",
     ),
     // ---- parameters: probes ----
     param_real(
@@ -668,9 +670,10 @@ pub const VARIABLES: &[Variable] = &[
         vr::MESH_RADIUS,
         "1",
         2.1,
-        1.0,
+        1.01,
         4.0,
-        "Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1].",
+        "Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]; above 1 \
+         so the nearest neighbours interact. 2.1 gives the 12 neighbours of the fast stencil.",
     ),
     // ---- parameters: solver ----
     param_int(
@@ -687,9 +690,9 @@ pub const VARIABLES: &[Variable] = &[
         vr::SOLVER_FORMULATION,
         1,
         1,
-        2,
-        "Equations of motion: 1 = the paper's eq. (6); 2 = the exact orthotropic equations \
-         (correct shear wave speed).",
+        1,
+        "Equations of motion: 1 = the paper's eq. (6) (the only one so far; its shear waves run \
+         at sqrt(2 C55 / rho)).",
     ),
     param_int(
         "solver.threads",
@@ -705,9 +708,10 @@ pub const VARIABLES: &[Variable] = &[
         "1",
         0.3,
         1e-3,
-        1.0,
+        2.0,
         "Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, \
-         c_max the fastest wave speed of the material.",
+         c_max the fastest wave speed of the material. The limit is measured for each scene \
+         at initialization (1.95 for the paper's material) and a step above it is refused.",
     ),
     // ---- parameters: scene ----
     param(

@@ -395,6 +395,10 @@ params! {
 /// longitudinal wave) gives a warning.
 pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
 
+/// The drive amplitude may reach this fraction of l0: the scheme is a
+/// small-strain model (and the blow-up guard stops a run at 0.2 l0).
+pub const MAX_DRIVE_FRACTION: f64 = 0.05;
+
 /// More particles than this are refused (memory and time guard).
 pub const MAX_PARTICLES: f64 = 2.0e7;
 
@@ -553,10 +557,10 @@ impl Scene {
                 ),
             );
         }
-        if !(self.solver.courant > 0.0 && self.solver.courant <= 10.0) {
+        if !(self.solver.courant > 0.0 && self.solver.courant <= 2.0) {
             err!(
                 "solver.courant",
-                format!("{}: allowed range is (0, 10]", self.solver.courant),
+                format!("{}: allowed range is (0, 2]", self.solver.courant),
             );
         }
         if self.solver.threads > 256 {
@@ -580,6 +584,16 @@ impl Scene {
         }
         if d.width < 0.0 {
             err!("drive.width", format!("{} m: must be >= 0", d.width));
+        }
+        if l0 > 0.0 && d.amplitude.abs() > MAX_DRIVE_FRACTION * l0 {
+            err!(
+                "drive.amplitude",
+                format!(
+                    "{} m: beyond the small-strain range of the model; allowed |A| <= {MAX_DRIVE_FRACTION} l0 = {:.4e} m",
+                    d.amplitude,
+                    MAX_DRIVE_FRACTION * l0
+                )
+            );
         }
         if !errs.is_empty() {
             return Err(SceneError(errs));
@@ -645,10 +659,10 @@ impl Scene {
                     format!("{} m: must be at least 2 l0 = {} m", c.length, 2.0 * l0),
                 );
             }
-            if !(0.0..=10.0).contains(&c.penalty) {
+            if !(0.0..=2.0).contains(&c.penalty) {
                 err!(
                     "crack.penalty",
-                    format!("{}: allowed range is [0, 10]", c.penalty),
+                    format!("{}: allowed range is [0, 2]", c.penalty),
                 );
             }
             if c.angle.abs() > std::f64::consts::PI {

@@ -40,6 +40,11 @@ const BLOWUP_CHECK_INTERVAL: u64 = 32;
 /// A displacement beyond this fraction of l0 (or a non-finite one) is a
 /// blow-up: the scheme is a small-strain model.
 const BLOWUP_FRACTION: f64 = 0.2;
+/// A pair counts as in contact for `crack.contactRatio` when it is pressed
+/// together by more than this fraction of l0 (the force of eq. 9 acts from
+/// any penetration; the threshold keeps round-off-level precursors, 1e-95 m
+/// ahead of the wave, from flipping the diagnostic).
+pub const CONTACT_REPORT_THRESHOLD: f64 = 1e-10;
 /// Power iterations for the stability limit.
 const POWER_ITERATIONS: usize = 200;
 /// Time steps above (1 - this) times the computed stability limit are
@@ -98,7 +103,8 @@ pub struct Outputs {
     pub probe2: [f64; 2],
     /// Mean normal opening of the crack face pairs [m] (0 without a crack).
     pub opening: f64,
-    /// Fraction of face pairs in contact [1].
+    /// Fraction of face pairs in contact (pressed together by more than
+    /// [`CONTACT_REPORT_THRESHOLD`] l0) [1].
     pub contact_ratio: f64,
     /// The top-face displacement u3 applied by the drive [m].
     pub drive_u3: f64,
@@ -962,7 +968,7 @@ impl Simulation {
                         p.n[0] * du[0] + p.n[1] * du[1]
                     };
                     opening += delta;
-                    closed += (delta < 0.0) as usize;
+                    closed += (delta < -CONTACT_REPORT_THRESHOLD * self.lattice.l0) as usize;
                 }
                 opening /= f.pairs.len() as f64;
                 ratio = closed as f64 / f.pairs.len() as f64;

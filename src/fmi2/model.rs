@@ -6,7 +6,7 @@
 //! `scene.file` gives a base scene; every parameter the importer sets
 //! explicitly overrides the file's value.
 
-use crate::engine::scene::{DriveMode, Value};
+use crate::engine::scene::{DriveMode, Value, MAX_DRIVE_FRACTION};
 use crate::engine::solver::{Outputs, State as SimState};
 use crate::engine::{EngineError, Scene, Simulation};
 use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
@@ -502,6 +502,19 @@ impl Fmi2Model for MpsCrack {
         Self::check_settable(v, phase)?;
         Self::check_range(v, value)?;
         if r == vr::DRIVE_AMPLITUDE {
+            let l0 = self
+                .sim
+                .as_ref()
+                .map_or(self.scene.mesh.spacing, |s| s.lattice().l0);
+            let max = MAX_DRIVE_FRACTION * l0;
+            if self.sim.is_some() && value.abs() > max {
+                return Err(ModelError::error(
+                    ERR,
+                    format!(
+                        "'drive.amplitude' = {value} m is beyond the small-strain range of the model; allowed range [-{max:e}, {max:e}] m ({MAX_DRIVE_FRACTION} l0)"
+                    ),
+                ));
+            }
             self.input = value;
             return Ok(());
         }

@@ -207,17 +207,20 @@ fmu_functions! {
         unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
 }
 
-/// The cdylib: target/<profile>/libmpscrack.so, else
-/// target/<profile>/deps/libmpscrack.so, found from the test binary in
-/// target/<profile>/deps/.
+/// The cdylib: the newer of target/<profile>/deps/libmpscrack.so (what
+/// `cargo test` rebuilds with the lib target) and
+/// target/<profile>/libmpscrack.so (what `cargo build` uplifts), found from
+/// the test binary in target/<profile>/deps/.
 pub fn library_path() -> PathBuf {
     let exe = std::env::current_exe().expect("current_exe");
     let deps = exe.parent().expect("target/<profile>/deps/<test>");
     let profile = deps.parent().expect("target/<profile>/deps");
     let name = libloading::library_filename("mpscrack");
-    [profile.join(&name), deps.join(&name)]
+    let modified = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    [deps.join(&name), profile.join(&name)]
         .into_iter()
-        .find(|p| p.exists())
+        .filter(|p| p.exists())
+        .max_by_key(modified)
         .unwrap_or_else(|| {
             panic!(
                 "no {} in {} or {}; run `cargo build`",
