@@ -1,1 +1,118 @@
-fn main() {}
+//! `fmu`: build, run and document MpsCrack.fmu.
+//!
+//! ```text
+//! cargo run --release -p fmu -- build [--out PATH]
+//! cargo run --release -p fmu -- run [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] --out DIR
+//! cargo run --release -p fmu -- paper --out DIR [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H]
+//! cargo run -p fmu -- header [--check]
+//! ```
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use fmu::runner::{Assignment, Experiment};
+
+#[derive(Parser)]
+#[command(name = "fmu", version, about = "Build, run and document MpsCrack.fmu")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Compile the FMU library (cargo build --release -p mpscrack --lib) and
+    /// zip MpsCrack.fmu.
+    Build {
+        /// The archive to write [default: <target dir>/fmu/MpsCrack.fmu].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Package this already built libmpscrack.so instead of running
+        /// cargo build.
+        #[arg(long, value_name = "SO")]
+        lib: Option<PathBuf>,
+    },
+    /// Simulate through the FMU; write DIR/probe.csv and DIR/summary.json.
+    Run {
+        #[command(flatten)]
+        exp: ExpArgs,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Reproduce the paper's comparison: with and without the crack, two
+    /// instances in two threads; figures and harmonic levels in DIR.
+    Paper {
+        #[command(flatten)]
+        exp: ExpArgs,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Regenerate src/fmi2/MpsCrack.h with cbindgen.
+    Header {
+        /// Only compare with the committed header; exit 1 if it differs.
+        #[arg(long)]
+        check: bool,
+    },
+}
+
+#[derive(Args)]
+struct ExpArgs {
+    /// The FMU [default: <target dir>/fmu/MpsCrack.fmu].
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// Set a parameter or input before initialization (repeatable); the type
+    /// comes from the FMU's modelDescription.xml (Boolean: true/false/1/0).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    sets: Vec<Assignment>,
+    /// Stop time [s] [default: the DefaultExperiment's stopTime, 4.5e-5].
+    #[arg(long, value_name = "T")]
+    stop_time: Option<f64>,
+    /// Communication step [s] [default: the DefaultExperiment's stepSize,
+    /// 2e-8].
+    #[arg(long, value_name = "H")]
+    step: Option<f64>,
+}
+
+impl ExpArgs {
+    fn split(self) -> (PathBuf, Experiment) {
+        (
+            self.fmu.unwrap_or_else(fmu::package::default_fmu_path),
+            Experiment {
+                sets: self.sets,
+                stop_time: self.stop_time,
+                step: self.step,
+            },
+        )
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Build { out, lib } => fmu::package::build(
+            &out.unwrap_or_else(fmu::package::default_fmu_path),
+            lib.as_deref(),
+        )
+        .map(|_| true),
+        Command::Run { exp, out } => {
+            let (path, exp) = exp.split();
+            fmu::runner::run(&path, &exp, &out).map(|_| true)
+        }
+        Command::Paper { exp, out } => {
+            let (path, exp) = exp.split();
+            fmu::paper::paper(&path, &exp, &out).map(|_| true)
+        }
+        Command::Header { check } => fmu::header::header(check),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

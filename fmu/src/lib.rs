@@ -1,0 +1,14 @@
+//! The `fmu` tool's library: build, import and run MpsCrack.fmu.
+//!
+//! - [`importer`]: a safe FMI 2.0 Co-Simulation importer (unzip, parse
+//!   modelDescription.xml, load the .so, call by variable name).
+//! - [`package`]: `fmu build` (cargo build + the .fmu archive).
+//! - [`runner`]: `fmu run` (one co-simulation, probe.csv, summary.json).
+//! - [`paper`]: `fmu paper` (with/without crack, figures, harmonic table).
+//! - [`header`]: `fmu header` (the C header by cbindgen).
+
+pub mod header;
+pub mod importer;
+pub mod package;
+pub mod paper;
+pub mod runner;
