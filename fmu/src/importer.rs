@@ -417,9 +417,7 @@ impl ModelDescription {
                         value_reference,
                         var_type,
                         causality: get(&sv, "causality").unwrap_or("local").to_string(),
-                        variability: get(&sv, "variability")
-                            .unwrap_or("continuous")
-                            .to_string(),
+                        variability: get(&sv, "variability").unwrap_or("continuous").to_string(),
                         start: get(&ta, "start").map(str::to_string),
                         unit: get(&ta, "unit").map(str::to_string),
                         description: get(&sv, "description").map(str::to_string),
@@ -652,9 +650,9 @@ impl Fmu {
         unsafe { c_string((self.api.get_types_platform)()) }
     }
 
-    /// fmi2Instantiate as a co-simulation slave, visible = false, with
-    /// logging on for [`DEFAULT_LOG_CATEGORIES`]; messages are printed to
-    /// stderr (see [`Instance::on_message`]).
+    /// fmi2Instantiate as a co-simulation slave (visible = false), then
+    /// fmi2SetDebugLogging for [`DEFAULT_LOG_CATEGORIES`]; messages are
+    /// printed to stderr (see [`Instance::on_message`]).
     pub fn instantiate(&self, name: &str, guid: &str, resource_uri: &str) -> Result<Instance<'_>> {
         let cstr = |what: &str, s: &str| {
             CString::new(s).map_err(|_| ImportError::BadValue {
@@ -688,7 +686,10 @@ impl Fmu {
                 c_uri.as_ptr(),
                 &*callbacks,
                 fmi2False,
-                fmi2True,
+                // Off until the categories are chosen below (else the call
+                // trace of fmi2Instantiate itself is logged); errors are
+                // logged regardless.
+                fmi2False,
             )
         };
         if c.is_null() {

@@ -95,7 +95,10 @@ pub fn cargo_build_library() -> Result<PathBuf> {
             if l.is_file() {
                 Ok(l)
             } else {
-                bail!("cargo reported no libmpscrack.so and {} does not exist", l.display())
+                bail!(
+                    "cargo reported no libmpscrack.so and {} does not exist",
+                    l.display()
+                )
             }
         }
     }
@@ -137,7 +140,10 @@ pub fn check_exports(lib: &Path) -> Result<ExportCheck> {
         let (Some(_addr), Some(kind), Some(name)) = (f.next(), f.next(), f.next()) else {
             continue;
         };
-        if !matches!(kind, "T" | "t" | "D" | "d" | "B" | "b" | "R" | "r" | "W" | "V" | "i") {
+        if !matches!(
+            kind,
+            "T" | "t" | "D" | "d" | "B" | "b" | "R" | "r" | "W" | "V" | "i"
+        ) {
             continue;
         }
         if name.starts_with("fmi2") {
@@ -183,11 +189,7 @@ pub fn write_fmu(out: &Path, lib: &Path) -> Result<()> {
     let xml = model_description::model_description_xml();
     let html = model_description::documentation_html();
     let entries: [(String, &[u8], u32); 3] = [
-        (
-            "modelDescription.xml".into(),
-            xml.as_bytes(),
-            0o644,
-        ),
+        ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
         (
             format!(
                 "binaries/{PLATFORM}/{}.so",
@@ -196,11 +198,7 @@ pub fn write_fmu(out: &Path, lib: &Path) -> Result<()> {
             &so,
             0o755,
         ),
-        (
-            "documentation/index.html".into(),
-            html.as_bytes(),
-            0o644,
-        ),
+        ("documentation/index.html".into(), html.as_bytes(), 0o644),
     ];
     // The XML and HTML are built here from the same crate the library was
     // compiled against, so their GUID is the library's.

@@ -158,7 +158,7 @@ fn harmonics_md(cases: &[Case]) -> String {
     );
     let _ = writeln!(
         s,
-        "Scene: mesh.spacing = {} m, {} particles, stop time {:.3} us, communication step {:.3e} s, \
+        "Scene: mesh.spacing = {} m, {} particles, stop time {:.3} µs, communication step {:.3e} s, \
          internal step {:.4e} s. Probe A at (x1, x3) = ({}, {}) m, probe 2 at ({}, {}) m.\n",
         num("mesh.spacing"),
         c.summary.particles,
@@ -213,7 +213,10 @@ pub fn plot_waveforms(cases: &[Case], path: &Path) -> DrawResult<()> {
             * 1e9;
         let umax = if umax > 0.0 { umax * 1.1 } else { 1.0 };
         let mut chart = ChartBuilder::on(area)
-            .caption(probe_caption(&cases[0].run, output, label), ("sans-serif", 22))
+            .caption(
+                probe_caption(&cases[0].run, output, label),
+                ("sans-serif", 22),
+            )
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(80)
@@ -312,11 +315,20 @@ pub fn plot_spectra(cases: &[Case], path: &Path) -> DrawResult<()> {
             .filter(|v| v.is_finite())
             .fold(0.0f64, f64::min);
         let lo = ((lo.max(-100.0) / 10.0).floor() * 10.0).min(-40.0);
-        let hi = 10.0;
+        let top = spectra
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, f64::max);
+        let hi = ((top.min(100.0) + 3.0) / 10.0).ceil().max(1.0) * 10.0;
         let gate = cases[0].levels(output).gate.label();
         let mut chart = ChartBuilder::on(area)
             .caption(
-                format!("{} (gate: {gate})", probe_caption(&cases[0].run, output, label)),
+                format!(
+                    "{} (gate: {gate})",
+                    probe_caption(&cases[0].run, output, label)
+                ),
                 ("sans-serif", 22),
             )
             .margin(15)
@@ -343,8 +355,11 @@ pub fn plot_spectra(cases: &[Case], path: &Path) -> DrawResult<()> {
                 RGBColor(110, 110, 110).stroke_width(1),
             ))?;
             chart.draw_series(std::iter::once(Text::new(
-                format!("{} MHz", n as f64 * f0 * 1e-6),
-                (f + 0.03, hi - 2.0),
+                match n {
+                    1 => format!("{f} MHz (f0)"),
+                    _ => format!("{f} MHz ({n} f0)"),
+                },
+                (f + 0.03, hi - 0.03 * (hi - lo)),
                 ("sans-serif", 16).into_font().color(&RGBColor(80, 80, 80)),
             )))?;
         }

@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mpscrack::engine::analysis::{harmonics, Gate};
 use serde::Serialize;
 
-use crate::importer::{Fmu, Instance};
+use crate::importer::{Fmu, Instance, Status};
 
 /// The outputs recorded at every communication point, in CSV column order.
 pub const OUTPUTS: [&str; 7] = [
@@ -158,12 +158,17 @@ pub fn simulate(fmu: &Fmu, name: &str, exp: &Experiment, bar: &ProgressBar) -> R
     let n = ((stop_time - start_time) / step - 1e-9).ceil().max(1.0) as usize;
 
     let t_init = Instant::now();
-    let inst = fmu
-        .instantiate_default(name)
-        .context("fmi2Instantiate")?;
+    let inst = fmu.instantiate_default(name).context("fmi2Instantiate")?;
     {
         let bar = bar.clone();
-        inst.on_message(move |r| bar.println(r.to_string()));
+        // Above the bar; suspend also prints when the bar is hidden (stderr
+        // not a terminal), where println would drop the line.
+        // Errors are not echoed: they come back in the ImportError.
+        inst.on_message(move |r| {
+            if r.status < Status::Error {
+                bar.suspend(|| eprintln!("{r}"))
+            }
+        });
     }
     apply_sets(&inst, &exp.sets)?;
     inst.setup_experiment(start_time, Some(stop_time))?;
@@ -264,7 +269,7 @@ pub struct GateInfo {
 impl GateInfo {
     pub fn label(&self) -> String {
         match self.end {
-            Some(e) => format!("t < {:.2} us", e * 1e6),
+            Some(e) => format!("t < {:.2} µs", e * 1e6),
             None => "whole record".into(),
         }
     }
@@ -287,7 +292,7 @@ pub fn gate_for(run: &Run, output: &str) -> Result<GateInfo> {
         return Ok(GateInfo {
             kind: "whole record",
             end: None,
-            note: "probe A: the whole record".into(),
+            note: "the whole record (probe A is not gated)".into(),
             gate: Gate::ALL,
         });
     }
@@ -301,7 +306,7 @@ pub fn gate_for(run: &Run, output: &str) -> Result<GateInfo> {
             kind: "before bottom echo",
             end: Some(g.end),
             note: format!(
-                "(height + probe2.x3) / sqrt(C33/rho) - 1/f = {:.3} us",
+                "(height + probe2.x3) / sqrt(C33/rho) - 1/f = {:.3} µs",
                 g.end * 1e6
             ),
             gate: g,
@@ -310,7 +315,7 @@ pub fn gate_for(run: &Run, output: &str) -> Result<GateInfo> {
             kind: "whole record",
             end: None,
             note: format!(
-                "the record ends at {:.3} us, before the gate end {:.3} us",
+                "the record ends at {:.3} us, before the gate end {:.3} µs",
                 t_end * 1e6,
                 g.end * 1e6
             ),
@@ -413,7 +418,9 @@ pub fn open_fmu(path: &Path) -> Result<Fmu> {
 /// `fmu run`.
 pub fn run(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Summary> {
     let fmu = open_fmu(fmu_path)?;
-    let bar = ProgressBar::new(1).with_style(bar_style()).with_prefix("run");
+    let bar = ProgressBar::new(1)
+        .with_style(bar_style())
+        .with_prefix("run");
     let run = simulate(&fmu, "run", exp, &bar)?;
     let s = write_outputs(&run, out)?;
     println!(
@@ -445,7 +452,10 @@ mod tests {
     #[test]
     fn assignments_split_at_the_first_equals_sign() {
         let a: Assignment = "scene.file=a=b.toml".parse().unwrap();
-        assert_eq!((a.name.as_str(), a.value.as_str()), ("scene.file", "a=b.toml"));
+        assert_eq!(
+            (a.name.as_str(), a.value.as_str()),
+            ("scene.file", "a=b.toml")
+        );
         assert!("novalue".parse::<Assignment>().is_err());
         assert!("=1".parse::<Assignment>().is_err());
     }
