@@ -7,7 +7,7 @@
 //! then times N steps of the whole step (both MPS passes, contact, drive,
 //! probes). The step's cost does not depend on where the wave is, so N
 //! steps stand for the run; the table also gives the time of the full
-//! default run (stop time 45 us).
+//! default run (stop time 55 us).
 
 use mpscrack::engine::scene::GeometricForm;
 use mpscrack::engine::{Scene, Simulation};
@@ -28,9 +28,9 @@ fn main() {
                 .collect()
         })
         .unwrap_or_else(|| vec![0.25e-3, 0.125e-3]);
-    let stop = 45e-6;
+    let stop = model_description::DEFAULT_STOP_TIME;
     println!(
-        "| l0 [mm] | form | threads | particles | dt [ns] | steps timed | wall [s] | M updates/s | full run (45 us) [s] |"
+        "| l0 [mm] | form | threads | particles | dt [ns] | steps timed | wall [s] | M updates/s | full run (55 us) [s] |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     for &l0 in &spacings {

@@ -1234,14 +1234,12 @@ fn direct_drive_follows_the_input() {
 }
 
 /// Goal: with communication points between grid points, the direct drive's
-/// output at a communication point still follows the input's line: it is
-/// the line's value there, up to the linear interpolation between the
-/// grid points around it.
+/// output at a communication point lies on the input's line: the grid point
+/// just past the communication point continues the line, so the linear
+/// interpolation between the grid points around it is exact.
 /// Setup: as direct_drive_follows_the_input with h = 0.37 us (10.9 dt).
 /// Reference: u(t_i) + u'(t_i) h.
-/// Tolerance: |u'| dt / 4 (the largest deviation of the interpolation of
-/// a line clamped at the communication point, reached half a grid step
-/// before the grid point); the sine to 2.3 % of A plus that.
+/// Tolerance: round-off, 1e-12 A.
 #[test]
 fn direct_drive_between_grid_points() {
     let setup = Setup::small(1e-5).integer(vr::DRIVE_MODE, 2);
@@ -1260,10 +1258,9 @@ fn direct_drive_between_grid_points() {
         assert_eq!(inst.step(t, h), fmi2OK);
         let got = inst.real(vr::DRIVE_U3);
         let line = u(t) + du(t) * h;
-        let lag = du(t).abs() * dt / 4.0;
         assert!(
-            (got - line).abs() <= lag + 1e-12 * A,
-            "step {i}: {got:e} vs {line:e}"
+            (got - line).abs() <= 1e-12 * A,
+            "step {i}: {got:e} vs {line:e} (dt = {dt:e})"
         );
         t += h;
     }

@@ -67,7 +67,7 @@ struct ExpArgs {
     /// comes from the FMU's modelDescription.xml (Boolean: true/false/1/0).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     sets: Vec<Assignment>,
-    /// Stop time [s] [default: the DefaultExperiment's stopTime, 4.5e-5].
+    /// Stop time [s] [default: the DefaultExperiment's stopTime, 5.5e-5].
     #[arg(long, value_name = "T")]
     stop_time: Option<f64>,
     /// Communication step [s] [default: the DefaultExperiment's stepSize,

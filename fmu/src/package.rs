@@ -38,22 +38,32 @@ fn cargo() -> PathBuf {
         .unwrap_or_else(|| "cargo".into())
 }
 
-/// `cargo build --release -p mpscrack --lib`; returns the path of the built
-/// shared library, read from cargo's JSON artifact messages (so it honours
-/// CARGO_TARGET_DIR and any cargo configuration).
+/// The target directory of the library build: its own, under the target
+/// directory, because building `mpscrack` alone unifies its dependencies'
+/// features differently from building it inside this tool, and one shared
+/// directory would rebuild both on every alternation.
+pub fn library_target_dir() -> PathBuf {
+    target_dir().join("fmu-lib")
+}
+
+/// `cargo build --release -p mpscrack --lib` into [`library_target_dir`];
+/// returns the path of the built shared library, read from cargo's JSON
+/// artifact messages.
 pub fn cargo_build_library() -> Result<PathBuf> {
     let manifest = workspace_root().join("Cargo.toml");
     let mut cmd = Command::new(cargo());
     cmd.args(["build", "--release", "-p", "mpscrack", "--lib"])
         .arg("--manifest-path")
         .arg(&manifest)
+        .arg("--target-dir")
+        .arg(library_target_dir())
         .arg("--message-format=json-render-diagnostics")
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit());
     eprintln!(
         "running {} build --release -p mpscrack --lib (target directory {})",
         cargo().display(),
-        target_dir().display()
+        library_target_dir().display()
     );
     let mut child = cmd
         .spawn()
@@ -91,7 +101,7 @@ pub fn cargo_build_library() -> Result<PathBuf> {
         Some(l) => Ok(l),
         None => {
             // Not reported (should not happen): the conventional place.
-            let l = target_dir().join("release").join("libmpscrack.so");
+            let l = library_target_dir().join("release").join("libmpscrack.so");
             if l.is_file() {
                 Ok(l)
             } else {

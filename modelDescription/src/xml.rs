@@ -30,9 +30,10 @@ pub const MODEL_DESCRIPTION: &str =
 
 /// DefaultExperiment/@startTime [s].
 pub const DEFAULT_START_TIME: f64 = 0.0;
-/// DefaultExperiment/@stopTime [s]: 45 us, the burst's transit through the
-/// 100 mm height at the x3 longitudinal speed (3.07 mm/us) and a margin.
-pub const DEFAULT_STOP_TIME: f64 = 4.5e-5;
+/// DefaultExperiment/@stopTime [s]: 55 us. The burst reaches point A on the
+/// bottom face after 100 mm / 3.07 mm/us = 32.6 us and has passed it, with
+/// the dispersive tail of a 0.25 mm lattice, by about 50 us.
+pub const DEFAULT_STOP_TIME: f64 = 5.5e-5;
 /// DefaultExperiment/@stepSize [s]: the preferred communication step, 20 ns
 /// (50 samples per period of the 1 MHz drive).
 pub const DEFAULT_STEP_SIZE: f64 = 2e-8;

@@ -265,7 +265,7 @@ fn log_categories_and_default_experiment() {
     assert_eq!(parse_f64(de.req("stepSize")), DEFAULT_STEP_SIZE);
     assert_eq!(
         (DEFAULT_START_TIME, DEFAULT_STOP_TIME, DEFAULT_STEP_SIZE),
-        (0.0, 4.5e-5, 2e-8)
+        (0.0, 5.5e-5, 2e-8)
     );
 }
 

@@ -319,13 +319,8 @@ where
 enum DriveState {
     /// Eq. (10) with the current amplitude.
     Burst { amplitude: f64 },
-    /// u3 = value + slope (t - t0) for t in [t0, t1], held outside.
-    Direct {
-        value: f64,
-        slope: f64,
-        t0: f64,
-        t1: f64,
-    },
+    /// u3 = value + slope (t - t0) for t >= t0 (value before t0).
+    Direct { value: f64, slope: f64, t0: f64 },
 }
 
 /// A running simulation of a scene.
@@ -380,8 +375,8 @@ pub struct State {
     pub cur: Outputs,
     /// Burst amplitude, or NaN in direct mode.
     pub amplitude: f64,
-    /// Direct drive segment (value, slope, t0, t1).
-    pub direct: [f64; 4],
+    /// Direct drive segment (value, slope, t0).
+    pub direct: [f64; 3],
 }
 
 impl Simulation {
@@ -539,7 +534,6 @@ impl Simulation {
                 value: 0.0,
                 slope: 0.0,
                 t0: t_start,
-                t1: t_start,
             },
         };
         if let Some(f) = &faces {
@@ -698,16 +692,13 @@ impl Simulation {
         }
     }
 
-    /// Direct mode: the face displacement u3 = value + slope (t - t0) for t
-    /// in [t0, t1], held at the end values outside [m, m/s, s, s].
-    pub fn set_direct_drive(&mut self, value: f64, slope: f64, t0: f64, t1: f64) {
+    /// Direct mode: the face displacement u3 = value + slope (t - t0) from
+    /// t0 on [m, m/s, s]. The grid point that lands just past the end of a
+    /// communication step continues the same line, so the output
+    /// interpolated at the communication point lies on it.
+    pub fn set_direct_drive(&mut self, value: f64, slope: f64, t0: f64) {
         if let DriveState::Direct { .. } = self.drive {
-            self.drive = DriveState::Direct {
-                value,
-                slope,
-                t0,
-                t1,
-            };
+            self.drive = DriveState::Direct { value, slope, t0 };
         }
     }
 
@@ -724,13 +715,8 @@ impl Simulation {
                     0.0
                 }
             }
-            DriveState::Direct {
-                value,
-                slope,
-                t0,
-                t1,
-            } => {
-                let t = (self.t_start + n as f64 * self.dt).clamp(t0, t1.max(t0));
+            DriveState::Direct { value, slope, t0 } => {
+                let t = (self.t_start + n as f64 * self.dt).max(t0);
                 value + slope * (t - t0)
             }
         }
@@ -1249,13 +1235,8 @@ impl Simulation {
     /// Save the evolving state.
     pub fn state(&self) -> State {
         let (amplitude, direct) = match self.drive {
-            DriveState::Burst { amplitude } => (amplitude, [0.0; 4]),
-            DriveState::Direct {
-                value,
-                slope,
-                t0,
-                t1,
-            } => (f64::NAN, [value, slope, t0, t1]),
+            DriveState::Burst { amplitude } => (amplitude, [0.0; 3]),
+            DriveState::Direct { value, slope, t0 } => (f64::NAN, [value, slope, t0]),
         };
         State {
             step: self.step,
@@ -1296,7 +1277,6 @@ impl Simulation {
                 value: s.direct[0],
                 slope: s.direct[1],
                 t0: s.direct[2],
-                t1: s.direct[3],
             },
         };
         Ok(())

@@ -74,7 +74,7 @@ struct SimHeader {
     prev: [f64; 7],
     cur: [f64; 7],
     amplitude: Option<f64>,
-    direct: [f64; 4],
+    direct: [f64; 3],
     particles: usize,
 }
 
@@ -326,7 +326,7 @@ impl Fmi2Model for MpsCrack {
             );
         }
         if scene.drive.mode == DriveMode::Direct {
-            sim.set_direct_drive(self.input, 0.0, self.start_time, self.start_time);
+            sim.set_direct_drive(self.input, 0.0, self.start_time);
         }
         self.outputs = sim.outputs_at(self.start_time);
         self.scene = scene;
@@ -379,9 +379,7 @@ impl Fmi2Model for MpsCrack {
         }
         match self.scene.drive.mode {
             DriveMode::Burst => sim.set_amplitude(self.input),
-            DriveMode::Direct => {
-                sim.set_direct_drive(self.input, self.input_derivative, self.time, t_end)
-            }
+            DriveMode::Direct => sim.set_direct_drive(self.input, self.input_derivative, self.time),
         }
         let long = steps >= 20_000.0 && log.enabled(PROGRESS);
         let mut next = 0.1;

@@ -69,15 +69,16 @@ def test_simulate_fmu_reproduces_the_harmonics(fmu_path):
 
 
 def test_direct_mode_follows_the_input_signal(fmu_path):
-    """Goal: in direct mode the top face follows the input, interpolated
-    inside each step from the input derivative.
+    """Goal: in direct mode the top face follows fmpy's input signal.
 
-    Setup: a 1 MHz sine of 10 nm given every 0.1 us, output every 0.05 us;
-    fmpy passes the input derivatives. Reference: the input, linearly
-    interpolated. Tolerance: 1e-3 of the amplitude (the output is read on
-    the internal grid, linearly interpolated between its points).
+    Setup: a 1 MHz sine of 10 nm as the input table, communication every
+    0.1 us; fmpy sets the input at each communication point and the FMU
+    holds it over the step (fmpy 0.3.32's set_input_derivatives fails for a
+    single input, so derivatives are tested with the master loop below).
+    Reference: the input at the previous communication point. Tolerance:
+    round-off (1e-12 of the amplitude).
     """
-    ts = np.arange(0, 10e-6 + 1e-12, 0.1e-6)
+    ts = np.arange(0, 10e-6 + 1e-12, 0.05e-6)
     signal = np.array(
         list(zip(ts, 1e-8 * np.sin(2 * np.pi * 1e6 * ts))),
         dtype=[("time", np.float64), ("drive.amplitude", np.float64)],
@@ -86,16 +87,45 @@ def test_direct_mode_follows_the_input_signal(fmu_path):
         fmu_path,
         fmi_type="CoSimulation",
         stop_time=10e-6,
-        output_interval=0.05e-6,
+        output_interval=0.1e-6,
         start_values={**COARSE, "drive.mode": 2},
         input=signal,
-        set_input_derivatives=True,
         output=["drive.u3", "probe.u3"],
     )
-    expect = np.interp(r["time"], ts, signal["drive.amplitude"])
-    err = np.max(np.abs(r["drive.u3"] - expect))
-    assert err < 1e-3 * 1e-8, err
+    held = np.interp(r["time"][:-1], ts, signal["drive.amplitude"])
+    err = np.max(np.abs(r["drive.u3"][1:] - held))
+    assert err < 1e-12 * 1e-8, err
     assert np.max(np.abs(r["drive.u3"])) > 0.9e-8
+
+
+def test_direct_mode_interpolates_with_input_derivatives(fmu_path):
+    """Goal: with fmi2SetRealInputDerivatives (order 1) the face follows
+    u + u' (t - tc) inside each step.
+
+    Setup: a master loop over 5 us, h = 0.1 us, the input a 1 MHz sine and
+    its derivative set at each communication point. Reference: u(tc) + u'(tc)
+    h at the end of each step. Tolerance: 1e-12 of the amplitude.
+    """
+    s, vrs = slave(fmu_path)
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setReal([vrs["mesh.spacing"]], [1e-3])
+    s.setInteger([vrs["drive.mode"]], [2])
+    s.exitInitializationMode()
+    a, w = 1e-8, 2 * np.pi * 1e6
+    t, h = 0.0, 0.1e-6
+    worst = 0.0
+    for k in range(50):
+        s.setReal([vrs["drive.amplitude"]], [a * np.sin(w * t)])
+        s.setRealInputDerivatives([vrs["drive.amplitude"]], [1], [a * w * np.cos(w * t)])
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        expect = a * np.sin(w * t) + a * w * np.cos(w * t) * h
+        t = (k + 1) * h
+        worst = max(worst, abs(s.getReal([vrs["drive.u3"]])[0] - expect))
+    s.terminate()
+    s.freeInstance()
+    assert worst < 1e-12 * a, worst
 
 
 def slave(fmu_path, name="instance"):
@@ -116,7 +146,8 @@ def test_fmu2slave_master_loop_matches_simulate_fmu(fmu_path):
 
     Setup: coarse scene, probe moved near the top so the wave reaches it,
     h = 0.1 us to 10 us. Reference: simulate_fmu with the same settings.
-    Tolerance: bit-identical (same FMU, same communication points).
+    Tolerance: 1e-12 of the peak (fmpy forms its communication times with
+    its own rounding; an ulp of time moves the interpolated output by ~1e-14).
     """
     start = {**COARSE, "probe.x3": 0.09}
     ref = simulate_fmu(
@@ -142,7 +173,8 @@ def test_fmu2slave_master_loop_matches_simulate_fmu(fmu_path):
     s.terminate()
     s.freeInstance()
     assert np.max(np.abs(ref["probe.u3"])) > 1e-9
-    assert np.array_equal(np.array(out), ref["probe.u3"])
+    peak = np.max(np.abs(ref["probe.u3"]))
+    assert np.max(np.abs(np.array(out) - ref["probe.u3"])) < 1e-12 * peak
 
 
 RESTORE = """
