@@ -1,7 +1,7 @@
 //! The time-step benchmark: particle updates per second for the paper's
 //! scene, each geometric form, 1 and 2 threads.
 //!
-//! `cargo bench --bench step [-- --steps N] [-- --spacings 0.25e-3,0.125e-3]`
+//! `cargo bench --bench step [-- --steps N --spacings 0.25e-3,0.125e-3 --forms linearised,current --threads 1,2]`
 //!
 //! Each configuration builds the scene (untimed), takes 20 warm-up steps,
 //! then times N steps of the whole step (both MPS passes, contact, drive,
@@ -28,14 +28,28 @@ fn main() {
                 .collect()
         })
         .unwrap_or_else(|| vec![0.25e-3, 0.125e-3]);
+    let forms: Vec<GeometricForm> = get("--forms")
+        .map(|s| {
+            s.split(',')
+                .map(|f| match f {
+                    "linearised" => GeometricForm::Linearised,
+                    "current" => GeometricForm::Current,
+                    other => panic!("--forms linearised,current: unknown {other}"),
+                })
+                .collect()
+        })
+        .unwrap_or_else(|| vec![GeometricForm::Linearised, GeometricForm::Current]);
+    let threads: Vec<u32> = get("--threads")
+        .map(|s| s.split(',').map(|x| x.parse().expect("--threads 1,2")).collect())
+        .unwrap_or_else(|| vec![1, 2]);
     let stop = model_description::DEFAULT_STOP_TIME;
     println!(
         "| l0 [mm] | form | threads | particles | dt [ns] | steps timed | wall [s] | M updates/s | full run (55 us) [s] |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     for &l0 in &spacings {
-        for form in [GeometricForm::Linearised, GeometricForm::Current] {
-            for threads in [1u32, 2] {
+        for &form in &forms {
+            for &threads in &threads {
                 let mut s = Scene::paper();
                 s.mesh.spacing = l0;
                 s.solver.geometry = form;
