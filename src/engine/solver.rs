@@ -28,6 +28,7 @@ use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
 use super::scene::{DriveMode, FieldError, GeometricForm, Scene, SceneError};
+use super::irregular::Irregular;
 use super::stencil::{
     accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
     Stencil,
@@ -352,6 +353,8 @@ pub struct Simulation {
     /// its pass 2 still reads the current ones).
     un1: Vec<f64>,
     un3: Vec<f64>,
+    /// The irregular particles in slot-major layout (the stencil path).
+    ell: Irregular,
     /// Worker threads (None: one thread).
     pool: Option<Arc<rayon::ThreadPool>>,
     /// Particle index boundaries of the threads' row bands.
@@ -489,6 +492,7 @@ impl Simulation {
             None
         };
         let bands = bands(&lattice, threads);
+        let ell = Irregular::new(&op.irregular, &op.nb, &op.r0, &op.coef, l0);
         let faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
         let contact_gain = if faces.is_some() {
@@ -567,6 +571,7 @@ impl Simulation {
             a3: vec![0.0; n],
             un1: vec![0.0; n],
             un3: vec![0.0; n],
+            ell,
             pool,
             bands,
             prev: Outputs::default(),
@@ -763,12 +768,6 @@ impl Simulation {
     /// same whatever the band layout, so results do not depend on the
     /// thread count.
     fn step_stencil(&mut self) {
-        if self.op.current {
-            for k in 0..self.op.irregular.len() {
-                let i = self.op.irregular[k] as usize;
-                self.op.refresh_at(i, &self.u1, &self.u3);
-            }
-        }
         let op = &self.op;
         let re = op.mps.re;
         let st = op.stencil.as_ref().expect("stencil path");
@@ -791,10 +790,6 @@ impl Simulation {
                     );
                 } else if r.regular {
                     strain_run(st, &op.m, u1, u3, r.start, &mut s1[lo..hi], &mut s3[lo..hi]);
-                } else {
-                    for i in r.start..r.end {
-                        (s1[i - b0], s3[i - b0]) = op.strain_at(i, u1, u3);
-                    }
                 }
             }
         };
@@ -803,6 +798,8 @@ impl Simulation {
             Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
             None => pass1(0, u1.len(), arrays),
         }
+        let mps = op.current.then_some(&op.mps);
+        self.ell.strain(&op.m, mps, u1, u3, &mut self.s1, &mut self.s3);
         // Pass 2, eq. (2)-(3); the regular runs also update, eq. (7)-(8).
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
         let dt = self.dt;
@@ -842,10 +839,6 @@ impl Simulation {
                         &mut un1[lo..hi],
                         &mut un3[lo..hi],
                     );
-                } else {
-                    for i in r.start..r.end {
-                        (a1[i - b0], a3[i - b0]) = op.accel_at(i, u1, u3, s1, s3);
-                    }
                 }
             }
         };
@@ -861,6 +854,8 @@ impl Simulation {
             Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass2)),
             None => pass2(0, u1.len(), arrays),
         }
+        self.ell
+            .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3);
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for the particles off the regular runs.
         self.add_contact(false);
