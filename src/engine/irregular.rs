@@ -33,9 +33,19 @@ pub struct Irregular {
 impl Irregular {
     /// The slot layout of `particles` from the interaction lists and their
     /// initial offsets and (linearised) coefficients.
-    pub fn new(particles: &[u32], nb: &Neighbours, r0: &[[f64; 2]], coef: &[PairCoefficients], l0: f64) -> Self {
+    pub fn new(
+        particles: &[u32],
+        nb: &Neighbours,
+        r0: &[[f64; 2]],
+        coef: &[PairCoefficients],
+        l0: f64,
+    ) -> Self {
         let np = particles.len();
-        let slots = particles.iter().map(|&i| nb.of(i as usize).len()).max().unwrap_or(0);
+        let slots = particles
+            .iter()
+            .map(|&i| nb.of(i as usize).len())
+            .max()
+            .unwrap_or(0);
         let mut ell = Irregular {
             particles: particles.to_vec(),
             slots,
@@ -82,7 +92,15 @@ impl Irregular {
 
     /// Pass 1, eq. (1), at the irregular particles: s1, s3 (written at the
     /// particles' indices). `mps` selects the current-configuration form.
-    pub fn strain(&mut self, m: &Moduli, mps: Option<&Mps>, u1: &[f64], u3: &[f64], s1: &mut [f64], s3: &mut [f64]) {
+    pub fn strain(
+        &mut self,
+        m: &Moduli,
+        mps: Option<&Mps>,
+        u1: &[f64],
+        u3: &[f64],
+        s1: &mut [f64],
+        s3: &mut [f64],
+    ) {
         let np = self.particles.len();
         let mut acc = std::mem::take(&mut self.acc);
         let [e11, e33, _, _] = &mut acc;

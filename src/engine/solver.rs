@@ -24,11 +24,11 @@
 //! its u1 is free. Outside the aperture the top face is free.
 
 use super::crack::{CrackFaces, CrackLine};
+use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
 use super::scene::{DriveMode, FieldError, GeometricForm, Scene, SceneError};
-use super::irregular::Irregular;
 use super::stencil::{
     accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
     Stencil,
@@ -752,15 +752,21 @@ impl Simulation {
             &mut self.a3,
         );
         self.add_contact(false);
-        let dt = self.dt;
-        // Eq. (7) and (8), symplectic Euler.
         for i in 0..self.u1.len() {
-            self.v1[i] += dt * self.a1[i];
-            self.v3[i] += dt * self.a3[i];
-            self.un1[i] = self.u1[i] + dt * self.v1[i];
-            self.un3[i] = self.u3[i] + dt * self.v3[i];
+            self.update(i);
         }
         self.finish_step();
+    }
+
+    /// Eq. (7) and (8), symplectic Euler, at particle i: v += dt a, then the
+    /// next displacement u + dt v.
+    #[inline(always)]
+    fn update(&mut self, i: usize) {
+        let dt = self.dt;
+        self.v1[i] += dt * self.a1[i];
+        self.v3[i] += dt * self.a3[i];
+        self.un1[i] = self.u1[i] + dt * self.v1[i];
+        self.un3[i] = self.u3[i] + dt * self.v3[i];
     }
 
     /// One time step with the fixed stencil on the regular runs, in row
@@ -799,7 +805,8 @@ impl Simulation {
             None => pass1(0, u1.len(), arrays),
         }
         let mps = op.current.then_some(&op.mps);
-        self.ell.strain(&op.m, mps, u1, u3, &mut self.s1, &mut self.s3);
+        self.ell
+            .strain(&op.m, mps, u1, u3, &mut self.s1, &mut self.s3);
         // Pass 2, eq. (2)-(3); the regular runs also update, eq. (7)-(8).
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
         let dt = self.dt;
@@ -859,12 +866,8 @@ impl Simulation {
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for the particles off the regular runs.
         self.add_contact(false);
-        for &i in &self.op.irregular {
-            let i = i as usize;
-            self.v1[i] += dt * self.a1[i];
-            self.v3[i] += dt * self.a3[i];
-            self.un1[i] = self.u1[i] + dt * self.v1[i];
-            self.un3[i] = self.u3[i] + dt * self.v3[i];
+        for k in 0..self.op.irregular.len() {
+            self.update(self.op.irregular[k] as usize);
         }
         self.finish_step();
     }
