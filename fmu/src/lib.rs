@@ -4,11 +4,13 @@
 //!   modelDescription.xml, load the .so, call by variable name).
 //! - [`package`]: `fmu build` (cargo build + the .fmu archive).
 //! - [`runner`]: `fmu run` (one co-simulation, probe.csv, summary.json).
+//! - [`native`]: `fmu native` (the same on the engine directly).
 //! - [`paper`]: `fmu paper` (with/without crack, figures, harmonic table).
 //! - [`header`]: `fmu header` (the C header by cbindgen).
 
 pub mod header;
 pub mod importer;
+pub mod native;
 pub mod package;
 pub mod paper;
 pub mod runner;

@@ -41,6 +41,18 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Run a scene on the engine directly (no FMU): the same probe.csv and
+    /// summary.json as `run`.
+    Native {
+        #[command(flatten)]
+        exp: ExpArgs,
+        /// A TOML or JSON scene file over the paper's scene.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Reproduce the paper's comparison: with and without the crack, two
     /// instances in two threads; figures and harmonic levels in DIR.
     Paper {
@@ -100,6 +112,10 @@ fn main() -> ExitCode {
         Command::Run { exp, out } => {
             let (path, exp) = exp.split();
             fmu::runner::run(&path, &exp, &out).map(|_| true)
+        }
+        Command::Native { exp, scene, out } => {
+            let (_, exp) = exp.split();
+            fmu::native::native(scene.as_deref(), &exp, &out).map(|_| true)
         }
         Command::Paper { exp, out } => {
             let (path, exp) = exp.split();
