@@ -3,7 +3,8 @@
 //!
 //! `cargo bench --bench step [-- --steps N --spacings 0.25e-3,0.125e-3 --forms linearised,current --threads 1,2]`
 //!
-//! Each configuration builds the scene (untimed), takes 20 warm-up steps,
+//! Each configuration builds the scene (timed apart: the setup column,
+//! mostly the stability limit's power iteration), takes 20 warm-up steps,
 //! then times N steps of the whole step (both MPS passes, contact, drive,
 //! probes). The step's cost does not depend on where the wave is, so N
 //! steps stand for the run; the table also gives the time of the full
@@ -40,13 +41,17 @@ fn main() {
         })
         .unwrap_or_else(|| vec![GeometricForm::Linearised, GeometricForm::Current]);
     let threads: Vec<u32> = get("--threads")
-        .map(|s| s.split(',').map(|x| x.parse().expect("--threads 1,2")).collect())
+        .map(|s| {
+            s.split(',')
+                .map(|x| x.parse().expect("--threads 1,2"))
+                .collect()
+        })
         .unwrap_or_else(|| vec![1, 2]);
     let stop = model_description::DEFAULT_STOP_TIME;
     println!(
-        "| l0 [mm] | form | threads | particles | dt [ns] | steps timed | wall [s] | M updates/s | full run (55 us) [s] |"
+        "| l0 [mm] | form | threads | particles | setup [s] | dt [ns] | steps timed | wall [s] | M updates/s | full run (55 us) [s] |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for &l0 in &spacings {
         for &form in &forms {
             for &threads in &threads {
@@ -54,7 +59,9 @@ fn main() {
                 s.mesh.spacing = l0;
                 s.solver.geometry = form;
                 s.solver.threads = threads;
+                let setup = Instant::now();
                 let mut sim = Simulation::new(&s, 0.0).expect("paper scene");
+                let setup = setup.elapsed().as_secs_f64();
                 for _ in 0..20 {
                     sim.step();
                 }
@@ -66,7 +73,7 @@ fn main() {
                 let rate = sim.particles() as f64 * steps as f64 / wall;
                 let full_steps = (stop / sim.dt()).ceil();
                 println!(
-                    "| {} | {:?} | {} | {} | {:.3} | {} | {:.3} | {:.1} | {:.1} |",
+                    "| {} | {:?} | {} | {} | {setup:.2} | {:.3} | {} | {:.3} | {:.1} | {:.1} |",
                     l0 * 1e3,
                     form,
                     threads,

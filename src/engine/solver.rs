@@ -1092,6 +1092,49 @@ impl Simulation {
 
     /// lambda_max of the linearised operator with the elastic part, the
     /// contact springs, or both (driven u3 held), by power iteration.
+    /// a = (eq. 6) / rho of the linearised operator for the field (x1, x3)
+    /// into a1, a3, by the stencil sweeps and the slot layout (one thread):
+    /// pass 2 runs with v = 0 and dt = 1, so its velocity output is a.
+    fn apply_linearised_fast(&mut self, x1: &[f64], x3: &[f64]) {
+        let op = &self.op;
+        let st = op.stencil.as_ref().expect("stencil");
+        for r in op.runs.iter().filter(|r| r.regular) {
+            let (a, b) = (r.start, r.end);
+            strain_run(st, &op.m, x1, x3, a, &mut self.s1[a..b], &mut self.s3[a..b]);
+        }
+        self.ell
+            .strain(&op.m, None, x1, x3, &mut self.s1, &mut self.s3);
+        self.a1.fill(0.0);
+        self.a3.fill(0.0);
+        for r in op.runs.iter().filter(|r| r.regular) {
+            let (a, b) = (r.start, r.end);
+            accelerate_run(
+                st,
+                &op.m,
+                1.0,
+                &self.s1,
+                &self.s3,
+                x1,
+                x3,
+                a,
+                &mut self.a1[a..b],
+                &mut self.a3[a..b],
+                &mut self.un1[a..b],
+                &mut self.un3[a..b],
+            );
+        }
+        self.ell.accel(
+            &op.m,
+            None,
+            x1,
+            x3,
+            &self.s1,
+            &self.s3,
+            &mut self.a1,
+            &mut self.a3,
+        );
+    }
+
     fn max_eigenvalue(&mut self, elastic: bool, contact: bool) -> f64 {
         let n = self.u1.len();
         let mut seed = 0x9E3779B97F4A7C15u64;
@@ -1114,7 +1157,9 @@ impl Simulation {
                 break;
             }
             x1.iter_mut().chain(x3.iter_mut()).for_each(|v| *v /= norm);
-            if elastic {
+            if elastic && self.op.stencil.is_some() {
+                self.apply_linearised_fast(&x1, &x3);
+            } else if elastic {
                 self.op.apply(
                     &x1,
                     &x3,
