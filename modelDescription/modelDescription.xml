@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{d2239021-ade1-209a-1829-ea5704151dbf}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{ad88a86d-0dd6-1af0-a695-76d90bc66dd1}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -37,7 +37,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="5.5e-5" stepSize="2e-8"/>
   <ModelVariables>
-    <ScalarVariable name="drive.amplitude" valueReference="1" description="Drive amplitude [m], any finite value. Burst mode (drive.mode = 1): the amplitude A of the internal tone burst u3 = -A sin(2 pi f t) on the top face (eq. 10). Direct mode (drive.mode = 2): the top-face displacement u3 itself, interpolated linearly within a step from the input derivative." causality="input" variability="continuous">
+    <ScalarVariable name="drive.amplitude" valueReference="1" description="Drive amplitude [m], at most 0.05 mesh.spacing in magnitude (the small-strain range; larger values are refused). Burst mode (drive.mode = 1): the amplitude A of the internal tone burst u3 = -A sin(2 pi f t) on the top face (eq. 10). Direct mode (drive.mode = 2): the top-face displacement u3 itself, interpolated linearly within a step from the input derivative." causality="input" variability="continuous">
       <Real unit="m" start="1e-8"/>
     </ScalarVariable>
     <ScalarVariable name="probe.u1" valueReference="100" description="Displacement u1 [m] (along x1) at probe point A (probe.x1, probe.x3)." causality="output" variability="continuous" initial="calculated">

@@ -393,7 +393,8 @@ pub const VARIABLES: &[Variable] = &[
         vr::DRIVE_AMPLITUDE,
         "m",
         1e-8,
-        "Drive amplitude [m], any finite value. Burst mode (drive.mode = 1): the amplitude A \
+        "Drive amplitude [m], at most 0.05 mesh.spacing in magnitude (the small-strain range; larger values \
+         are refused). Burst mode (drive.mode = 1): the amplitude A \
          of the internal tone burst u3 = -A sin(2 pi f t) on the top face (eq. 10). Direct mode \
          (drive.mode = 2): the top-face displacement u3 itself, interpolated linearly within a \
          step from the input derivative.",

@@ -37,3 +37,17 @@ fn committed_model_description_is_in_sync() {
         );
     }
 }
+
+/// The variable table in README.md is the one generated from the interface
+/// (written once, in the table).
+#[test]
+fn readme_variable_table_is_in_sync() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md");
+    let text = std::fs::read_to_string(&path).expect("README.md");
+    let want = model_description::docs::readme_with_variables(&text)
+        .expect("README.md has the variable-table markers");
+    assert!(
+        text == want,
+        "README.md's variable table is stale: run `cargo run -p model-description --bin write-md -- --readme README.md`"
+    );
+}

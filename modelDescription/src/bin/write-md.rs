@@ -2,13 +2,14 @@
 //! interface definition.
 //!
 //! ```text
-//! write-md [XML_PATH | -] [--html PATH] [--markdown PATH]
+//! write-md [XML_PATH | -] [--html PATH] [--markdown PATH] [--readme PATH]
 //! ```
 //!
 //! Without XML_PATH it rewrites the committed copy,
 //! modelDescription/modelDescription.xml; `-` writes the XML to standard
 //! output. `--html` writes documentation/index.html, `--markdown` the
-//! variable table.
+//! variable table, `--readme` refreshes the variable table inside a README
+//! (between its markers).
 #![forbid(unsafe_code)]
 
 use std::io::Write;
@@ -25,14 +26,16 @@ fn run() -> Result<(), String> {
     let mut xml_path: Option<String> = None;
     let mut html: Option<PathBuf> = None;
     let mut markdown: Option<PathBuf> = None;
+    let mut readme: Option<PathBuf> = None;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let mut value = |flag: &str| args.next().ok_or(format!("{flag} needs a path"));
         match arg.as_str() {
             "--html" => html = Some(value("--html")?.into()),
             "--markdown" => markdown = Some(value("--markdown")?.into()),
+            "--readme" => readme = Some(value("--readme")?.into()),
             "-h" | "--help" => {
-                eprintln!("usage: write-md [XML_PATH | -] [--html PATH] [--markdown PATH]");
+                eprintln!("usage: write-md [XML_PATH | -] [--html PATH] [--markdown PATH] [--readme PATH]");
                 return Ok(());
             }
             _ if xml_path.is_none() => xml_path = Some(arg),
@@ -58,6 +61,13 @@ fn run() -> Result<(), String> {
     }
     if let Some(path) = markdown {
         write(&path, &model_description::variables_markdown())?;
+    }
+    if let Some(path) = readme {
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let new = model_description::docs::readme_with_variables(&text)
+            .ok_or(format!("{} has no variable-table markers", path.display()))?;
+        write(&path, &new)?;
     }
     Ok(())
 }
