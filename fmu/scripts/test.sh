@@ -15,9 +15,12 @@ fi
 if ! gcc --version >/dev/null 2>&1; then
   apt-get update -qq && apt-get install -y -qq gcc
 fi
-# plotters (the tool's PNG plots) needs fontconfig and a font.
-if ! dpkg -s libfontconfig1-dev fonts-dejavu-core >/dev/null 2>&1; then
-  apt-get update -qq && apt-get install -y -qq libfontconfig1-dev fonts-dejavu-core
+# plotters (the tool's PNG plots) needs fontconfig and a font; the fmi
+# crate (the second importer's test) generates its bindings with bindgen,
+# which needs libclang and clang's headers.
+PKGS="libfontconfig1-dev fonts-dejavu-core libclang1-14 libclang-common-14-dev"
+if ! dpkg -s $PKGS >/dev/null 2>&1; then
+  apt-get update -qq && apt-get install -y -qq $PKGS
 fi
 
 step "rustfmt"
@@ -28,6 +31,9 @@ cargo clippy --workspace --all-targets -- -D warnings
 
 step "cargo test"
 cargo test --workspace
+
+step "a second Rust importer: the fmi crate runs the FMU"
+cargo test -p fmu --features fmi-import --test fmi_crate
 
 step "package the FMU"
 cargo run --release -p fmu -- build
