@@ -671,6 +671,21 @@ impl Scene {
                     format!("{} rad: allowed range is [-pi, pi]", c.angle),
                 );
             }
+            // A horizontal crack is moved to the nearest line midway between
+            // two particle rows (crack.rs); both rows must exist, or the
+            // crack cuts nothing and the run silently has no crack.
+            let row = (c.x3 / l0).floor();
+            if c.angle == 0.0 && !g.periodic_x3 && (row < 0.0 || row + 1.0 > nz - 1.0) {
+                err!(
+                    "crack.x3",
+                    format!(
+                        "{} m: a horizontal crack is moved to the line midway between the particle rows around it, here x3 = {:.6e} m, outside the body; allowed range [0, {}) m",
+                        c.x3,
+                        (row + 0.5) * l0,
+                        (nz - 1.0) * l0
+                    ),
+                );
+            }
             let (dx, dz) = (
                 c.angle.cos() * c.length / 2.0,
                 c.angle.sin() * c.length / 2.0,
@@ -762,6 +777,27 @@ mod tests {
         let e = s.validate().unwrap_err();
         assert_eq!(e.0[0].field, "material.C55");
         assert!(e.to_string().contains("not a finite number"));
+    }
+
+    #[test]
+    fn a_horizontal_crack_must_snap_inside_the_body() {
+        // On the top face x3 = height the nearest midline is above the top
+        // row (no interaction cut); just below the bottom face likewise.
+        for x3 in [0.1, -1e-13] {
+            let mut s = Scene::paper();
+            s.mesh.spacing = 1e-3;
+            s.crack.x3 = x3;
+            let e = s.validate().unwrap_err();
+            assert_eq!(e.0[0].field, "crack.x3", "{e}");
+            assert!(e.to_string().contains("allowed range [0, 0.1) m"), "{e}");
+        }
+        // The bottom face itself and just below the top face snap inside.
+        for x3 in [0.0, 0.0999] {
+            let mut s = Scene::paper();
+            s.mesh.spacing = 1e-3;
+            s.crack.x3 = x3;
+            assert!(s.validate().is_ok(), "{x3}");
+        }
     }
 
     #[test]
