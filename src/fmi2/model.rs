@@ -659,7 +659,8 @@ impl Fmi2Model for MpsCrack {
     }
 
     fn deserialize_state(bytes: &[u8]) -> Result<MpsCrackState, ModelError> {
-        let bad = |why: &str| ModelError::error(ERR, format!("fmi2DeSerializeFMUstate: {why}"));
+        // The layer prefixes the function name.
+        let bad = |why: &str| ModelError::error(ERR, why.to_string());
         if bytes.len() < 8 {
             return Err(bad("the model payload is shorter than its length field"));
         }
@@ -721,10 +722,17 @@ impl Fmi2Model for MpsCrack {
                 Some(st)
             }
         };
-        header
-            .scene
-            .validate()
-            .map_err(|e| bad(&format!("the saved scene is invalid: {e}")))?;
+        // A state with a simulation must hold the valid scene it was built
+        // from. One saved before fmi2ExitInitializationMode holds parameter
+        // values the importer may still be changing (each was range-checked
+        // by its setter; exitInit checks them together), so it need not be
+        // a valid scene yet: fmi2SetFMUstate accepts it, and so does this.
+        if header.sim.is_some() {
+            header
+                .scene
+                .validate()
+                .map_err(|e| bad(&format!("the saved scene is invalid: {e}")))?;
+        }
         Ok(MpsCrackState { header, sim })
     }
 }
