@@ -29,6 +29,9 @@ cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test"
 cargo test --workspace
 
+step "valgrind memcheck on the FMU through its C symbols (subset, ~25 s)"
+bash fmu/scripts/valgrind.sh
+
 step "package the FMU"
 cargo run --release -p fmu -- build
 
