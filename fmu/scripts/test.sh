@@ -35,6 +35,9 @@ cargo test --workspace
 step "a second Rust importer: the fmi crate runs the FMU"
 cargo test -p fmu --features fmi-import --test fmi_crate
 
+step "valgrind memcheck on the FMU through its C symbols (subset, ~25 s)"
+bash fmu/scripts/valgrind.sh
+
 step "package the FMU"
 cargo run --release -p fmu -- build
 
