@@ -288,6 +288,57 @@ impl Operator {
     }
 }
 
+/// The worker threads of one simulation: a rayon pool whose threads this
+/// simulation spawns itself, so that dropping it joins them. A plain rayon
+/// pool only signals its threads to stop; inside an FMU an importer may
+/// unload the library right after fmi2FreeInstance, and a thread still on
+/// its way out would then run unmapped code.
+struct Workers {
+    pool: Option<rayon::ThreadPool>,
+    handles: std::sync::Mutex<Vec<std::thread::JoinHandle<()>>>,
+}
+
+impl Workers {
+    fn new(threads: usize) -> Result<Self, EngineError> {
+        let handles = std::sync::Mutex::new(Vec::new());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .spawn_handler(|thread| {
+                let h = std::thread::Builder::new()
+                    .name("mpscrack-worker".into())
+                    .spawn(|| thread.run())?;
+                handles.lock().expect("not poisoned").push(h);
+                Ok(())
+            })
+            .build()
+            .map_err(|e| {
+                EngineError::Usage(format!("cannot start {threads} worker threads: {e}"))
+            })?;
+        Ok(Workers {
+            pool: Some(pool),
+            handles,
+        })
+    }
+
+    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool
+            .as_ref()
+            .expect("pool alive until drop")
+            .install(f)
+    }
+}
+
+impl Drop for Workers {
+    fn drop(&mut self) {
+        // Dropping the pool tells its threads to finish; then wait for them.
+        drop(self.pool.take());
+        let handles = std::mem::take(self.handles.get_mut().unwrap_or_else(|e| e.into_inner()));
+        for h in handles {
+            let _ = h.join();
+        }
+    }
+}
+
 /// Split `K` arrays at the same band boundaries and run `f` on each band in
 /// parallel (rayon join, no allocation): `f(start, end, chunks)` gets the
 /// band's particle range and the arrays' slices of it.
@@ -356,7 +407,7 @@ pub struct Simulation {
     /// The irregular particles in slot-major layout (the stencil path).
     ell: Irregular,
     /// Worker threads (None: one thread).
-    pool: Option<Arc<rayon::ThreadPool>>,
+    pool: Option<Arc<Workers>>,
     /// Particle index boundaries of the threads' row bands.
     bands: Vec<usize>,
     /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
@@ -480,14 +531,7 @@ impl Simulation {
             t => t as usize,
         };
         let pool = if threads > 1 {
-            Some(Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| {
-                        EngineError::Usage(format!("cannot start {threads} worker threads: {e}"))
-                    })?,
-            ))
+            Some(Arc::new(Workers::new(threads)?))
         } else {
             None
         };
