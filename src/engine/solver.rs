@@ -784,18 +784,7 @@ impl Simulation {
     /// One time step by the plain interaction lists of every particle: the
     /// reference implementation of eq. (1)-(10).
     pub fn step_reference(&mut self) {
-        if self.scene.solver.geometry == GeometricForm::Current {
-            self.op.refresh(&self.u1, &self.u3);
-        }
-        self.op.apply(
-            &self.u1,
-            &self.u3,
-            &mut self.s1,
-            &mut self.s3,
-            &mut self.a1,
-            &mut self.a3,
-        );
-        self.add_contact(false);
+        self.reference_acceleration();
         for i in 0..self.u1.len() {
             self.update(i);
         }
@@ -940,6 +929,13 @@ impl Simulation {
     /// plus eq. (9), before the drive constraint [m/s^2] (a diagnostic: it
     /// allocates).
     pub fn acceleration(&mut self) -> (Vec<f64>, Vec<f64>) {
+        self.reference_acceleration();
+        (self.a1.clone(), self.a3.clone())
+    }
+
+    /// a1, a3 at the current state by the interaction lists: eq. (6) in
+    /// the scene's geometric form plus the contact of eq. (9).
+    fn reference_acceleration(&mut self) {
         if self.scene.solver.geometry == GeometricForm::Current {
             self.op.refresh(&self.u1, &self.u3);
         }
@@ -952,7 +948,6 @@ impl Simulation {
             &mut self.a3,
         );
         self.add_contact(false);
-        (self.a1.clone(), self.a3.clone())
     }
 
     /// Eq. (9): contact accelerations added to a1, a3. With `all` every
