@@ -1,7 +1,7 @@
 //! The crack: a straight segment that cuts the MPS interactions crossing it,
 //! its face particles S+ / S-, and the contact pairs of eq. (9).
 //!
-//! **Placement.** A horizontal crack (angle 0) is moved to the nearest line
+//! **Placement.** A horizontal crack (angle 0 or +-pi) is moved to the nearest line
 //! midway between two particle rows, so its faces S+ and S- are the rows just
 //! above and below it and start at the distance l0 the paper assumes (the
 //! shift is at most l0 / 2 and is reported). An inclined crack is used as
@@ -42,11 +42,17 @@ impl CrackLine {
     /// The crack of centre (x1, x3), length and angle on this lattice.
     pub fn new(lattice: &Lattice, x1: f64, x3: f64, length: f64, angle: f64) -> Self {
         let mut centre = [x1, x3];
-        if angle == 0.0 {
+        // Horizontal (0 or +-pi, the same line): exactly along x1, between rows.
+        let horizontal = angle == 0.0 || angle.abs() == std::f64::consts::PI;
+        if horizontal {
             let l0 = lattice.l0;
             centre[1] = ((x3 / l0).floor() + 0.5) * l0;
         }
-        let tangent = [angle.cos(), angle.sin()];
+        let tangent = if horizontal {
+            [angle.cos().signum(), 0.0]
+        } else {
+            [angle.cos(), angle.sin()]
+        };
         CrackLine {
             centre,
             tangent,
@@ -198,5 +204,11 @@ mod tests {
             assert_eq!(p.n, [0.0, -1.0]);
         }
         assert_eq!(faces.plus.len(), faces.minus.len());
+        // The same line at angle pi: the same pairs, faces swapped.
+        let line = CrackLine::new(&lat, 0.005, 0.005, 0.002, std::f64::consts::PI);
+        assert!((line.centre[1] - 0.0055).abs() < 1e-15);
+        let flipped = CrackFaces::new(line, &lat, &cut);
+        assert_eq!(flipped.pairs.len(), 3);
+        assert_eq!(flipped.plus, faces.minus);
     }
 }

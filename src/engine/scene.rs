@@ -675,7 +675,10 @@ impl Scene {
             // two particle rows (crack.rs); both rows must exist, or the
             // crack cuts nothing and the run silently has no crack.
             let row = (c.x3 / l0).floor();
-            if c.angle == 0.0 && !g.periodic_x3 && (row < 0.0 || row + 1.0 > nz - 1.0) {
+            if (c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI)
+                && !g.periodic_x3
+                && (row < 0.0 || row + 1.0 > nz - 1.0)
+            {
                 err!(
                     "crack.x3",
                     format!(
