@@ -125,6 +125,47 @@ pub enum Func {
     GetStringStatus,
 }
 
+impl Func {
+    /// Every FMI 2.0 common and co-simulation function, in the order of
+    /// the standard's header.
+    pub const ALL: [Func; 34] = [
+        Func::GetTypesPlatform,
+        Func::GetVersion,
+        Func::SetDebugLogging,
+        Func::Instantiate,
+        Func::FreeInstance,
+        Func::SetupExperiment,
+        Func::EnterInitializationMode,
+        Func::ExitInitializationMode,
+        Func::Terminate,
+        Func::Reset,
+        Func::GetReal,
+        Func::GetInteger,
+        Func::GetBoolean,
+        Func::GetString,
+        Func::SetReal,
+        Func::SetInteger,
+        Func::SetBoolean,
+        Func::SetString,
+        Func::GetFMUstate,
+        Func::SetFMUstate,
+        Func::FreeFMUstate,
+        Func::SerializedFMUstateSize,
+        Func::SerializeFMUstate,
+        Func::DeSerializeFMUstate,
+        Func::GetDirectionalDerivative,
+        Func::SetRealInputDerivatives,
+        Func::GetRealOutputDerivatives,
+        Func::DoStep,
+        Func::CancelStep,
+        Func::GetStatus,
+        Func::GetRealStatus,
+        Func::GetIntegerStatus,
+        Func::GetBooleanStatus,
+        Func::GetStringStatus,
+    ];
+}
+
 const INSTANTIATED: u16 = LayerState::Instantiated.bit();
 const INIT: u16 = LayerState::InitializationMode.bit();
 const STEP_COMPLETE: u16 = LayerState::StepComplete.bit();
@@ -229,39 +270,10 @@ mod tests {
     #[test]
     fn fatal_allows_only_free_instance() {
         use Func::*;
-        let all = [
-            SetDebugLogging,
-            FreeInstance,
-            SetupExperiment,
-            EnterInitializationMode,
-            ExitInitializationMode,
-            Terminate,
-            Reset,
-            GetReal,
-            GetInteger,
-            GetBoolean,
-            GetString,
-            SetReal,
-            SetInteger,
-            SetBoolean,
-            SetString,
-            GetFMUstate,
-            SetFMUstate,
-            FreeFMUstate,
-            SerializedFMUstateSize,
-            SerializeFMUstate,
-            DeSerializeFMUstate,
-            GetDirectionalDerivative,
-            SetRealInputDerivatives,
-            GetRealOutputDerivatives,
-            DoStep,
-            CancelStep,
-            GetStatus,
-            GetRealStatus,
-            GetIntegerStatus,
-            GetBooleanStatus,
-            GetStringStatus,
-        ];
+        // GetTypesPlatform, GetVersion and Instantiate take no instance.
+        let all = Func::ALL
+            .into_iter()
+            .filter(|f| !matches!(f, GetTypesPlatform | GetVersion | Instantiate));
         for f in all {
             assert_eq!(
                 f.allows(LayerState::Fatal),
