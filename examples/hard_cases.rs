@@ -367,7 +367,7 @@ fn drive(rows: &mut Vec<Row>) {
             true,
         ));
     }
-    // At l0 = 0.5 mm the guard (0.2 l0) is 10 A instead of 5 A.
+    // A coarser lattice: 10 um is 0.02 l0 instead of 0.04 l0.
     let mut s = paper(0.5e-3);
     s.solver.geometry = GeometricForm::Current;
     s.drive.amplitude = 10e-6;
@@ -486,6 +486,18 @@ fn blowup(rows: &mut Vec<Row>) {
     s.crack.angle = 30f64.to_radians();
     s.crack.penalty = 2.0;
     rows.push(refusal("blowup", "30-degree crack, k' = 2", &s));
+    // Above the springs' limit but never all engaged together: the
+    // energy-consistent contact keeps it bounded.
+    rows.push(case(
+        "blowup",
+        "the same, unchecked",
+        &s,
+        60e-6,
+        None,
+        false,
+    ));
+    s.solver.courant = 1.0;
+    rows.push(refusal("blowup", "30-degree crack, k' = 2, Courant 1", &s));
     rows.push(case(
         "blowup",
         "the same, unchecked",

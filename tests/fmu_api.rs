@@ -1319,7 +1319,7 @@ fn last_successful_time() {
 // ---------------------------------------------------------------------------
 
 /// Goal: an input that would leave the model's validity (a drive amplitude
-/// beyond 0.05 l0, before the engine's blow-up guard at 0.2 l0) is refused
+/// beyond 0.05 l0) is refused
 /// when set, with the allowed range; the instance goes on with the last good
 /// input and finite outputs. (The blow-up guard itself is tested on the
 /// engine through a test-only path: no valid parameter set reaches it.)

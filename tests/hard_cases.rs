@@ -398,13 +398,13 @@ fn anisotropic_materials() {
 /// Setup: [`box_quarter_mm`] (l0 = 0.25 mm, where drive.amplitude is
 /// limited to 0.05 l0 = 12.5 um), current form, 1 um and 10 um, 30 us
 /// (the wave crosses the box every ~4 us).
-/// Reference: the linearised form, whose energy changes only at contact
-/// transitions (bounded penalty error, measured within [-6.3e-4, +5.3e-4]
-/// here at any amplitude: the linearised run is positively homogeneous).
+/// Reference: the linearised form, whose energy changes only at grazing
+/// contact transitions (measured within [-3.3e-4, +1.8e-4] here at any
+/// amplitude: the linearised run is positively homogeneous).
 /// Tolerance, from the measurement: the faces open to more than 1.5 A
 /// (measured 3.2-3.7 A) and close again (contact ratio after the first
 /// opening > 0.3, measured 0.75-0.90); max |u| below 4.5 A (measured
-/// 3.3-3.4 A; the blow-up guard is at 0.2 l0 = 5 A for 10 um). The
+/// 3.3-3.4 A). The
 /// current-configuration form is not energy conserving at large strain
 /// (its forces are no gradient of a potential): after the burst its energy
 /// changes by [-1.8e-3, +8.4e-5] (1 um) and [-6.0e-4, +1.0e-2] (10 um,
@@ -619,25 +619,40 @@ fn long_run_keeps_the_energy_bounded() {
 }
 
 /// Goal: a penalty factor the stability check accepts keeps the energy
-/// bounded over a long run. Ignored: it fails (reported, not fixed here:
-/// the solver is being reworked).
-/// Setup: the paper's scene at l0 = 1 mm, Courant 0.3, k' = 1.5 (accepted:
-/// dt / limit = 0.870), 550 us. (At l0 = 0.25 mm k' = 1.5 and 1.9 blow up
-/// after ~36 us, within the paper's run; see the example.)
+/// bounded over a long run while the crack claps, up to the limit of the
+/// linear springs, for the horizontal and an inclined crack.
+/// Setup: the paper's scene at l0 = 1 mm, Courant 0.3, k' = 1.5 (dt /
+/// limit = 0.870) and k' = 1.9 (0.978), 550 us; the 30-degree crack with
+/// k' = 1.1 (its staircase face particles belong to several pairs: limit
+/// 1.19).
 /// Reference: the energy after the burst.
-/// Tolerance: within 1e-2. Measured: the check treats every spring as
-/// engaged, but the one-sided spring under symplectic Euler gains energy at
-/// contact transitions: the energy grows to 2e7 times its value and the run
-/// blows up at step 4960 (168 us), caught by the guard. k' = 1.0 stays
-/// within [-2.8e-3, +6e-5] at Courant 0.3 but grows by +4.7e-2 at Courant
-/// 1.0 (k' = 0.94 at Courant 0.71 blows up on a small random scene).
+/// Tolerance: the one-sided spring's transition error is cancelled by the
+/// transition correction (solver::transition_correction); what remains
+/// comes from grazing transitions and from particles in several pairs.
+/// Without the correction k' = 1.5 grew to 2e7 times its energy and blew
+/// up at 168 us. Measured with it: see the printout; asserted within 1e-2.
 #[test]
-#[ignore = "fails: stiff penalty contact pumps energy at contact transitions (reported)"]
 fn stiff_penalty_keeps_the_energy_bounded_on_a_long_run() {
+    let mut cases = Vec::new();
+    for k in [1.5, 1.9] {
+        let mut s = paper_1mm();
+        s.crack.penalty = k;
+        cases.push((format!("k' = {k}"), s));
+    }
     let mut s = paper_1mm();
-    s.crack.penalty = 1.5;
-    let st = measure(&s, 550e-6, 5e-6).unwrap();
-    assert!(st.drift.0 > -1e-2 && st.drift.1 < 1e-2, "{st:?}");
+    s.crack.angle = 30f64.to_radians();
+    s.crack.penalty = 1.1;
+    cases.push(("30 deg, k' = 1.1".into(), s));
+    for (name, s) in cases {
+        let st = measure(&s, 550e-6, 5e-6).unwrap();
+        println!(
+            "{name}: drift [{:+.3e}, {:+.3e}], max |u| {:.2} A",
+            st.drift.0,
+            st.drift.1,
+            st.max_u / s.drive.amplitude
+        );
+        assert!(st.drift.0 > -1e-2 && st.drift.1 < 1e-2, "{name}: {st:?}");
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -646,46 +661,69 @@ fn stiff_penalty_keeps_the_energy_bounded_on_a_long_run() {
 
 /// Goal: a contact-driven blow-up is caught within a few steps and reported
 /// as EngineError::BlowUp, never returned as NaN.
-/// Setup: the paper's scene at l0 = 1 mm with a 30-degree crack and
-/// k' = 2: Simulation::new refuses it naming crack.penalty (a staircase
-/// face particle belongs to several pairs, so the springs' limit is k' <
-/// 1.19 there); built with new_without_stability_check and stepped one step
-/// at a time.
-/// Reference: the first step at which some |u| exceeds the guard's 0.2 l0.
-/// Tolerance: measured: the face displacements grow by ~2.7 % per step
-/// from step ~970 and pass 0.2 l0 at step 1254; the error comes at the
-/// next blow-up check (every 32 steps: step 1280), before any value is
-/// non-finite.
+/// Setup: the paper's scene at l0 = 1 mm with a 30-degree crack, k' = 2
+/// and Courant 1.0: Simulation::new refuses it naming crack.penalty (a
+/// staircase face particle belongs to several pairs, so the springs' limit
+/// is k' < 1.19 there); built with new_without_stability_check and stepped
+/// one step at a time. (At Courant 0.3 the same k' = 2 no longer blows up
+/// within 4000 steps since the contact is energy consistent: the springs
+/// above their limit are never all engaged together.)
+/// Reference: the first step at which the guard's conditions hold (a
+/// particle velocity above 0.25 c_max or a displacement above l0).
+/// Tolerance: the error comes at the latest at the first blow-up check
+/// (every 32 steps) after |u| passes l0, before any value is non-finite.
+/// Measured: the velocity passes 0.25 c_max at step 715 (|u| = 0.22 l0)
+/// and |u| passes l0 at step ~790 (growth of ~2 % per step); reported at
+/// step 800.
 #[test]
 fn contact_driven_blow_up_is_reported() {
     let mut s = paper_1mm();
     s.crack.angle = 30f64.to_radians();
     s.crack.penalty = 2.0;
+    s.solver.courant = 1.0;
     assert_refused(&s, "crack.penalty", &["allowed range [0, 1.19"]);
-    // Step by step without checks: where |u| first passes the guard.
+    // Step by step without checks: where the guard's conditions first hold
+    // (either) and where the displacement passes l0.
     let mut sim = Simulation::new_without_stability_check(&s, 0.0).unwrap();
-    let guard = 0.2 * s.mesh.spacing;
-    let crossed = loop {
+    let (vmax, umax) = (0.25 * s.c_max(), s.mesh.spacing);
+    let largest = |f: &[f64]| f.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let mut first = None;
+    let beyond_l0 = loop {
         sim.step();
         let (u1, u3) = sim.displacements();
-        let m = u1.iter().chain(u3).fold(0.0f64, |a, b| a.max(b.abs()));
-        assert!(m.is_finite(), "non-finite before step {}", sim.steps());
-        if m > guard {
+        let u = largest(u1).max(largest(u3));
+        let (v1, v3) = sim.velocities();
+        let v = largest(v1).max(largest(v3));
+        assert!(
+            u.is_finite() && v.is_finite(),
+            "non-finite before step {}",
+            sim.steps()
+        );
+        if first.is_none() && (u > umax || v > vmax) {
+            first = Some(sim.steps());
+        }
+        if u > umax {
             break sim.steps();
         }
         assert!(sim.steps() < 4000, "no blow-up in 4000 steps");
     };
-    // The same run through advance_to, which checks every 32 steps.
+    let first = first.unwrap();
+    // The same run through advance_to, which checks every 32 steps: the
+    // displacement alone is caught at the first check after it passes l0
+    // (the velocity of the growing mode oscillates, so it may or may not be
+    // caught earlier).
     let mut sim = Simulation::new_without_stability_check(&s, 0.0).unwrap();
     let err = sim.advance_to(4000.0 * sim.dt(), |_| {}).unwrap_err();
     match err {
         EngineError::BlowUp { step, message, .. } => {
-            println!("crossed 0.2 l0 at step {crossed}, reported at step {step}: {message}");
-            assert!(
-                step >= crossed && step <= crossed + 32,
-                "{step} vs {crossed}"
+            println!(
+                "guard first crossed at step {first}, |u| > l0 at {beyond_l0}, reported at step {step}: {message}"
             );
-            assert!(message.contains("exceeds 0.2 l0"), "{message}");
+            assert!(
+                step >= first && step <= beyond_l0.next_multiple_of(32),
+                "{step} vs {first}, {beyond_l0}"
+            );
+            assert!(message.contains("exceeds"), "{message}");
         }
         other => panic!("expected a blow-up, got {other:?}"),
     }
@@ -700,7 +738,7 @@ fn contact_driven_blow_up_is_reported() {
 /// [1/50, 50]), a crack of any angle inside it with k' <= 0.3, Courant
 /// 0.03-0.6, either geometric form, mesh.radius 2.1 or in [2, 3), a drive
 /// of 0.5-3 cycles whose period is 12-40 time steps (so the run is short),
-/// amplitude up to 0.01 l0 (well inside the blow-up guard's 0.2 l0).
+/// amplitude up to 0.01 l0.
 fn valid_scene() -> impl Strategy<Value = Scene> {
     (
         (1e-3..2e-3f64, 12..=30u32, 12..=30u32, any::<bool>()),

@@ -396,7 +396,7 @@ params! {
 pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
 
 /// The drive amplitude may reach this fraction of l0: the scheme is a
-/// small-strain model (and the blow-up guard stops a run at 0.2 l0).
+/// small-strain model.
 pub const MAX_DRIVE_FRACTION: f64 = 0.05;
 
 /// More particles than this are refused (memory and time guard).

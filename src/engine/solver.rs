@@ -23,7 +23,7 @@
 //! stays in contact and holds the face still, a rigid boundary for u3);
 //! its u1 is free. Outside the aperture the top face is free.
 
-use super::crack::{CrackFaces, CrackLine};
+use super::crack::{ContactPair, CrackFaces, CrackLine};
 use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
@@ -38,9 +38,17 @@ use std::sync::Arc;
 
 /// Steps between two checks for a numerical blow-up.
 const BLOWUP_CHECK_INTERVAL: u64 = 32;
-/// A displacement beyond this fraction of l0 (or a non-finite one) is a
-/// blow-up: the scheme is a small-strain model.
-const BLOWUP_FRACTION: f64 = 0.2;
+/// A particle velocity beyond this fraction of the fastest wave speed
+/// c_max is a blow-up: a wave of strain eps moves particles at eps c, so
+/// this is a strain of 25 %, far outside the small-strain model, while a
+/// crack face that opens wide moves at the wave's particle velocity (a
+/// few times 2 pi f A: 250 m/s = 0.03 c_max for the largest drive the
+/// scene allows at the paper's spacing).
+const BLOWUP_VELOCITY: f64 = 0.25;
+/// A displacement beyond this many l0 is a blow-up: particles would pass
+/// their neighbours (the crack faces open by a few times the drive
+/// amplitude, which is at most 0.05 l0).
+const BLOWUP_DISPLACEMENT: f64 = 1.0;
 /// A pair counts as in contact for `crack.contactRatio` when it is pressed
 /// together by more than this fraction of l0 (the force of eq. 9 acts from
 /// any penetration; the threshold keeps round-off-level precursors, 1e-95 m
@@ -414,6 +422,20 @@ pub struct Simulation {
     prev: Outputs,
     cur: Outputs,
     warnings: Vec<String>,
+    /// Scratch of the contact: the pairs that changed sides in the last
+    /// step.
+    transitions: Vec<Transition>,
+}
+
+/// A contact pair that crossed delta = 0 in the last step: its delta at
+/// t_k, t_{k+1} and (predicted, uncorrected) t_{k+2}, and its direction.
+#[derive(Debug, Clone, Copy)]
+struct Transition {
+    pair: usize,
+    d0: f64,
+    d1: f64,
+    d2: f64,
+    dir: [f64; 2],
 }
 
 /// The state that evolves in time (what get/set state saves).
@@ -593,6 +615,7 @@ impl Simulation {
                 ));
             }
         }
+        let faces_pairs = faces.as_ref().map_or(0, |f| f.pairs.len());
         let mut sim = Simulation {
             lattice,
             op,
@@ -621,6 +644,7 @@ impl Simulation {
             prev: Outputs::default(),
             cur: Outputs::default(),
             warnings,
+            transitions: Vec::with_capacity(faces_pairs),
             scene: s,
         };
         sim.stability_limit = sim.compute_stability_limit();
@@ -952,18 +976,30 @@ impl Simulation {
 
     /// Eq. (9): contact accelerations added to a1, a3. With `all` every
     /// pair acts as a linear spring (for the stability analysis), otherwise
-    /// only pairs in penetration push.
+    /// only pairs in penetration push, and a pair that crossed delta = 0
+    /// during the last step gets the transition correction of
+    /// [`transition_correction`] (the one-sided spring is then energy
+    /// consistent). Called with a1, a3 holding every other acceleration of
+    /// the face particles and v1, v3 their v_{k+1/2}.
     fn add_contact(&mut self, all: bool) {
         let Some(faces) = &self.faces else { return };
         let g = self.contact_gain;
+        let dt = self.dt;
         let current = self.scene.solver.geometry == GeometricForm::Current;
-        for p in &faces.pairs {
-            let (i, j) = (p.i as usize, p.j as usize);
-            let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
-            let (delta, dir) = if current && !all {
+        let stretch = |p: &ContactPair, du: [f64; 2]| {
+            if current {
                 pair_stretch(p.n, p.rest, du)
             } else {
                 (p.n[0] * du[0] + p.n[1] * du[1], p.n)
+            }
+        };
+        for p in &faces.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+            let (delta, dir) = if all {
+                (p.n[0] * du[0] + p.n[1] * du[1], p.n)
+            } else {
+                stretch(p, du)
             };
             if all || delta < 0.0 {
                 // F_i = -k (l0 - |r_ij|) r_ij / |r_ij| with |r_ij| - l0 = delta.
@@ -974,6 +1010,51 @@ impl Simulation {
                 self.a3[j] -= f[1];
             }
         }
+        if all {
+            return;
+        }
+        // Transitions: the previous displacement is u - dt v_{k+1/2}; the
+        // pair's delta at t_{k+2} from v_{k+3/2} without a correction.
+        let predicted = |a1: &[f64], a3: &[f64], p: &ContactPair| {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+            let dv = [self.v1[j] - self.v1[i], self.v3[j] - self.v3[i]];
+            let (d1, dir) = stretch(p, du);
+            let dw = [dv[0] + dt * (a1[j] - a1[i]), dv[1] + dt * (a3[j] - a3[i])];
+            (d1, dir, dv, d1 + dt * (dir[0] * dw[0] + dir[1] * dw[1]))
+        };
+        let mut moved = std::mem::take(&mut self.transitions);
+        moved.clear();
+        for (k, p) in faces.pairs.iter().enumerate() {
+            let (d1, dir, dv, d2) = predicted(&self.a1, &self.a3, p);
+            let du = [
+                self.u1[p.j as usize] - self.u1[p.i as usize] - dt * dv[0],
+                self.u3[p.j as usize] - self.u3[p.i as usize] - dt * dv[1],
+            ];
+            let (d0, _) = stretch(p, du);
+            if (d0 < 0.0) != (d1 < 0.0) {
+                moved.push(Transition {
+                    pair: k,
+                    d0,
+                    d1,
+                    dir,
+                    d2,
+                });
+            }
+        }
+        // One after the other: a face particle may belong to several pairs,
+        // and each correction sees the ones before it.
+        for t in &moved {
+            let p = &faces.pairs[t.pair];
+            let (i, j) = (p.i as usize, p.j as usize);
+            let d2 = predicted(&self.a1, &self.a3, p).3;
+            let eta = transition_correction(g, dt, t.d0, t.d1, t.d2, d2);
+            self.a1[i] -= eta * t.dir[0];
+            self.a3[i] -= eta * t.dir[1];
+            self.a1[j] += eta * t.dir[0];
+            self.a3[j] += eta * t.dir[1];
+        }
+        self.transitions = moved;
     }
 
     fn measure(&self) -> Outputs {
@@ -1050,21 +1131,45 @@ impl Simulation {
         Ok(())
     }
 
+    /// A non-finite value, a particle velocity above 0.25 c_max (the
+    /// driven face's excepted) or a displacement above l0 stops the run: an instability grows
+    /// exponentially, so it passes these within a few checks, while a
+    /// physical state (even a crack open by several drive amplitudes)
+    /// stays far below them.
     fn check_blowup(&self) -> Result<(), EngineError> {
-        let limit = BLOWUP_FRACTION * self.lattice.l0;
-        let big = |f: &[f64]| f.iter().position(|x| x.is_nan() || x.abs() > limit);
-        if let Some(i) = big(&self.u1).or_else(|| big(&self.u3)) {
-            let p = self.lattice.position(i);
-            return Err(EngineError::BlowUp {
-                step: self.step,
-                time: self.time(),
-                message: format!(
-                    "displacement ({:.3e}, {:.3e}) m at particle ({:.4e}, {:.4e}) m exceeds {BLOWUP_FRACTION} l0 = {limit:.3e} m or is not finite",
-                    self.u1[i], self.u3[i], p[0], p[1]
+        let vmax = BLOWUP_VELOCITY * self.scene.c_max();
+        let umax = BLOWUP_DISPLACEMENT * self.lattice.l0;
+        let bad = |x: f64, limit: f64| x.is_nan() || x.abs() > limit;
+        let over = |f: &[f64], limit: f64| f.iter().position(|&x| bad(x, limit));
+        // The driven face's velocity is the importer's (a step in a direct
+        // drive is legal): it is checked through its displacement.
+        let driven = |i: &usize| self.driven.binary_search(&(*i as u32)).is_ok();
+        let over_v3 = || (0..self.v3.len()).find(|i| bad(self.v3[*i], vmax) && !driven(i));
+        let (what, i) = if let Some(i) = over(&self.v1, vmax).or_else(over_v3) {
+            (
+                format!(
+                    "velocity ({:.3e}, {:.3e}) m/s exceeds {BLOWUP_VELOCITY} c_max = {vmax:.3e} m/s or is not finite",
+                    self.v1[i], self.v3[i]
                 ),
-            });
-        }
-        Ok(())
+                i,
+            )
+        } else if let Some(i) = over(&self.u1, umax).or_else(|| over(&self.u3, umax)) {
+            (
+                format!(
+                    "displacement ({:.3e}, {:.3e}) m exceeds {BLOWUP_DISPLACEMENT} l0 = {umax:.3e} m or is not finite",
+                    self.u1[i], self.u3[i]
+                ),
+                i,
+            )
+        } else {
+            return Ok(());
+        };
+        let p = self.lattice.position(i);
+        Err(EngineError::BlowUp {
+            step: self.step,
+            time: self.time(),
+            message: format!("{what} at particle ({:.4e}, {:.4e}) m", p[0], p[1]),
+        })
     }
 
     /// The energy per unit thickness at t_k: kinetic from the leapfrog
@@ -1423,4 +1528,42 @@ fn pair_stretch(n: [f64; 2], rest: f64, du: [f64; 2]) -> (f64, [f64; 2]) {
     let delta =
         (2.0 * rest * (n[0] * du[0] + n[1] * du[1]) + du[0] * du[0] + du[1] * du[1]) / (len + rest);
     (delta, [r[0] / len, r[1] / len])
+}
+
+/// The energy-consistent correction of a one-sided contact spring at a
+/// transition, as an acceleration eta of the pair's relative motion (+eta
+/// dir on j, -eta dir on i) [m/s^2].
+///
+/// Symplectic Euler conserves E_k = 1/2 m v_{k-1/2} . v_{k+1/2} + U(u_k)
+/// exactly for a quadratic potential U. From step k to k+1 it changes by
+/// the trapezoid-rule error of U along u_k -> u_{k+1}, which for the
+/// piecewise-quadratic spring Phi(delta) = 1/2 k min(delta, 0)^2 is
+/// nonzero only when delta changes sign:
+/// e/m = [Phi_1 - Phi_0 - 1/2 (delta_1 - delta_0) (Phi'_0 + Phi'_1)] / m
+/// (-1/2 g p x < 0 entering, +1/2 g p q > 0 leaving, with p the
+/// penetration and x, q the gaps on either side: of relative size k'
+/// and random sign, these pump a stiff contact while the crack claps).
+///
+/// Extra forces H applied at step k+1 change the energy over the next two
+/// steps by their work 1/2 (u_{k+2} - u_k) . H, and move u_{k+2} by
+/// dt^2 H / m. Added one pair after another, the pair's eta adds
+/// dt^2 eta^2 + (D - D0 / 2) eta, D = delta_2 - delta_0 with the
+/// corrections so far (`d2`), D0 without any (`d2_free`); the eta that
+/// cancels e is the root of dt^2 eta^2 + (D - D0 / 2) eta + e/m = 0 that
+/// vanishes with e. Without a real root (a grazing transition that gained
+/// energy) the eta that removes the most is taken.
+fn transition_correction(g: f64, dt: f64, d0: f64, d1: f64, d2_free: f64, d2: f64) -> f64 {
+    let phi = |d: f64| 0.5 * g * d.min(0.0) * d.min(0.0);
+    let dphi = |d: f64| g * d.min(0.0);
+    let e = phi(d1) - phi(d0) - 0.5 * (d1 - d0) * (dphi(d0) + dphi(d1));
+    let half = (d2 - d0) - 0.5 * (d2_free - d0);
+    if half == 0.0 {
+        return 0.0;
+    }
+    let disc = half * half - 4.0 * dt * dt * e;
+    if disc < 0.0 {
+        return -half / (2.0 * dt * dt);
+    }
+    // The small root of dt^2 eta^2 + half eta + e = 0, without cancellation.
+    -2.0 * e / (half + half.signum() * disc.sqrt())
 }
