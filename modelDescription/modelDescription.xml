@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{ad88a86d-0dd6-1af0-a695-76d90bc66dd1}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{aff2a031-f231-bab2-2165-66f6824b18a5}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -115,6 +115,18 @@
     <ScalarVariable name="crack.penalty" valueReference="235" description="Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack faces (eq. 9); the paper uses 0.1. A face pair is a spring of frequency sqrt(2 k') / dt, unstable under symplectic Euler from k' = 2 on (slightly less with the elastic stiffness: refused at initialization with the bound)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="2" start="0.1"/>
     </ScalarVariable>
+    <ScalarVariable name="crack.gap" valueReference="236" description="Initial opening [m] of the crack faces (0 = touching, the paper's): a face pair pushes only once it has closed by more than this; at most l0 (refused above). In a plane wave the faces close when the incident displacement reaches gap / 2." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="1e-3" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.closurePressure" valueReference="237" description="Static pressure [Pa] pressing the crack faces together (residual stress; 0 = none, the paper's): the faces act as bonded until the wave's tensile stress across them exceeds it. Excludes crack.gap &gt; 0." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0" max="1e9" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.roughness" valueReference="238" description="Standard deviation [m] of a random initial gap added pair by pair (rough faces, seeded by crack.seed; 0 = smooth); at most l0." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="1e-3" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.seed" valueReference="239" description="Seed of the crack.roughness sample (the same seed gives the same faces)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2147483647" start="0"/>
+    </ScalarVariable>
     <ScalarVariable name="probe.x1" valueReference="240" description="Position x1 [m] of probe point A, from the left face." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="10" start="0.025"/>
     </ScalarVariable>
@@ -176,9 +188,9 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -218,6 +218,10 @@ pub mod vr {
     pub const CRACK_LENGTH: u32 = 233;
     pub const CRACK_ANGLE: u32 = 234;
     pub const CRACK_PENALTY: u32 = 235;
+    pub const CRACK_GAP: u32 = 236;
+    pub const CRACK_CLOSURE_PRESSURE: u32 = 237;
+    pub const CRACK_ROUGHNESS: u32 = 238;
+    pub const CRACK_SEED: u32 = 239;
     // parameters: probes
     pub const PROBE_X1: u32 = 240;
     pub const PROBE_X3: u32 = 241;
@@ -616,6 +620,46 @@ pub const VARIABLES: &[Variable] = &[
          faces (eq. 9); the paper uses 0.1. A face pair is a spring of frequency \
          sqrt(2 k') / dt, unstable under symplectic Euler from k' = 2 on (slightly less with \
          the elastic stiffness: refused at initialization with the bound).",
+    ),
+    param_real(
+        "crack.gap",
+        vr::CRACK_GAP,
+        "m",
+        0.0,
+        0.0,
+        1e-3,
+        "Initial opening [m] of the crack faces (0 = touching, the paper's): a face pair \
+         pushes only once it has closed by more than this; at most l0 (refused above). In a \
+         plane wave the faces close when the incident displacement reaches gap / 2.",
+    ),
+    param_real(
+        "crack.closurePressure",
+        vr::CRACK_CLOSURE_PRESSURE,
+        "Pa",
+        0.0,
+        0.0,
+        1e9,
+        "Static pressure [Pa] pressing the crack faces together (residual stress; 0 = none, \
+         the paper's): the faces act as bonded until the wave's tensile stress across them \
+         exceeds it. Excludes crack.gap > 0.",
+    ),
+    param_real(
+        "crack.roughness",
+        vr::CRACK_ROUGHNESS,
+        "m",
+        0.0,
+        0.0,
+        1e-3,
+        "Standard deviation [m] of a random initial gap added pair by pair (rough faces, \
+         seeded by crack.seed; 0 = smooth); at most l0.",
+    ),
+    param_int(
+        "crack.seed",
+        vr::CRACK_SEED,
+        0,
+        0,
+        i32::MAX,
+        "Seed of the crack.roughness sample (the same seed gives the same faces).",
     ),
     // ---- parameters: probes ----
     param_real(

@@ -99,6 +99,10 @@ pub struct ContactPair {
     pub n: [f64; 2],
     /// Rest length |r0_j - r0_i| [m].
     pub rest: f64,
+    /// Initial gap s [m] of the pair's contact law: it pushes when delta + s
+    /// < 0 (delta = |r_ij| - rest); s > 0 an open gap, s < 0 faces pressed
+    /// together by a closure pressure (see `solver`); 0 for the paper's.
+    pub offset: f64,
 }
 
 /// Faces and contact pairs of a crack on a lattice.
@@ -162,6 +166,7 @@ impl CrackFaces {
                     j,
                     n: [d[0] / rest, d[1] / rest],
                     rest,
+                    offset: 0.0,
                 }
             })
             .collect();

@@ -100,6 +100,19 @@ pub struct Crack {
     pub angle: f64,
     /// Dimensionless penalty factor k' of eq. (9), k = k' m / dt^2.
     pub penalty: f64,
+    /// Initial opening of the faces [m] (0 = touching, the paper's): a pair
+    /// pushes only once it has closed by more than this.
+    pub gap: f64,
+    /// Static closure pressure on the faces [Pa] (0 = none, the paper's):
+    /// the faces are pressed together by residual stress and open only
+    /// where the wave's tensile stress across them exceeds it.
+    #[serde(rename = "closurePressure")]
+    pub closure_pressure: f64,
+    /// Standard deviation [m] of a random initial gap added pair by pair
+    /// (rough faces; 0 = smooth).
+    pub roughness: f64,
+    /// Seed of the roughness sample.
+    pub seed: u32,
 }
 
 impl Default for Crack {
@@ -111,6 +124,10 @@ impl Default for Crack {
             length: 0.002,
             angle: 0.0,
             penalty: 0.1,
+            gap: 0.0,
+            closure_pressure: 0.0,
+            roughness: 0.0,
+            seed: 0,
         }
     }
 }
@@ -323,7 +340,7 @@ macro_rules! params {
     (@set int $name:literal, $e:expr, $v:expr) => {
         match $v {
             Value::Integer(i) if i >= 0 => { $e = i as u32; Ok(()) },
-            Value::Integer(i) => Err(FieldError { field: $name, message: format!("{i} is negative; allowed 0 (all cores) or a thread count") }),
+            Value::Integer(i) => Err(FieldError { field: $name, message: format!("{i} is negative; allowed range is [0, {}]", i32::MAX) }),
             other => Err(type_error($name, "Integer", &other)),
         }
     };
@@ -373,6 +390,10 @@ params! {
     "crack.length" => real crack.length,
     "crack.angle" => real crack.angle,
     "crack.penalty" => real crack.penalty,
+    "crack.gap" => real crack.gap,
+    "crack.closurePressure" => real crack.closure_pressure,
+    "crack.roughness" => real crack.roughness,
+    "crack.seed" => int crack.seed,
     "drive.mode" => mode drive.mode,
     "drive.amplitude" => real drive.amplitude,
     "drive.frequency" => real drive.frequency,
@@ -394,6 +415,10 @@ params! {
 /// Fewer particles per wavelength than this at the drive frequency (slowest
 /// longitudinal wave) gives a warning.
 pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
+
+/// The largest closure pressure [Pa] accepted (well above the transverse
+/// strength of CFRP).
+pub const MAX_CLOSURE_PRESSURE: f64 = 1e9;
 
 /// The drive amplitude may reach this fraction of l0: the scheme is a
 /// small-strain model.
@@ -665,6 +690,35 @@ impl Scene {
                     format!("{}: allowed range is [0, 2]", c.penalty),
                 );
             }
+            if !(0.0..=l0).contains(&c.gap) {
+                err!(
+                    "crack.gap",
+                    format!("{} m: allowed range is [0, l0 = {l0}] m", c.gap),
+                );
+            }
+            if !(0.0..=MAX_CLOSURE_PRESSURE).contains(&c.closure_pressure) {
+                err!(
+                    "crack.closurePressure",
+                    format!(
+                        "{} Pa: allowed range is [0, {MAX_CLOSURE_PRESSURE:e}] Pa",
+                        c.closure_pressure
+                    ),
+                );
+            } else if c.closure_pressure > 0.0 && c.gap > 0.0 {
+                err!(
+                    "crack.closurePressure",
+                    format!(
+                        "{} Pa with crack.gap = {} m: faces pressed together have no gap; set one of them to 0",
+                        c.closure_pressure, c.gap
+                    ),
+                );
+            }
+            if !(0.0..=l0).contains(&c.roughness) {
+                err!(
+                    "crack.roughness",
+                    format!("{} m: allowed range is [0, l0 = {l0}] m", c.roughness),
+                );
+            }
             if c.angle.abs() > std::f64::consts::PI {
                 err!(
                     "crack.angle",
@@ -693,7 +747,15 @@ impl Scene {
                 c.angle.cos() * c.length / 2.0,
                 c.angle.sin() * c.length / 2.0,
             );
-            if !inside(c.x1 - dx, c.x3 - dz) || !inside(c.x1 + dx, c.x3 + dz) {
+            // Along a periodic direction a crack may run past the seam (a
+            // crack across the whole period of a strip).
+            let within = |x1: f64, x3: f64| {
+                inside(
+                    if g.periodic_x1 { 0.0 } else { x1 },
+                    if g.periodic_x3 { 0.0 } else { x3 },
+                )
+            };
+            if !within(c.x1 - dx, c.x3 - dz) || !within(c.x1 + dx, c.x3 + dz) {
                 err!(
                     "crack.x1",
                     format!(

@@ -559,13 +559,17 @@ impl Simulation {
         };
         let bands = bands(&lattice, threads);
         let ell = Irregular::new(&op.irregular, &op.nb, &op.r0, &op.coef, l0);
-        let faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
+        let mut faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
         let contact_gain = if faces.is_some() {
             s.crack.penalty / (dt * dt)
         } else {
             0.0
         };
+        if let Some(f) = &mut faces {
+            let mass = s.material.density * l0 * l0;
+            set_offsets(f, &s, crack_length_inside(&s), mass * contact_gain);
+        }
         let top = lattice.nz - 1;
         let (a0, a1) = (
             s.drive.x1 - s.drive.width / 2.0,
@@ -1001,9 +1005,17 @@ impl Simulation {
             } else {
                 stretch(p, du)
             };
-            if all || delta < 0.0 {
-                // F_i = -k (l0 - |r_ij|) r_ij / |r_ij| with |r_ij| - l0 = delta.
-                let f = [g * delta * dir[0], g * delta * dir[1]];
+            // A pressed pair (offset < 0) pulls with its released
+            // pre-compression once open.
+            if all || delta + p.offset < 0.0 || p.offset < 0.0 {
+                // F_i = -k (l0 - |r_ij|) r_ij / |r_ij| with |r_ij| - l0 = delta
+                // (shifted by the pair's offset, see `contact_law`).
+                let a = if all {
+                    g * delta
+                } else {
+                    contact_law(g, delta, p.offset).1
+                };
+                let f = [a * dir[0], a * dir[1]];
                 self.a1[i] += f[0];
                 self.a3[i] += f[1];
                 self.a1[j] -= f[0];
@@ -1032,7 +1044,7 @@ impl Simulation {
                 self.u3[p.j as usize] - self.u3[p.i as usize] - dt * dv[1],
             ];
             let (d0, _) = stretch(p, du);
-            if (d0 < 0.0) != (d1 < 0.0) {
+            if (d0 + p.offset < 0.0) != (d1 + p.offset < 0.0) {
                 moved.push(Transition {
                     pair: k,
                     d0,
@@ -1048,7 +1060,7 @@ impl Simulation {
             let p = &faces.pairs[t.pair];
             let (i, j) = (p.i as usize, p.j as usize);
             let d2 = predicted(&self.a1, &self.a3, p).3;
-            let eta = transition_correction(g, dt, t.d0, t.d1, t.d2, d2);
+            let eta = transition_correction(g, p.offset, dt, t.d0, t.d1, t.d2, d2);
             self.a1[i] -= eta * t.dir[0];
             self.a3[i] -= eta * t.dir[1];
             self.a1[j] += eta * t.dir[0];
@@ -1072,7 +1084,8 @@ impl Simulation {
                         p.n[0] * du[0] + p.n[1] * du[1]
                     };
                     opening += delta;
-                    closed += (delta < -CONTACT_REPORT_THRESHOLD * self.lattice.l0) as usize;
+                    closed +=
+                        (delta + p.offset < -CONTACT_REPORT_THRESHOLD * self.lattice.l0) as usize;
                 }
                 opening /= f.pairs.len() as f64;
                 ratio = closed as f64 / f.pairs.len() as f64;
@@ -1175,7 +1188,8 @@ impl Simulation {
     /// The energy per unit thickness at t_k: kinetic from the leapfrog
     /// product v_{k-1/2} . v_{k+1/2} (exactly conserved with the quadratic
     /// strain energy for a linear system), strain -1/2 m u . a_el(u), contact
-    /// 1/2 k delta^2 of the pairs in penetration.
+    /// the pairs' m Phi(delta) (1/2 k delta^2 in penetration for the paper's
+    /// touching faces; `contact_law`).
     pub fn energy(&mut self) -> Energy {
         let m = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
         if self.scene.solver.geometry == GeometricForm::Current {
@@ -1198,9 +1212,7 @@ impl Simulation {
             for p in &f.pairs {
                 let (i, j) = (p.i as usize, p.j as usize);
                 let d = p.n[0] * (self.u1[j] - self.u1[i]) + p.n[1] * (self.u3[j] - self.u3[i]);
-                if d < 0.0 {
-                    contact += 0.5 * m * self.contact_gain * d * d;
-                }
+                contact += m * contact_law(self.contact_gain, d, p.offset).0;
             }
         }
         self.add_contact(false);
@@ -1530,6 +1542,90 @@ fn pair_stretch(n: [f64; 2], rest: f64, du: [f64; 2]) -> (f64, [f64; 2]) {
     (delta, [r[0] / len, r[1] / len])
 }
 
+/// The contact law of a pair per unit mass: its potential Phi(delta) [m^2/s^2]
+/// and Phi'(delta) [m/s^2], the acceleration the pair's particles get along
+/// the pair (attracting when positive), for a pair of offset s.
+///
+/// The spring pushes when delta + s < 0: Phi = 1/2 g min(delta + s, 0)^2
+/// for s >= 0 (an open gap s). For s < 0 (faces pressed together by a
+/// static closure pressure, penetration -s at equilibrium) the static
+/// force is balanced by the static stress field, which is not simulated:
+/// the dynamic law is the total minus its static part,
+/// Phi'(delta) = g (min(delta + s, 0) - s): a linear spring (the faces act
+/// as bonded) until delta = -s, then the constant g (-s) of the released
+/// pre-compression. Phi is C1 and piecewise quadratic in both cases, and
+/// Phi(0) = Phi'(0) = 0.
+#[inline]
+fn contact_law(g: f64, delta: f64, s: f64) -> (f64, f64) {
+    let c = (delta + s).min(0.0);
+    let c0 = s.min(0.0);
+    (0.5 * g * (c * c - c0 * c0) - g * c0 * delta, g * (c - c0))
+}
+
+/// The length [m] of the scene's crack inside the body: its segment
+/// clipped to the rectangle [0, width] x [0, height] (a crack across a
+/// periodic strip counts once).
+fn crack_length_inside(s: &Scene) -> f64 {
+    let c = &s.crack;
+    let (t1, t3) = (c.angle.cos(), c.angle.sin());
+    let (mut lo, mut hi) = (-c.length / 2.0, c.length / 2.0);
+    for (x, t, max) in [(c.x1, t1, s.geometry.width), (c.x3, t3, s.geometry.height)] {
+        if t.abs() < 1e-15 {
+            continue;
+        }
+        let (a, b) = ((0.0 - x) / t, (max - x) / t);
+        lo = lo.max(a.min(b));
+        hi = hi.min(a.max(b));
+    }
+    (hi - lo).max(0.0)
+}
+
+/// The pairs' offsets from the scene: crack.gap plus a seeded normal sample
+/// of standard deviation crack.roughness, minus the static penetration
+/// P0 = p0 L / k of crack.closurePressure p0 over each pair's share L of
+/// the crack length (`stiffness` k = m g the pair's spring [N/m per m]).
+fn set_offsets(f: &mut CrackFaces, s: &Scene, length: f64, stiffness: f64) {
+    let c = &s.crack;
+    let n = f.pairs.len().max(1) as f64;
+    let pressed = if c.closure_pressure > 0.0 && stiffness > 0.0 {
+        c.closure_pressure * (length / n) / stiffness
+    } else {
+        0.0
+    };
+    let mut rng = SplitMix64(u64::from(c.seed) ^ 0x6d70_7363_7261_636b);
+    for p in &mut f.pairs {
+        let rough = if c.roughness > 0.0 {
+            c.roughness * rng.normal()
+        } else {
+            0.0
+        };
+        p.offset = c.gap + rough - pressed;
+    }
+}
+
+/// A small seeded generator (splitmix64) for the roughness sample: the
+/// same seed gives the same faces on every platform.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in (0, 1).
+    fn uniform(&mut self) -> f64 {
+        ((self.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    /// Standard normal (Box-Muller).
+    fn normal(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    }
+}
+
 /// The energy-consistent correction of a one-sided contact spring at a
 /// transition, as an acceleration eta of the pair's relative motion (+eta
 /// dir on j, -eta dir on i) [m/s^2].
@@ -1552,10 +1648,18 @@ fn pair_stretch(n: [f64; 2], rest: f64, du: [f64; 2]) -> (f64, [f64; 2]) {
 /// cancels e is the root of dt^2 eta^2 + (D - D0 / 2) eta + e/m = 0 that
 /// vanishes with e. Without a real root (a grazing transition that gained
 /// energy) the eta that removes the most is taken.
-fn transition_correction(g: f64, dt: f64, d0: f64, d1: f64, d2_free: f64, d2: f64) -> f64 {
-    let phi = |d: f64| 0.5 * g * d.min(0.0) * d.min(0.0);
-    let dphi = |d: f64| g * d.min(0.0);
-    let e = phi(d1) - phi(d0) - 0.5 * (d1 - d0) * (dphi(d0) + dphi(d1));
+fn transition_correction(
+    g: f64,
+    offset: f64,
+    dt: f64,
+    d0: f64,
+    d1: f64,
+    d2_free: f64,
+    d2: f64,
+) -> f64 {
+    let (phi0, dphi0) = contact_law(g, d0, offset);
+    let (phi1, dphi1) = contact_law(g, d1, offset);
+    let e = phi1 - phi0 - 0.5 * (d1 - d0) * (dphi0 + dphi1);
     let half = (d2 - d0) - 0.5 * (d2_free - d0);
     if half == 0.0 {
         return 0.0;
