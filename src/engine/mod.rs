@@ -7,6 +7,7 @@
 
 pub mod analysis;
 pub mod crack;
+pub mod exact;
 pub mod irregular;
 pub mod kernel;
 pub mod lattice;

@@ -208,6 +208,8 @@ pub enum GeometricForm {
 pub enum Formulation {
     /// The paper's eq. (6) (irrotational assumption).
     Paper,
+    /// The exact 2D orthotropic equations (src/engine/exact.rs).
+    Exact,
 }
 
 /// Time stepping and execution.
@@ -316,7 +318,7 @@ macro_rules! params {
     (@get bool $e:expr) => { Value::Boolean($e) };
     (@get mode $e:expr) => { Value::Integer(match $e { DriveMode::Burst => 1, DriveMode::Direct => 2 }) };
     (@get geom $e:expr) => { Value::Integer(match $e { GeometricForm::Linearised => 1, GeometricForm::Current => 2 }) };
-    (@get form $e:expr) => { Value::Integer(match $e { Formulation::Paper => 1 }) };
+    (@get form $e:expr) => { Value::Integer(match $e { Formulation::Paper => 1, Formulation::Exact => 2 }) };
     (@set real $name:literal, $e:expr, $v:expr) => {
         match $v { Value::Real(x) => { $e = x; Ok(()) }, other => Err(type_error($name, "Real", &other)) }
     };
@@ -347,7 +349,8 @@ macro_rules! params {
     (@set form $name:literal, $e:expr, $v:expr) => {
         match $v {
             Value::Integer(1) => { $e = Formulation::Paper; Ok(()) },
-            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = the paper's eq. (6)") }),
+            Value::Integer(2) => { $e = Formulation::Exact; Ok(()) },
+            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = the paper's eq. (6), 2 = the exact orthotropic equations") }),
         }
     };
 }
@@ -464,9 +467,26 @@ impl Scene {
     /// resolution check.
     pub fn c_min(&self) -> f64 {
         let m = &self.material;
-        // Formulation 1 (eq. 6) carries shear at sqrt(2 C55 / rho).
-        let shear = 2.0 * m.C55;
-        (m.C11.min(m.C33).min(shear) / m.density).sqrt()
+        match self.solver.formulation {
+            Formulation::Paper => {
+                // Formulation 1 (eq. 6) carries shear at sqrt(2 C55 / rho).
+                let shear = 2.0 * m.C55;
+                (m.C11.min(m.C33).min(shear) / m.density).sqrt()
+            }
+            // The exact equations: the slowest Christoffel speed over the
+            // propagation angles (qSV, sqrt(C55 / rho) along the axes).
+            Formulation::Exact => (0..=90)
+                .map(|d| {
+                    let a = (d as f64).to_radians();
+                    let (c, s) = (a.cos(), a.sin());
+                    let g11 = m.C11 * c * c + m.C55 * s * s;
+                    let g33 = m.C55 * c * c + m.C33 * s * s;
+                    let g13 = (m.C13 + m.C55) * c * s;
+                    let low = (g11 + g33) / 2.0 - (((g11 - g33) / 2.0).powi(2) + g13 * g13).sqrt();
+                    (low.max(0.0) / m.density).sqrt()
+                })
+                .fold(f64::INFINITY, f64::min),
+        }
     }
 
     /// The time step dt = courant * l0 / c_max [s].
@@ -529,13 +549,37 @@ impl Scene {
         // (gradient-divergence); the rest must be positive semi-definite or
         // the scheme has growing modes.
         let (a, b) = (m.C11 - 2.0 * m.C55, m.C33 - 2.0 * m.C55);
-        if m.C55 > 0.0 && (a < 0.0 || b < 0.0 || a * b < m.C13 * m.C13) {
+        let paper = self.solver.formulation == Formulation::Paper;
+        if paper && m.C55 > 0.0 && (a < 0.0 || b < 0.0 || a * b < m.C13 * m.C13) {
             err!(
                 "material.C55",
                 format!(
                     "{} Pa: eq. (6) needs C11 - 2 C55 >= 0, C33 - 2 C55 >= 0 and (C11 - 2 C55)(C33 - 2 C55) >= C13^2 (here {:.4e}, {:.4e}, {:.4e} vs {:.4e})",
                     m.C55, a, b, a * b, m.C13 * m.C13
                 ),
+            );
+        }
+        // Formulation 2 splits C into a central bond network (all of C55)
+        // and a positive remainder (src/engine/exact.rs).
+        if !paper && m.C55 > 0.0 && m.C11 > 0.0 && m.C33 > 0.0 && self.mesh.radius > 1.0 {
+            if self.mesh.radius <= std::f64::consts::SQRT_2 {
+                err!(
+                    "mesh.radius",
+                    format!(
+                        "{}: formulation 2 needs the diagonal neighbours, r_e / l0 > sqrt 2",
+                        self.mesh.radius
+                    ),
+                );
+            } else if let Err(e) =
+                super::exact::Split::new(m.C11, m.C13, m.C33, m.C55, self.mesh.radius)
+            {
+                err!("material.C55", format!("{} Pa: formulation 2: {e}", m.C55));
+            }
+        }
+        if !paper && self.solver.geometry == GeometricForm::Current {
+            err!(
+                "solver.geometry",
+                "2 (current configuration) is not available with solver.formulation = 2 (exact, linearised only); use 1".to_string(),
             );
         }
         for (name, v) in [("geometry.width", g.width), ("geometry.height", g.height)] {

@@ -24,11 +24,12 @@
 //! its u1 is free. Outside the aperture the top face is free.
 
 use super::crack::{ContactPair, CrackFaces, CrackLine};
+use super::exact::ExactOperator;
 use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
-use super::scene::{DriveMode, FieldError, GeometricForm, Scene, SceneError};
+use super::scene::{DriveMode, FieldError, Formulation, GeometricForm, Scene, SceneError};
 use super::stencil::{
     accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
     Stencil,
@@ -220,6 +221,8 @@ struct Operator {
     runs: Vec<Run>,
     /// Particles outside the regular runs.
     irregular: Vec<u32>,
+    /// Formulation 2 (the exact equations), replacing eq. (6) when set.
+    exact: Option<ExactOperator>,
 }
 
 impl Operator {
@@ -286,6 +289,10 @@ impl Operator {
         a1: &mut [f64],
         a3: &mut [f64],
     ) {
+        if let Some(x) = &self.exact {
+            x.apply(&self.nb, u1, u3, s1, s3, a1, a3);
+            return;
+        }
         let n = self.nb.len();
         for i in 0..n {
             (s1[i], s3[i]) = self.strain_at(i, u1, u3);
@@ -525,7 +532,10 @@ impl Simulation {
         }
         let coef = r0.iter().map(|&d| mps.coefficients(d, d)).collect();
         let m = &s.material;
-        let stencil = Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx);
+        let exact = exact_operator(&s, &nb, &r0)?;
+        // The paper's fixed stencil does not apply to formulation 2.
+        let stencil =
+            Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx).filter(|_| exact.is_none());
         let (runs, irregular) = classify(&lattice, &nb, stencil.as_ref());
         let bonds = stencil
             .as_ref()
@@ -547,6 +557,7 @@ impl Simulation {
             current: s.solver.geometry == GeometricForm::Current,
             runs,
             irregular,
+            exact,
         };
         let threads = match s.solver.threads {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -558,7 +569,12 @@ impl Simulation {
             None
         };
         let bands = bands(&lattice, threads);
-        let ell = Irregular::new(&op.irregular, &op.nb, &op.r0, &op.coef, l0);
+        let slotted: &[u32] = if op.exact.is_some() {
+            &[]
+        } else {
+            &op.irregular
+        };
+        let ell = Irregular::new(slotted, &op.nb, &op.r0, &op.coef, l0);
         let faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
         let contact_gain = if faces.is_some() {
@@ -1359,6 +1375,9 @@ impl Simulation {
     /// (per rho). Scanned over the quarter of the Brillouin zone (the
     /// symbol is even in k) on a 96 x 96 grid refined around the maximum.
     fn interior_symbol_max(&self) -> f64 {
+        if let Some(x) = &self.op.exact {
+            return x.symbol_max();
+        }
         let l0 = self.lattice.l0;
         let offs = lattice_offsets(self.scene.mesh.radius);
         let re = self.scene.mesh.radius;
@@ -1468,6 +1487,28 @@ impl Simulation {
         };
         Ok(())
     }
+}
+
+/// The operator of formulation 2 for the scene, if it asks for it.
+fn exact_operator(
+    s: &Scene,
+    nb: &Neighbours,
+    r0: &[[f64; 2]],
+) -> Result<Option<ExactOperator>, EngineError> {
+    if s.solver.formulation != Formulation::Exact {
+        return Ok(None);
+    }
+    let m = &s.material;
+    let c = [m.density, m.C11, m.C13, m.C33, m.C55];
+    ExactOperator::new(nb, r0, c, s.mesh.radius, s.mesh.spacing)
+        .map(Some)
+        .map_err(|message| {
+            SceneError(vec![FieldError {
+                field: "solver.formulation",
+                message,
+            }])
+            .into()
+        })
 }
 
 /// The runs of `runs` inside the particle range [b0, b1) (runs never
