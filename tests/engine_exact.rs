@@ -275,3 +275,395 @@ fn dispersion_error_converges_at_second_order() {
         assert!((o2 - 2.0).abs() < 0.1, "{w:?}: order {o2}");
     }
 }
+
+/// A free plate (no drive, optional crack) at l0 = 1 mm, formulation 2.
+fn plate(nx: usize, nz: usize, crack: bool) -> Scene {
+    let l0 = 1e-3;
+    let mut s = exact(Scene::paper());
+    s.mesh.spacing = l0;
+    s.geometry.width = (nx - 1) as f64 * l0;
+    s.geometry.height = (nz - 1) as f64 * l0;
+    s.drive.width = 0.0;
+    s.crack.enabled = crack;
+    s.crack.x1 = s.geometry.width / 2.0;
+    s.crack.x3 = s.geometry.height / 2.0;
+    s.crack.length = 0.006;
+    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe2 = s.probe.clone();
+    s
+}
+
+/// A deterministic pseudo-random sequence in [-0.5, 0.5).
+fn noise(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed.wrapping_mul(0x9E3779B97F4A7C15) | 1;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+/// The elastic acceleration of a displacement field (no contact engaged:
+/// penalty 0).
+fn accel(sim: &mut Simulation, u1: &[f64], u3: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let z = vec![0.0; u1.len()];
+    sim.set_fields(u1, u3, &z, &z);
+    sim.acceleration()
+}
+
+/// Goal: the operator is exact on polynomials. Setup: a free 21 x 21 plate;
+/// quadratic fields. Reference: the exact equations' right-hand side
+/// (C11 u1,11 + C55 u1,33 + (C13 + C55) u3,13, ...) / rho at every particle
+/// at least 4 l0 from the surfaces (the two-pass reach); a rigid rotation
+/// gives zero acceleration everywhere, surfaces and crack faces included;
+/// a linear field zero in the interior. Tolerance: 1e-9 of the scale.
+#[test]
+fn the_operator_is_exact_on_quadratic_fields_and_rigid_motions() {
+    let [rho, c11, c13, c33, c55] = material();
+    let mut sim = Simulation::new(&plate(21, 21, false), 0.0).unwrap();
+    let lat = sim.lattice().clone();
+    let p = lat.positions();
+    // u1 = a x^2 + b x z + c z^2, u3 = d x^2 + e x z + f z^2 (1/m)
+    let (a, b, c, d, e, f) = (1.0, -2.0, 0.5, 0.7, 1.3, -0.4);
+    let u1: Vec<f64> = p
+        .iter()
+        .map(|q| 1e-3 * (a * q[0] * q[0] + b * q[0] * q[1] + c * q[1] * q[1]) + 1e-9)
+        .collect();
+    let u3: Vec<f64> = p
+        .iter()
+        .map(|q| 1e-3 * (d * q[0] * q[0] + e * q[0] * q[1] + f * q[1] * q[1]))
+        .collect();
+    let (a1, a3) = accel(&mut sim, &u1, &u3);
+    let ex1 = 1e-3 * (c11 * 2.0 * a + c55 * 2.0 * c + (c13 + c55) * e) / rho;
+    let ex3 = 1e-3 * (c55 * 2.0 * d + c33 * 2.0 * f + (c13 + c55) * b) / rho;
+    let scale = ex1.abs().max(ex3.abs());
+    let mut checked = 0;
+    for i in 0..lat.len() {
+        let (ix, iz) = (i % lat.nx, i / lat.nx);
+        if ix >= 4 && iz >= 4 && ix + 4 < lat.nx && iz + 4 < lat.nz {
+            assert!(
+                (a1[i] - ex1).abs() < 1e-9 * scale,
+                "{i}: {} vs {ex1}",
+                a1[i]
+            );
+            assert!(
+                (a3[i] - ex3).abs() < 1e-9 * scale,
+                "{i}: {} vs {ex3}",
+                a3[i]
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 13 * 13);
+    // Linear: zero in the interior.
+    let u1: Vec<f64> = p.iter().map(|q| 2e-6 * q[0] - 1e-6 * q[1]).collect();
+    let u3: Vec<f64> = p.iter().map(|q| 3e-6 * q[0] + 5e-7 * q[1]).collect();
+    let (a1, a3) = accel(&mut sim, &u1, &u3);
+    let typical = c11 / rho * 1e-6 / 1e-3;
+    for i in 0..lat.len() {
+        let (ix, iz) = (i % lat.nx, i / lat.nx);
+        if ix >= 4 && iz >= 4 && ix + 4 < lat.nx && iz + 4 < lat.nz {
+            assert!(a1[i].abs() < 1e-9 * typical && a3[i].abs() < 1e-9 * typical);
+        }
+    }
+    // Rigid rotation (and translation): zero everywhere, with the crack too.
+    for crack in [false, true] {
+        let mut s = plate(21, 21, crack);
+        s.crack.penalty = 0.0;
+        let mut sim = Simulation::new(&s, 0.0).unwrap();
+        let u1: Vec<f64> = p.iter().map(|q| -1e-6 * q[1] + 1e-9).collect();
+        let u3: Vec<f64> = p.iter().map(|q| 1e-6 * q[0] - 2e-9).collect();
+        let (a1, a3) = accel(&mut sim, &u1, &u3);
+        let worst = a1.iter().chain(&a3).fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(worst < 1e-9 * typical, "crack {crack}: {worst}");
+    }
+}
+
+/// Goal: the discrete force is minus the gradient of a quadratic energy:
+/// the stiffness is symmetric, the total force and torque vanish, with free
+/// surfaces and the crack (penalty 0). Reference: x . K y = y . K x,
+/// sum f = 0, sum x cross f = 0. Tolerance: 1e-12 of |x| |K y|.
+#[test]
+fn the_stiffness_is_symmetric_and_conserves_momentum_with_surfaces_and_crack() {
+    let mut s = plate(25, 19, true);
+    s.crack.penalty = 0.0;
+    let mut sim = Simulation::new(&s, 0.0).unwrap();
+    let n = sim.particles();
+    let p = sim.lattice().positions();
+    let mut r = noise(7);
+    let x: Vec<f64> = (0..2 * n).map(|_| r()).collect();
+    let y: Vec<f64> = (0..2 * n).map(|_| r()).collect();
+    let (ax1, ax3) = accel(&mut sim, &x[..n], &x[n..]);
+    let (ay1, ay3) = accel(&mut sim, &y[..n], &y[n..]);
+    let dot = |u: &[f64], a1: &[f64], a3: &[f64]| {
+        (0..n).map(|i| u[i] * a1[i] + u[n + i] * a3[i]).sum::<f64>()
+    };
+    let (xy, yx) = (dot(&x, &ay1, &ay3), dot(&y, &ax1, &ax3));
+    let norm = (0..n).map(|i| ay1[i].abs() + ay3[i].abs()).sum::<f64>();
+    assert!((xy - yx).abs() < 1e-12 * norm, "{xy} vs {yx}");
+    // Positive: x . (-a) > 0 for a random field.
+    assert!(xy < 0.0 && yx < 0.0);
+    let f1: f64 = ax1.iter().sum();
+    let f3: f64 = ax3.iter().sum();
+    let torque: f64 = (0..n).map(|i| p[i][0] * ax3[i] - p[i][1] * ax1[i]).sum();
+    let scale = norm;
+    assert!(
+        f1.abs() < 1e-12 * scale && f3.abs() < 1e-12 * scale,
+        "{f1} {f3}"
+    );
+    assert!(torque.abs() < 1e-12 * scale * 0.024, "{torque}");
+}
+
+/// Goal: no zero-energy mode but the rigid motions. Setup: a doubly periodic
+/// 8 x 8 lattice; the checkerboard modes k = (pi, 0), (0, pi), (pi, pi)
+/// with either polarization, the zero modes of a plain two-pass stress
+/// divergence. Reference: each is an eigenmode, a = -lambda u, with lambda
+/// the symbol's eigenvalue. Tolerance: lambda >= 5 % of the operator's
+/// largest eigenvalue (the stability limit), round-off on the eigenmode.
+#[test]
+fn checkerboard_modes_carry_energy() {
+    let l0 = 1e-3;
+    let mut s = exact(Scene::paper());
+    s.crack.enabled = false;
+    s.drive.width = 0.0;
+    s.mesh.spacing = l0;
+    s.geometry.periodic_x1 = true;
+    s.geometry.periodic_x3 = true;
+    s.geometry.width = 8.0 * l0;
+    s.geometry.height = 8.0 * l0;
+    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe2 = s.probe.clone();
+    let mut sim = Simulation::new(&s, 0.0).unwrap();
+    let lam_max = (2.0 / sim.stability_limit()).powi(2);
+    let lat = sim.lattice().clone();
+    for k in [[PI, 0.0], [0.0, PI], [PI, PI]] {
+        for pol in [[1.0, 0.0], [0.0, 1.0]] {
+            let f: Vec<f64> = lat
+                .positions()
+                .iter()
+                .map(|q| 1e-9 * (k[0] * q[0] / l0 + k[1] * q[1] / l0).cos())
+                .collect();
+            let u1: Vec<f64> = f.iter().map(|v| v * pol[0]).collect();
+            let u3: Vec<f64> = f.iter().map(|v| v * pol[1]).collect();
+            let (a1, a3) = accel(&mut sim, &u1, &u3);
+            let lam = -(0..lat.len())
+                .map(|i| a1[i] * u1[i] + a3[i] * u3[i])
+                .sum::<f64>()
+                / f.iter().map(|v| v * v).sum::<f64>();
+            let d = symbol(k);
+            let expect = if pol[0] == 1.0 { d[0][0] } else { d[1][1] } / (l0 * l0);
+            println!(
+                "k = {k:?}, polarization {pol:?}: lambda / lambda_max = {:.4}",
+                lam / lam_max
+            );
+            assert!((lam / expect - 1.0).abs() < 1e-9, "{lam} vs {expect}");
+            assert!(lam > 0.05 * lam_max, "{k:?} {pol:?}: {lam} vs {lam_max}");
+            for i in 0..lat.len() {
+                assert!((a1[i] + lam * u1[i]).abs() < 1e-9 * lam * 1e-9);
+                assert!((a3[i] + lam * u3[i]).abs() < 1e-9 * lam * 1e-9);
+            }
+        }
+    }
+}
+
+/// Energy of a run at the given steps.
+fn energies_at(sim: &mut Simulation, steps: &[u64]) -> Vec<f64> {
+    steps
+        .iter()
+        .map(|&k| {
+            while sim.steps() < k {
+                sim.step();
+            }
+            sim.energy().total()
+        })
+        .collect()
+}
+
+/// A smooth pulse (u3 Gaussian, radius 3 l0) at the plate centre.
+fn pulse(sim: &mut Simulation, centre: [f64; 2]) {
+    let n = sim.particles();
+    let p = sim.lattice().positions();
+    let l0 = sim.lattice().l0;
+    let g: Vec<f64> = p
+        .iter()
+        .map(|q| {
+            let r2 = (q[0] - centre[0]).powi(2) + (q[1] - centre[1]).powi(2);
+            1e-9 * (-r2 / (9.0 * l0 * l0)).exp()
+        })
+        .collect();
+    let z = vec![0.0; n];
+    sim.set_fields(&z, &g, &z, &z);
+}
+
+/// Goal: energy conservation with free surfaces and with free crack faces.
+/// Setup: a 41 x 31 free plate, a pulse that reaches every surface (and the
+/// 6 mm crack, penalty 0 so the faces move freely) and reflects, 3,000
+/// steps at Courant 0.3 and 0.9 of the stability limit. Reference: the
+/// leapfrog energy at step 1, exactly conserved for a linear system with a
+/// symmetric stiffness. Tolerance: 1e-10 relative.
+#[test]
+fn energy_is_conserved_with_free_surfaces_and_free_crack_faces() {
+    for crack in [false, true] {
+        for frac in [None, Some(0.9)] {
+            let mut s = plate(41, 31, crack);
+            s.crack.penalty = 0.0;
+            if let Some(f) = frac {
+                let probe = Simulation::new(&s, 0.0).unwrap();
+                s.solver.courant *= f * probe.stability_limit() / probe.dt();
+            }
+            let mut sim = Simulation::new(&s, 0.0).unwrap();
+            pulse(&mut sim, [0.012, 0.02]);
+            let e = energies_at(&mut sim, &[1, 500, 1000, 2000, 3000]);
+            let drift = e.iter().fold(0.0f64, |m, w| m.max((w / e[0] - 1.0).abs()));
+            println!(
+                "crack {crack}, courant {:.3}: energy drift {drift:.2e} over 3000 steps",
+                s.solver.courant
+            );
+            assert!(e[0] > 0.0 && drift < 1e-10, "{e:?}");
+        }
+    }
+}
+
+/// Goal: with contact (eq. 9) the energy stays bounded. Setup: the paper's
+/// scene at l0 = 1 mm with formulation 2 (the crack claps), to 90 us.
+/// Reference: the energy after the burst. Tolerance: 1e-3 (as for
+/// formulation 1 in tests/engine_physics.rs).
+#[test]
+fn contact_keeps_the_energy_bounded_with_formulation_2() {
+    let mut s = exact(Scene::paper());
+    s.mesh.spacing = 1e-3;
+    let mut sim = Simulation::new(&s, 0.0).unwrap();
+    let mut e = Vec::new();
+    let mut contact = 0.0f64;
+    for k in 1..=18 {
+        sim.advance_to(k as f64 * 5e-6 + 1e-6, |_| {}).unwrap();
+        e.push(sim.energy().total());
+        contact = contact.max(sim.outputs().contact_ratio);
+    }
+    let drift = e.iter().fold(0.0f64, |m, w| m.max((w / e[0] - 1.0).abs()));
+    println!(
+        "paper scene 1 mm, formulation 2: energy within {drift:.2e}, max contact ratio {contact}"
+    );
+    assert!(contact > 0.0);
+    assert!(drift < 1e-3, "{e:?}");
+}
+
+/// Goal: no growing mode from random initial noise (displacement and
+/// velocity at every particle). Setup: a free plate with the crack and its
+/// contact, Courant 0.95 of the stability limit, 20,000 steps.
+/// Reference: the initial energy; a zero-energy mode would let the
+/// displacement grow linearly under a random velocity, an unstable one
+/// exponentially. Tolerance: the largest displacement stays within 5 times
+/// its initial value (measured 2.9) and the energy within 1 % (contact switching; measured 8.6e-4) of the
+/// initial one; a periodic lattice without contact conserves it to 1e-9.
+#[test]
+fn random_noise_does_not_grow() {
+    for periodic in [false, true] {
+        let mut s = plate(33, 33, !periodic);
+        if periodic {
+            s.geometry.periodic_x1 = true;
+            s.geometry.periodic_x3 = true;
+            s.geometry.width = 32e-3;
+            s.geometry.height = 32e-3;
+        }
+        let probe = Simulation::new(&s, 0.0).unwrap();
+        s.solver.courant *= 0.95 * probe.stability_limit() / probe.dt();
+        let mut sim = Simulation::new(&s, 0.0).unwrap();
+        let n = sim.particles();
+        let mut r = noise(11);
+        let amp = 1e-9;
+        let mut f = |_| amp * r();
+        let (mut u1, mut u3): (Vec<f64>, Vec<f64>) =
+            ((0..n).map(&mut f).collect(), (0..n).map(&mut f).collect());
+        let vscale = amp / sim.dt() * 0.1;
+        let (mut v1, mut v3): (Vec<f64>, Vec<f64>) = (
+            (0..n).map(|_| vscale * r()).collect(),
+            (0..n).map(|_| vscale * r()).collect(),
+        );
+        // Remove the rigid motions (a rigid drift is not a growing mode):
+        // the mean translation, then the rotation about the centroid.
+        for w in [&mut u1, &mut u3, &mut v1, &mut v3] {
+            let mean = w.iter().sum::<f64>() / n as f64;
+            w.iter_mut().for_each(|x| *x -= mean);
+        }
+        let p = sim.lattice().positions();
+        let c = [
+            p.iter().map(|q| q[0]).sum::<f64>() / n as f64,
+            p.iter().map(|q| q[1]).sum::<f64>() / n as f64,
+        ];
+        let arm: Vec<[f64; 2]> = p.iter().map(|q| [q[0] - c[0], q[1] - c[1]]).collect();
+        let r2: f64 = arm.iter().map(|a| a[0] * a[0] + a[1] * a[1]).sum();
+        for (w1, w3) in [(&mut u1, &mut u3), (&mut v1, &mut v3)] {
+            let th = (0..n)
+                .map(|i| arm[i][0] * w3[i] - arm[i][1] * w1[i])
+                .sum::<f64>()
+                / r2;
+            if !periodic {
+                for i in 0..n {
+                    w1[i] += th * arm[i][1];
+                    w3[i] -= th * arm[i][0];
+                }
+            }
+        }
+        sim.set_fields(&u1, &u3, &v1, &v3);
+        let e0 = sim.energy().total();
+        let u0 = amp / 2.0;
+        let mut worst = 0.0f64;
+        let mut edev = 0.0f64;
+        for block in 0..20 {
+            for _ in 0..1000 {
+                sim.step();
+            }
+            let (a, b) = sim.displacements();
+            let m = a.iter().chain(b).fold(0.0f64, |m, x| m.max(x.abs()));
+            worst = worst.max(m);
+            let e = sim.energy().total();
+            edev = edev.max((e / e0 - 1.0).abs());
+            assert!(
+                m < 5.0 * u0,
+                "periodic {periodic}, block {block}: max |u| {m:e}"
+            );
+        }
+        println!(
+            "noise, periodic {periodic}: max |u| {:.2} x initial, energy deviation {edev:.2e}",
+            worst / u0
+        );
+        if periodic {
+            assert!(edev < 1e-9, "{edev}");
+        } else {
+            assert!(edev < 1e-2, "{edev}");
+        }
+    }
+}
+
+/// Goal: the stability limit of formulation 2 is measured right.
+/// Setup: the paper's scene at l0 = 1 mm with the crack, 4,000 steps at
+/// 0.99 and 1.03 of the measured limit. Reference: bounded below the limit,
+/// the blow-up check reporting above it.
+#[test]
+fn the_stability_limit_is_real_for_formulation_2() {
+    let mut s = exact(Scene::paper());
+    s.mesh.spacing = 1e-3;
+    s.crack.penalty = 0.0;
+    let sim = Simulation::new(&s, 0.0).unwrap();
+    let limit_courant = s.solver.courant * sim.stability_limit() / sim.dt();
+    println!("formulation 2 elastic stability limit: Courant {limit_courant:.4}");
+    for (f, stable) in [(0.99, true), (1.03, false)] {
+        let mut t = s.clone();
+        t.solver.courant = f * limit_courant;
+        let mut sim = Simulation::new_without_stability_check(&t, 0.0).unwrap();
+        let n = sim.particles();
+        let mut r = noise(3);
+        let u1: Vec<f64> = (0..n).map(|_| 1e-9 * r()).collect();
+        let u3: Vec<f64> = (0..n).map(|_| 1e-9 * r()).collect();
+        let z = vec![0.0; n];
+        sim.set_fields(&u1, &u3, &z, &z);
+        let res = sim.advance_to(4000.0 * sim.dt(), |_| {});
+        assert_eq!(res.is_ok(), stable, "{f}: {res:?}");
+    }
+    // And the check refuses a step above it.
+    let mut t = s.clone();
+    t.solver.courant = 1.01 * limit_courant;
+    assert!(Simulation::new(&t, 0.0).is_err());
+}

@@ -691,9 +691,10 @@ pub const VARIABLES: &[Variable] = &[
         vr::SOLVER_FORMULATION,
         1,
         1,
-        1,
-        "Equations of motion: 1 = the paper's eq. (6) (the only one so far; its shear waves run \
-         at sqrt(2 C55 / rho)).",
+        2,
+        "Equations of motion: 1 = the paper's eq. (6) (its shear waves run at \
+         sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho); \
+         linearised geometry only).",
     ),
     param_int(
         "solver.threads",
