@@ -667,3 +667,40 @@ fn the_stability_limit_is_real_for_formulation_2() {
     t.solver.courant = 1.01 * limit_courant;
     assert!(Simulation::new(&t, 0.0).is_err());
 }
+
+/// Goal: the fixed-stencil sweep of formulation 2 (regular particles,
+/// row bands over threads) is the reference path to round-off. Setup: the
+/// paper's scene at l0 = 1 mm with the crack (contact engages from about
+/// 20 us), 1,200 steps, one and two threads. Reference: the same scene
+/// stepped by `step_reference` (the interaction lists of every particle).
+/// Tolerance: 1e-12 of the largest displacement.
+#[test]
+fn the_fixed_stencil_sweep_is_the_reference_to_round_off() {
+    for threads in [1u32, 2] {
+        let mut s = exact(Scene::paper());
+        s.mesh.spacing = 1e-3;
+        s.solver.threads = threads;
+        let mut fast = Simulation::new(&s, 0.0).unwrap();
+        let mut refr = Simulation::new(&s, 0.0).unwrap();
+        let mut contact = 0.0f64;
+        for _ in 0..1200 {
+            fast.step();
+            refr.step_reference();
+            contact = contact.max(fast.outputs().contact_ratio);
+        }
+        let (a1, a3) = fast.displacements();
+        let (b1, b3) = refr.displacements();
+        let scale = b1.iter().chain(b3).fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = a1
+            .iter()
+            .zip(b1)
+            .chain(a3.iter().zip(b3))
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "threads {threads}: max difference {:.2e} of max |u|, contact ratio reached {contact}",
+            diff / scale
+        );
+        assert!(contact > 0.0);
+        assert!(diff < 1e-12 * scale, "{diff} vs {scale}");
+    }
+}

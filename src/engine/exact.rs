@@ -178,6 +178,9 @@ pub struct ExactOperator {
     pub r33: f64,
     /// Per directed interaction, in the order of the neighbour lists.
     pub pairs: Vec<ExactPair>,
+    /// The fixed-stencil sweep of the regular particles, if the lattice has
+    /// them.
+    pub sweep: Option<Sweep>,
     radius: f64,
     l0: f64,
     density: f64,
@@ -192,6 +195,7 @@ impl ExactOperator {
         material: [f64; 5],
         radius: f64,
         l0: f64,
+        nx: usize,
     ) -> Result<Self, String> {
         let [rho, c11, c13, c33, c55] = material;
         let split = Split::new(c11, c13, c33, c55, radius)?;
@@ -249,16 +253,94 @@ impl ExactOperator {
                 });
             }
         }
+        let sweep = Sweep::new(nb, &pairs, nx);
         Ok(ExactOperator {
             split,
             r11: split.cr11 / rho,
             r13: split.cr13 / rho,
             r33: split.cr33 / rho,
             pairs,
+            sweep,
             radius,
             l0,
             density: rho,
         })
+    }
+
+    /// Pass 1 over the regular run [a, a + n) of the sweep: the remainder
+    /// stresses / rho into `s1`, `s3` (slices of the run's length).
+    pub fn stress_run(
+        &self,
+        sw: &Sweep,
+        u1: &[f64],
+        u3: &[f64],
+        a: usize,
+        s1: &mut [f64],
+        s3: &mut [f64],
+    ) {
+        let n = s1.len();
+        let s3 = &mut s3[..n];
+        s1.fill(0.0);
+        s3.fill(0.0);
+        let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
+        for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
+            if c.gx == 0.0 && c.gz == 0.0 {
+                continue;
+            }
+            let lo = (a as isize + off) as usize;
+            let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
+            for k in 0..n {
+                s1[k] += c.gx * (x1[k] - c1[k]);
+                s3[k] += c.gz * (x3[k] - c3[k]);
+            }
+        }
+        for k in 0..n {
+            let (e11, e33) = (s1[k], s3[k]);
+            s1[k] = self.r11 * e11 + self.r13 * e33;
+            s3[k] = self.r13 * e11 + self.r33 * e33;
+        }
+    }
+
+    /// Pass 2 and the update over the regular run [a, a + n): the
+    /// acceleration, then v += dt a and u_next = u + dt v (`un1`, `un3`
+    /// hold the acceleration first).
+    #[allow(clippy::too_many_arguments)]
+    pub fn accelerate_run(
+        &self,
+        sw: &Sweep,
+        dt: f64,
+        u1: &[f64],
+        u3: &[f64],
+        s1: &[f64],
+        s3: &[f64],
+        a: usize,
+        v1: &mut [f64],
+        v3: &mut [f64],
+        un1: &mut [f64],
+        un3: &mut [f64],
+    ) {
+        let n = v1.len();
+        let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
+        un1.fill(0.0);
+        un3.fill(0.0);
+        let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
+        let (p1, p3) = (&s1[a..a + n], &s3[a..a + n]);
+        for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
+            let lo = (a as isize + off) as usize;
+            let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
+            let (q1, q3) = (&s1[lo..lo + n], &s3[lo..lo + n]);
+            for k in 0..n {
+                let (d1, d3) = (x1[k] - c1[k], x3[k] - c3[k]);
+                un1[k] += c.k11 * d1 + c.k13 * d3 + (p1[k] * c.gx - q1[k] * c.hx);
+                un3[k] += c.k13 * d1 + c.k33 * d3 + (p3[k] * c.gz - q3[k] * c.hz);
+            }
+        }
+        for k in 0..n {
+            v1[k] += dt * un1[k];
+            v3[k] += dt * un3[k];
+            un1[k] = c1[k] + dt * v1[k];
+            un3[k] = c3[k] + dt * v3[k];
+        }
     }
 
     /// Pass 1 at particle i: the remainder stresses / rho (s1, s3).
@@ -396,6 +478,84 @@ impl ExactOperator {
             }
         }
         best
+    }
+}
+
+/// The particles that share one stencil: a full neighbour list at fixed
+/// index offsets whose neighbours all have full lists too (so the reverse
+/// gradient weights are the interior ones), in runs within rows.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// Index offsets of the neighbours, in list order.
+    pub offsets: Vec<isize>,
+    /// The shared coefficients, in list order.
+    pub coef: Vec<ExactPair>,
+    /// Runs [start, end) of consecutive particles, regular or not.
+    pub runs: Vec<(usize, usize, bool)>,
+    /// The particles outside the regular runs.
+    pub irregular: Vec<u32>,
+}
+
+impl Sweep {
+    /// The sweep of a lattice with rows of `nx` particles, if any particle
+    /// qualifies.
+    pub fn new(nb: &Neighbours, pairs: &[ExactPair], nx: usize) -> Option<Sweep> {
+        let n = nb.len();
+        let full = (0..n).map(|i| nb.of(i).len()).max()?;
+        let offsets_of = |i: usize| -> Vec<isize> {
+            nb.of(i).iter().map(|&j| j as isize - i as isize).collect()
+        };
+        // The reference offsets: those of the particle with the most
+        // neighbours nearest the middle of the body.
+        let centre = (0..n)
+            .filter(|&i| nb.of(i).len() == full)
+            .min_by_key(|&i| {
+                let (x, z) = ((i % nx) as isize, (i / nx) as isize);
+                let (cx, cz) = ((nx / 2) as isize, (n / nx / 2) as isize);
+                (x - cx).abs() + (z - cz).abs()
+            })?;
+        let offsets = offsets_of(centre);
+        let s = nb.start[centre] as usize;
+        let coef = pairs[s..s + full].to_vec();
+        let regular = |i: usize| {
+            nb.of(i).len() == full
+                && nb
+                    .of(i)
+                    .iter()
+                    .zip(&offsets)
+                    .all(|(&j, &o)| j as isize == i as isize + o)
+                && nb.of(i).iter().all(|&j| nb.of(j as usize).len() == full)
+        };
+        let mut runs: Vec<(usize, usize, bool)> = Vec::new();
+        let mut irregular = Vec::new();
+        for i in 0..n {
+            let r = regular(i);
+            if !r {
+                irregular.push(i as u32);
+            }
+            match runs.last_mut() {
+                Some(last) if last.2 == r && i % nx > 0 => last.1 = i + 1,
+                _ => runs.push((i, i + 1, r)),
+            }
+        }
+        // Every regular particle must carry the reference coefficients (the
+        // lattice is uniform; a guard against a future irregular layout).
+        for &(a, b, r) in &runs {
+            if r {
+                for i in a..b {
+                    let s = nb.start[i] as usize;
+                    if pairs[s..s + full] != coef[..] {
+                        return None;
+                    }
+                }
+            }
+        }
+        Some(Sweep {
+            offsets,
+            coef,
+            runs,
+            irregular,
+        })
     }
 }
 

@@ -37,6 +37,8 @@ use super::stencil::{
 use std::fmt;
 use std::sync::Arc;
 
+mod exact_step;
+
 /// Steps between two checks for a numerical blow-up.
 const BLOWUP_CHECK_INTERVAL: u64 = 32;
 /// A particle velocity beyond this fraction of the fastest wave speed
@@ -814,7 +816,9 @@ impl Simulation {
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
-        if self.op.stencil.is_some() {
+        if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
+            self.step_exact();
+        } else if self.op.stencil.is_some() {
             self.step_stencil();
         } else {
             self.step_reference();
@@ -1500,7 +1504,9 @@ fn exact_operator(
     }
     let m = &s.material;
     let c = [m.density, m.C11, m.C13, m.C33, m.C55];
-    ExactOperator::new(nb, r0, c, s.mesh.radius, s.mesh.spacing)
+    let nx =
+        (s.geometry.width / s.mesh.spacing).round() as usize + usize::from(!s.geometry.periodic_x1);
+    ExactOperator::new(nb, r0, c, s.mesh.radius, s.mesh.spacing, nx)
         .map(Some)
         .map_err(|message| {
             SceneError(vec![FieldError {

@@ -1,0 +1,93 @@
+//! One time step of formulation 2 (src/engine/exact.rs) with the fixed
+//! stencil on the regular runs (in row bands over the worker threads) and
+//! the interaction lists elsewhere; tested equal to
+//! [`Simulation::step_reference`] to round-off (tests/engine_exact.rs).
+
+use super::{par_bands, Simulation};
+
+impl Simulation {
+    pub(super) fn step_exact(&mut self) {
+        let op = &self.op;
+        let x = op.exact.as_ref().expect("formulation 2");
+        let sw = x.sweep.as_ref().expect("sweep");
+        let (u1, u3) = (&self.u1[..], &self.u3[..]);
+        let bands = &self.bands[..];
+        let runs_in = |b0: usize, b1: usize| {
+            let first = sw.runs.partition_point(|r| r.1 <= b0);
+            sw.runs[first..].iter().take_while(move |r| r.0 < b1)
+        };
+        // Pass 1: the remainder stresses.
+        let pass1 = |b0: usize, b1: usize, [s1, s3]: [&mut [f64]; 2]| {
+            for &(a, b, regular) in runs_in(b0, b1) {
+                if regular {
+                    x.stress_run(
+                        sw,
+                        u1,
+                        u3,
+                        a,
+                        &mut s1[a - b0..b - b0],
+                        &mut s3[a - b0..b - b0],
+                    );
+                }
+            }
+        };
+        let arrays = [&mut self.s1[..], &mut self.s3[..]];
+        match &self.pool {
+            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
+            None => pass1(0, u1.len(), arrays),
+        }
+        for &i in &sw.irregular {
+            let i = i as usize;
+            (self.s1[i], self.s3[i]) = x.stress_at(&op.nb, i, u1, u3);
+        }
+        // Pass 2 and the update on the regular runs.
+        let (s1, s3) = (&self.s1[..], &self.s3[..]);
+        let dt = self.dt;
+        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]| {
+            for &(a, b, regular) in runs_in(b0, b1) {
+                if regular {
+                    let (lo, hi) = (a - b0, b - b0);
+                    x.accelerate_run(
+                        sw,
+                        dt,
+                        u1,
+                        u3,
+                        s1,
+                        s3,
+                        a,
+                        &mut v1[lo..hi],
+                        &mut v3[lo..hi],
+                        &mut un1[lo..hi],
+                        &mut un3[lo..hi],
+                    );
+                }
+            }
+        };
+        let arrays = [
+            &mut self.v1[..],
+            &mut self.v3[..],
+            &mut self.un1[..],
+            &mut self.un3[..],
+        ];
+        match &self.pool {
+            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass2)),
+            None => pass2(0, u1.len(), arrays),
+        }
+        for &i in &sw.irregular {
+            let i = i as usize;
+            (self.a1[i], self.a3[i]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
+        }
+        // Contact (eq. 9) acts on face particles, which are never regular.
+        self.add_contact(false);
+        // Eq. (7)-(8) off the regular runs (as Simulation::update).
+        let sw = self.op.exact.as_ref().and_then(|x| x.sweep.as_ref());
+        for &i in &sw.expect("sweep").irregular {
+            let i = i as usize;
+            self.v1[i] += dt * self.a1[i];
+            self.v3[i] += dt * self.a3[i];
+            self.un1[i] = self.u1[i] + dt * self.v1[i];
+            self.un3[i] = self.u3[i] + dt * self.v3[i];
+        }
+        self.finish_step();
+    }
+}
