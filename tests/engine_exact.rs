@@ -704,3 +704,42 @@ fn the_fixed_stencil_sweep_is_the_reference_to_round_off() {
         assert!(diff < 1e-12 * scale, "{diff} vs {scale}");
     }
 }
+
+/// Goal: the scene validation names what formulation 2 cannot do.
+/// Reference: the conditions of src/engine/exact.rs (radius beyond sqrt 2,
+/// a positive split, the linearised geometry); a material formulation 1
+/// refuses (C55 above min(C11, C33) / 2) runs with formulation 2.
+#[test]
+fn formulation_2_validation_names_its_fields() {
+    use mpscrack::engine::scene::{GeometricForm, Value};
+    let mut s = Scene::paper();
+    s.set("solver.formulation", Value::Integer(2)).unwrap();
+    assert_eq!(s.solver.formulation, Formulation::Exact);
+    assert_eq!(s.get("solver.formulation"), Some(Value::Integer(2)));
+    assert!(s.set("solver.formulation", Value::Integer(3)).is_err());
+    assert!(s.validate().unwrap().is_empty());
+    let field = |s: &Scene| s.validate().unwrap_err().0[0].field;
+    let mut t = s.clone();
+    t.solver.geometry = GeometricForm::Current;
+    assert_eq!(field(&t), "solver.geometry");
+    let mut t = s.clone();
+    t.mesh.radius = 1.4;
+    assert_eq!(field(&t), "mesh.radius");
+    let mut t = s.clone();
+    t.material.C13 = -30e9; // |C13 - C55| = 36.5 GPa > sqrt(119 * 8.6) GPa
+    assert_eq!(field(&t), "material.C55");
+    // Shear-stiff: C55 = 10 GPa > C33 / 2 (formulation 1 refuses it).
+    let mut t = s.clone();
+    t.material.C55 = 10e9;
+    t.mesh.spacing = 1e-3;
+    assert!(t.validate().is_ok());
+    t.solver.formulation = Formulation::Paper;
+    assert_eq!(field(&t), "material.C55");
+    // The resolution warning uses the true shear speed.
+    let mut t = s.clone();
+    t.mesh.spacing = 0.3e-3;
+    let w = t.validate().unwrap();
+    assert!(w[0].contains("particles per wavelength"), "{w:?}");
+    t.solver.formulation = Formulation::Paper;
+    assert!(t.validate().unwrap().is_empty());
+}
