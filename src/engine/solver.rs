@@ -18,6 +18,11 @@
 //!
 //! Displacements u = r - r0 are stored, never absolute positions.
 //!
+//! Formulation 2 (`solver.formulation = 2`, the exact orthotropic
+//! equations of src/engine/exact.rs) replaces steps 2-3 by its own two
+//! passes (bonds plus remainder stresses); steps 4-5 are the same. Its
+//! fixed-stencil sweep is in `solver/exact_step.rs`.
+//!
 //! The top face inside the transducer aperture has its u3 prescribed at
 //! every step: the burst of eq. (10) while it lasts, then 0 (the transducer
 //! stays in contact and holds the face still, a rigid boundary for u3);
@@ -534,7 +539,7 @@ impl Simulation {
         }
         let coef = r0.iter().map(|&d| mps.coefficients(d, d)).collect();
         let m = &s.material;
-        let exact = exact_operator(&s, &nb, &r0)?;
+        let exact = exact_operator(&s, &nb, &r0, lattice.nx)?;
         // The paper's fixed stencil does not apply to formulation 2.
         let stencil =
             Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx).filter(|_| exact.is_none());
@@ -1498,14 +1503,13 @@ fn exact_operator(
     s: &Scene,
     nb: &Neighbours,
     r0: &[[f64; 2]],
+    nx: usize,
 ) -> Result<Option<ExactOperator>, EngineError> {
     if s.solver.formulation != Formulation::Exact {
         return Ok(None);
     }
     let m = &s.material;
     let c = [m.density, m.C11, m.C13, m.C33, m.C55];
-    let nx =
-        (s.geometry.width / s.mesh.spacing).round() as usize + usize::from(!s.geometry.periodic_x1);
     ExactOperator::new(nb, r0, c, s.mesh.radius, s.mesh.spacing, nx)
         .map(Some)
         .map_err(|message| {
