@@ -555,7 +555,7 @@ fn contact_keeps_the_energy_bounded_with_formulation_2() {
 /// Reference: the initial energy; a zero-energy mode would let the
 /// displacement grow linearly under a random velocity, an unstable one
 /// exponentially. Tolerance: the largest displacement stays within 5 times
-/// its initial value (measured 2.9) and the energy within 1 % (contact switching; measured 8.6e-4) of the
+/// its initial value (measured 2.7) and the energy within 1 % (contact switching; measured 9.2e-6) of the
 /// initial one; a periodic lattice without contact conserves it to 1e-9.
 #[test]
 fn random_noise_does_not_grow() {
