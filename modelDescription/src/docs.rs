@@ -10,7 +10,7 @@ use crate::xml::{
 };
 
 /// The start value as written in modelDescription.xml (strings quoted).
-fn start_text(v: &Variable) -> String {
+pub(crate) fn start_text(v: &Variable) -> String {
     match v.start {
         None => String::new(),
         Some(Start::Real(x)) => fmt_real(x),
@@ -28,7 +28,7 @@ fn bound_text(v: &Variable, b: f64) -> String {
 }
 
 /// `[min, max]`, with an open side when only one bound is given.
-fn range_text(v: &Variable) -> String {
+pub(crate) fn range_text(v: &Variable) -> String {
     match (v.min, v.max) {
         (None, None) => String::new(),
         (min, max) => format!(
@@ -46,11 +46,16 @@ fn md_cell(s: &str) -> String {
 /// A Markdown table of every variable: name, causality, type, unit, start,
 /// range, description.
 pub fn variables_markdown() -> String {
+    variables_markdown_of(VARIABLES)
+}
+
+/// A Markdown table of the variables `vars`.
+pub fn variables_markdown_of(vars: &[Variable]) -> String {
     let mut out = String::from(
         "| name | causality | type | unit | start | range | description |\n\
          | --- | --- | --- | --- | --- | --- | --- |\n",
     );
-    for v in VARIABLES {
+    for v in vars {
         let start = start_text(v);
         let _ = writeln!(
             out,
@@ -72,7 +77,7 @@ pub fn variables_markdown() -> String {
 }
 
 /// Escapes text for HTML element content and attribute values.
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {
@@ -87,11 +92,16 @@ fn esc(s: &str) -> String {
     out
 }
 
-fn variable_table(out: &mut String, title: &str, causality: Causality, intro: &str) {
-    let vars: Vec<&Variable> = VARIABLES
-        .iter()
-        .filter(|v| v.causality == causality)
-        .collect();
+/// An HTML table of the variables of `all` with the given causality (none
+/// if there are none).
+pub(crate) fn variable_table(
+    out: &mut String,
+    all: &[Variable],
+    title: &str,
+    causality: Causality,
+    intro: &str,
+) {
+    let vars: Vec<&Variable> = all.iter().filter(|v| v.causality == causality).collect();
     if vars.is_empty() {
         return;
     }
@@ -117,7 +127,8 @@ fn variable_table(out: &mut String, title: &str, causality: Causality, intro: &s
     out.push_str("</tbody>\n</table>\n");
 }
 
-const STYLE: &str = "body { font-family: sans-serif; max-width: 60em; margin: 2em auto; \
+pub(crate) const STYLE: &str =
+    "body { font-family: sans-serif; max-width: 60em; margin: 2em auto; \
 padding: 0 1em; line-height: 1.45; color: #222; }
 h1, h2, h3 { line-height: 1.2; }
 table { border-collapse: collapse; width: 100%; font-size: 0.9em; margin-bottom: 1.5em; }
@@ -192,24 +203,28 @@ pub fn documentation_html() -> String {
     out.push_str("<h2>Variables</h2>\n");
     variable_table(
         &mut out,
+        VARIABLES,
         "Input",
         Causality::Input,
         "Continuous; the FMU can interpolate it within a step.",
     );
     variable_table(
         &mut out,
+        VARIABLES,
         "Outputs",
         Causality::Output,
         "Continuous, available at every communication point.",
     );
     variable_table(
         &mut out,
+        VARIABLES,
         "Parameters",
         Causality::Parameter,
         "Fixed: set before fmi2ExitInitializationMode.",
     );
     variable_table(
         &mut out,
+        VARIABLES,
         "Calculated parameters",
         Causality::CalculatedParameter,
         "Computed when the scene is built, readable after initialization.",

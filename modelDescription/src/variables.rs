@@ -156,6 +156,8 @@ pub struct Unit {
     pub kg: i32,
     pub m: i32,
     pub s: i32,
+    /// Ampere (the electrical units of the Transducer FMU).
+    pub a: i32,
     pub rad: i32,
 }
 
@@ -165,7 +167,20 @@ const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> Unit {
         kg,
         m,
         s,
+        a: 0,
         rad,
+    }
+}
+
+/// A unit with an ampere exponent: kg, m, s, A.
+pub(crate) const fn electrical_unit(name: &'static str, kg: i32, m: i32, s: i32, a: i32) -> Unit {
+    Unit {
+        name,
+        kg,
+        m,
+        s,
+        a,
+        rad: 0,
     }
 }
 
@@ -250,7 +265,7 @@ const C_MAX: f64 = 1e13;
 #[allow(clippy::approx_constant)]
 const ANGLE_MAX: f64 = 3.1416;
 
-const fn input_real(
+pub(crate) const fn input_real(
     name: &'static str,
     vr: u32,
     unit: &'static str,
@@ -273,7 +288,7 @@ const fn input_real(
     }
 }
 
-const fn output_real(
+pub(crate) const fn output_real(
     name: &'static str,
     vr: u32,
     unit: &'static str,
@@ -294,7 +309,7 @@ const fn output_real(
     }
 }
 
-const fn param(
+pub(crate) const fn param(
     name: &'static str,
     vr: u32,
     kind: Kind,
@@ -322,7 +337,7 @@ const fn param(
     }
 }
 
-const fn param_real(
+pub(crate) const fn param_real(
     name: &'static str,
     vr: u32,
     unit: &'static str,
@@ -342,7 +357,7 @@ const fn param_real(
     )
 }
 
-const fn param_int(
+pub(crate) const fn param_int(
     name: &'static str,
     vr: u32,
     start: i32,
@@ -361,7 +376,7 @@ const fn param_int(
     )
 }
 
-const fn calculated(
+pub(crate) const fn calculated(
     name: &'static str,
     vr: u32,
     kind: Kind,

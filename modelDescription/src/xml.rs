@@ -52,8 +52,49 @@ pub const LOG_CATEGORIES: &[&str] = &[
     "logScene",
 ];
 
-/// The description of a log category of [`LOG_CATEGORIES`].
-pub fn log_category_description(name: &str) -> Option<&'static str> {
+/// What differs between the FMUs this writer describes (MpsCrack,
+/// Transducer): names, capability flags, units, log categories, the default
+/// experiment and the variable table. Everything else in
+/// modelDescription.xml is the same for both.
+#[derive(Debug, Clone, Copy)]
+pub struct Interface {
+    /// fmiModelDescription/@modelName.
+    pub model_name: &'static str,
+    /// CoSimulation/@modelIdentifier.
+    pub model_identifier: &'static str,
+    /// fmiModelDescription/@description.
+    pub description: &'static str,
+    /// CoSimulation/@maxOutputDerivativeOrder.
+    pub max_output_derivative_order: u32,
+    /// The units the variables may use, in the order of UnitDefinitions
+    /// (only those used are written).
+    pub units: &'static [Unit],
+    /// LogCategories, in order.
+    pub log_categories: &'static [&'static str],
+    /// The description of each of `log_categories`.
+    pub log_category_description: fn(&str) -> Option<&'static str>,
+    /// DefaultExperiment: start time, stop time, step size [s].
+    pub default_experiment: [f64; 3],
+    /// ModelVariables, in order.
+    pub variables: &'static [Variable],
+}
+
+/// The MpsCrack FMU.
+pub const MPSCRACK: Interface = Interface {
+    model_name: MODEL_NAME,
+    model_identifier: MODEL_IDENTIFIER,
+    description: MODEL_DESCRIPTION,
+    max_output_derivative_order: 0,
+    units: UNITS,
+    log_categories: LOG_CATEGORIES,
+    log_category_description,
+    default_experiment: [DEFAULT_START_TIME, DEFAULT_STOP_TIME, DEFAULT_STEP_SIZE],
+    variables: VARIABLES,
+};
+
+/// The description of one of the standard log categories of FMI 2.0
+/// (section 2.1.5), shared by every FMU of the project.
+pub fn standard_log_category_description(name: &str) -> Option<&'static str> {
     Some(match name {
         "logEvents" => "Calls of the FMI functions and changes of the instance state",
         "logStatusWarning" => "Messages with status fmi2Warning",
@@ -62,9 +103,16 @@ pub fn log_category_description(name: &str) -> Option<&'static str> {
         "logStatusFatal" => "Messages with status fmi2Fatal",
         "logStatusPending" => "Messages with status fmi2Pending",
         "logAll" => "All messages",
+        _ => return None,
+    })
+}
+
+/// The description of a log category of [`LOG_CATEGORIES`].
+pub fn log_category_description(name: &str) -> Option<&'static str> {
+    Some(match name {
         "logProgress" => "Progress of long communication steps",
         "logScene" => "The scene built at initialization: lattice, crack faces, time step",
-        _ => return None,
+        _ => return standard_log_category_description(name),
     })
 }
 
@@ -147,19 +195,21 @@ struct CoSimulation {
     provides_directional_derivative: bool,
 }
 
-const CO_SIMULATION: CoSimulation = CoSimulation {
-    model_identifier: MODEL_IDENTIFIER,
-    needs_execution_tool: false,
-    can_handle_variable_communication_step_size: true,
-    can_interpolate_inputs: true,
-    max_output_derivative_order: 0,
-    can_run_asynchronuously: false,
-    can_be_instantiated_only_once_per_process: false,
-    can_not_use_memory_management_functions: true,
-    can_get_and_set_fmu_state: true,
-    can_serialize_fmu_state: true,
-    provides_directional_derivative: false,
-};
+const fn co_simulation(iface: &Interface) -> CoSimulation {
+    CoSimulation {
+        model_identifier: iface.model_identifier,
+        needs_execution_tool: false,
+        can_handle_variable_communication_step_size: true,
+        can_interpolate_inputs: true,
+        max_output_derivative_order: iface.max_output_derivative_order,
+        can_run_asynchronuously: false,
+        can_be_instantiated_only_once_per_process: false,
+        can_not_use_memory_management_functions: true,
+        can_get_and_set_fmu_state: true,
+        can_serialize_fmu_state: true,
+        provides_directional_derivative: false,
+    }
+}
 
 #[derive(Serialize)]
 struct UnitDefinitions {
@@ -185,6 +235,8 @@ struct BaseUnit {
     m: Option<i32>,
     #[serde(rename = "@s", skip_serializing_if = "Option::is_none")]
     s: Option<i32>,
+    #[serde(rename = "@A", skip_serializing_if = "Option::is_none")]
+    a: Option<i32>,
     #[serde(rename = "@rad", skip_serializing_if = "Option::is_none")]
     rad: Option<i32>,
 }
@@ -201,6 +253,7 @@ impl From<&Unit> for UnitXml {
                 kg: nonzero(u.kg),
                 m: nonzero(u.m),
                 s: nonzero(u.s),
+                a: nonzero(u.a),
                 rad: nonzero(u.rad),
             },
         }
@@ -376,34 +429,43 @@ pub fn initial_unknown_indices(vars: &[Variable]) -> Vec<usize> {
 /// Renders modelDescription.xml for the variables `vars` with the given
 /// GUID text (an empty one for hashing).
 pub fn render(vars: &[Variable], guid: &str) -> String {
-    let used_units: Vec<UnitXml> = UNITS
+    render_interface(&MPSCRACK, vars, guid)
+}
+
+/// Renders modelDescription.xml of `iface` with the variables `vars` (in
+/// place of `iface.variables`, so tests can render variations) and the given
+/// GUID text.
+pub fn render_interface(iface: &Interface, vars: &[Variable], guid: &str) -> String {
+    let used_units: Vec<UnitXml> = iface
+        .units
         .iter()
         .filter(|u| vars.iter().any(|v| v.unit == Some(u.name)))
         .map(UnitXml::from)
         .collect();
     let md = ModelDescription {
         fmi_version: "2.0",
-        model_name: MODEL_NAME,
+        model_name: iface.model_name,
         guid,
-        description: MODEL_DESCRIPTION,
+        description: iface.description,
         generation_tool: GENERATION_TOOL,
         variable_naming_convention: "structured",
         number_of_event_indicators: 0,
-        co_simulation: CO_SIMULATION,
+        co_simulation: co_simulation(iface),
         unit_definitions: (!used_units.is_empty()).then_some(UnitDefinitions { units: used_units }),
         log_categories: LogCategories {
-            categories: LOG_CATEGORIES
+            categories: iface
+                .log_categories
                 .iter()
                 .map(|&name| Category {
                     name,
-                    description: log_category_description(name).unwrap_or(""),
+                    description: (iface.log_category_description)(name).unwrap_or(""),
                 })
                 .collect(),
         },
         default_experiment: DefaultExperiment {
-            start_time: fmt_real(DEFAULT_START_TIME),
-            stop_time: fmt_real(DEFAULT_STOP_TIME),
-            step_size: fmt_real(DEFAULT_STEP_SIZE),
+            start_time: fmt_real(iface.default_experiment[0]),
+            stop_time: fmt_real(iface.default_experiment[1]),
+            step_size: fmt_real(iface.default_experiment[2]),
         },
         model_variables: ModelVariables {
             variables: vars.iter().map(scalar_variable).collect(),
@@ -455,6 +517,17 @@ pub fn fingerprint_guid(text: &str) -> String {
 /// rendered with an empty guid.
 pub fn guid_for(vars: &[Variable]) -> String {
     fingerprint_guid(&render(vars, ""))
+}
+
+/// The GUID of `iface`: the fingerprint of its XML rendered with an empty
+/// guid.
+pub fn guid_of(iface: &Interface) -> String {
+    fingerprint_guid(&render_interface(iface, iface.variables, ""))
+}
+
+/// modelDescription.xml of `iface`, with its GUID.
+pub fn model_description_xml_of(iface: &Interface) -> String {
+    render_interface(iface, iface.variables, &guid_of(iface))
 }
 
 /// modelDescription.xml for `vars`, with its GUID.

@@ -7,7 +7,17 @@ use std::path::PathBuf;
 #[test]
 fn committed_model_description_is_in_sync() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("modelDescription.xml");
-    let expected = model_description::model_description_xml();
+    check_committed(path, model_description::model_description_xml());
+}
+
+/// Transducer.fmu's copy, next to its crate.
+#[test]
+fn committed_transducer_model_description_is_in_sync() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../transducer/modelDescription.xml");
+    check_committed(path, model_description::transducer::model_description_xml());
+}
+
+fn check_committed(path: PathBuf, expected: String) {
     if std::env::var_os("UPDATE_MD").is_some_and(|v| v == "1") {
         std::fs::write(&path, &expected).expect("rewrite modelDescription.xml");
         return;

@@ -5,9 +5,9 @@
 //! write-md [XML_PATH | -] [--html PATH] [--markdown PATH] [--readme PATH]
 //! ```
 //!
-//! Without XML_PATH it rewrites the committed copy,
-//! modelDescription/modelDescription.xml; `-` writes the XML to standard
-//! output. `--html` writes documentation/index.html, `--markdown` the
+//! Without XML_PATH it rewrites the committed copies,
+//! modelDescription/modelDescription.xml and transducer/modelDescription.xml
+//! (Transducer.fmu's); `-` writes MpsCrack's XML to standard output. `--html` writes documentation/index.html, `--markdown` the
 //! variable table, `--readme` refreshes the variable table inside a README
 //! (between its markers).
 #![forbid(unsafe_code)]
@@ -54,6 +54,15 @@ fn run() -> Result<(), String> {
             });
             write(&path, &xml)?;
             eprintln!("guid {}", model_description::guid());
+            if other.is_none() {
+                let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                    .join("../transducer/modelDescription.xml");
+                write(
+                    &path,
+                    &model_description::transducer::model_description_xml(),
+                )?;
+                eprintln!("guid {}", model_description::transducer::guid());
+            }
         }
     }
     if let Some(path) = html {

@@ -1,0 +1,452 @@
+//! The Transducer interface: the single definition of the variables, units,
+//! log categories and GUID of `Transducer.fmu`, a piezoelectric transmitter
+//! as a Butterworth-Van Dyke (BVD) equivalent circuit, and its
+//! modelDescription.xml and documentation, written by the same writer as
+//! MpsCrack's ([`crate::xml::render_interface`]).
+//!
+//! The circuit: a voltage source `source.voltage` with internal resistance
+//! `source.resistance` drives the terminals of the transducer, the static
+//! capacitance `bvd.C0` in parallel with the motional branch `bvd.R1`,
+//! `bvd.L1`, `bvd.C1` in series. The motional current i_m is the face
+//! velocity times the force factor N (`bvd.forceFactor`, C/m = N/V):
+//! v = i_m / N, and the face displacement is x = q1 / N, q1 the charge on
+//! C1. Value references follow MpsCrack's convention: inputs from 1,
+//! outputs from 100, parameters from 200, calculated parameters from 300.
+
+use std::sync::OnceLock;
+
+use crate::docs::{esc, variable_table, STYLE};
+use crate::variables::{
+    calculated, electrical_unit, input_real, output_real, param_real, Causality, Kind, Unit,
+    Variable,
+};
+use crate::xml::{
+    fmt_real, guid_of, render_interface, standard_log_category_description, Interface,
+};
+
+/// fmiModelDescription/@modelName and CoSimulation/@modelIdentifier.
+pub const MODEL_IDENTIFIER: &str = "Transducer";
+
+/// The log categories: the standard ones and the model's own.
+pub const LOG_CATEGORIES: &[&str] = &[
+    "logEvents",
+    "logStatusWarning",
+    "logStatusDiscard",
+    "logStatusError",
+    "logStatusFatal",
+    "logStatusPending",
+    "logAll",
+    "logCircuit",
+];
+
+fn log_category_description(name: &str) -> Option<&'static str> {
+    match name {
+        "logCircuit" => Some(
+            "The circuit at initialization: resonance frequencies, quality factor, time constants",
+        ),
+        _ => standard_log_category_description(name),
+    }
+}
+
+/// DefaultExperiment: 20 us in steps of 10 ns (100 samples per period of
+/// the 1 MHz resonance).
+pub const DEFAULT_EXPERIMENT: [f64; 3] = [0.0, 2e-5, 1e-8];
+
+/// The units of the variables (SI; exponents of kg, m, s, A).
+pub const UNITS: &[Unit] = &[
+    electrical_unit("m", 0, 1, 0, 0),
+    electrical_unit("m/s", 0, 1, -1, 0),
+    electrical_unit("V", 1, 2, -3, -1),
+    electrical_unit("A", 0, 0, 0, 1),
+    electrical_unit("Ohm", 1, 2, -3, -2),
+    electrical_unit("F", -1, -2, 4, 2),
+    electrical_unit("H", 1, 2, -2, -2),
+    electrical_unit("C/m", 0, -1, 1, 1),
+    electrical_unit("Hz", 0, 0, -1, 0),
+    electrical_unit("1", 0, 0, 0, 0),
+];
+
+/// The value references, by variable name.
+pub mod vr {
+    // input
+    pub const SOURCE_VOLTAGE: u32 = 1;
+    // outputs
+    pub const FACE_X: u32 = 100;
+    pub const FACE_V: u32 = 101;
+    pub const SOURCE_CURRENT: u32 = 102;
+    pub const BVD_VOLTAGE: u32 = 103;
+    pub const BVD_MOTIONAL_CURRENT: u32 = 104;
+    // parameters: source
+    pub const SOURCE_RESISTANCE: u32 = 200;
+    // parameters: circuit
+    pub const BVD_C0: u32 = 210;
+    pub const BVD_R1: u32 = 211;
+    pub const BVD_L1: u32 = 212;
+    pub const BVD_C1: u32 = 213;
+    pub const BVD_FORCE_FACTOR: u32 = 214;
+    // calculated parameters
+    pub const BVD_SERIES_RESONANCE: u32 = 300;
+    pub const BVD_PARALLEL_RESONANCE: u32 = 301;
+    pub const BVD_QUALITY_FACTOR: u32 = 302;
+}
+
+/// The defaults: a 1 MHz contact transducer (docs/transducer.md explains the
+/// choice). f_s = 1/(2 pi sqrt(L1 C1)) = 1.000006 MHz, f_p = f_s sqrt(1 +
+/// C1/C0) = 1.1547 MHz (k_eff = 0.5), Q = sqrt(L1/C1)/R1 = 6.37; 10 V at
+/// 1 MHz through 50 Ohm move the face by 10.3 nm in the steady state.
+pub mod defaults {
+    pub const SOURCE_RESISTANCE: f64 = 50.0;
+    pub const C0: f64 = 1.5e-9;
+    pub const R1: f64 = 50.0;
+    pub const L1: f64 = 50.66e-6;
+    pub const C1: f64 = 0.5e-9;
+    pub const FORCE_FACTOR: f64 = 1.5;
+}
+
+/// Every variable, in the order of ModelVariables.
+pub const VARIABLES: &[Variable] = &[
+    input_real(
+        "source.voltage",
+        vr::SOURCE_VOLTAGE,
+        "V",
+        0.0,
+        "Open-circuit voltage V [V] of the source driving the transducer; within a communication \
+         step it is interpolated linearly from its derivative (fmi2SetRealInputDerivatives, \
+         order 1), held constant without one.",
+    ),
+    output_real(
+        "face.x",
+        vr::FACE_X,
+        "m",
+        "Displacement x [m] of the radiating face, positive out of the transducer (into the \
+         specimen): x = q1 / N, q1 the charge on bvd.C1 and N bvd.forceFactor. Its derivative \
+         (order 1) is face.v.",
+    ),
+    output_real(
+        "face.v",
+        vr::FACE_V,
+        "m/s",
+        "Velocity v [m/s] of the radiating face, the derivative of face.x: v = i_m / N, i_m the \
+         motional current. Its derivative (order 1) is the face acceleration.",
+    ),
+    output_real(
+        "source.current",
+        vr::SOURCE_CURRENT,
+        "A",
+        "Current [A] delivered by the source into the transducer terminals (through C0 and the \
+         motional branch).",
+    ),
+    output_real(
+        "bvd.voltage",
+        vr::BVD_VOLTAGE,
+        "V",
+        "Voltage [V] across the transducer terminals (across bvd.C0); equal to source.voltage \
+         when source.resistance = 0.",
+    ),
+    output_real(
+        "bvd.motionalCurrent",
+        vr::BVD_MOTIONAL_CURRENT,
+        "A",
+        "Current i_m [A] in the motional branch R1-L1-C1.",
+    ),
+    param_real(
+        "source.resistance",
+        vr::SOURCE_RESISTANCE,
+        "Ohm",
+        defaults::SOURCE_RESISTANCE,
+        0.0,
+        1e12,
+        "Internal resistance Rs [Ohm] of the voltage source; 0 = an ideal source (the terminals \
+         follow source.voltage), 1e12 = practically open.",
+    ),
+    param_real(
+        "bvd.C0",
+        vr::BVD_C0,
+        "F",
+        defaults::C0,
+        1e-15,
+        1.0,
+        "Static (clamped) capacitance C0 [F] of the piezoelectric element, in parallel with the \
+         motional branch.",
+    ),
+    param_real(
+        "bvd.R1",
+        vr::BVD_R1,
+        "Ohm",
+        defaults::R1,
+        1e-6,
+        1e9,
+        "Motional resistance R1 [Ohm]: mechanical losses and the acoustic load of the specimen \
+         and the backing, seen on the electrical side.",
+    ),
+    param_real(
+        "bvd.L1",
+        vr::BVD_L1,
+        "H",
+        defaults::L1,
+        1e-12,
+        1e3,
+        "Motional inductance L1 [H]: the vibrating mass seen on the electrical side.",
+    ),
+    param_real(
+        "bvd.C1",
+        vr::BVD_C1,
+        "F",
+        defaults::C1,
+        1e-18,
+        1.0,
+        "Motional capacitance C1 [F]: the compliance of the element seen on the electrical side.",
+    ),
+    param_real(
+        "bvd.forceFactor",
+        vr::BVD_FORCE_FACTOR,
+        "C/m",
+        defaults::FORCE_FACTOR,
+        1e-9,
+        1e9,
+        "Electromechanical turns ratio (force factor) N [C/m = N/V]: the motional current is N \
+         times the face velocity, i_m = N v.",
+    ),
+    calculated(
+        "bvd.seriesResonance",
+        vr::BVD_SERIES_RESONANCE,
+        Kind::Real,
+        Some("Hz"),
+        "Series (motional) resonance frequency f_s = 1 / (2 pi sqrt(L1 C1)) [Hz].",
+    ),
+    calculated(
+        "bvd.parallelResonance",
+        vr::BVD_PARALLEL_RESONANCE,
+        Kind::Real,
+        Some("Hz"),
+        "Parallel (anti-) resonance frequency f_p = f_s sqrt(1 + C1 / C0) [Hz].",
+    ),
+    calculated(
+        "bvd.qualityFactor",
+        vr::BVD_QUALITY_FACTOR,
+        Kind::Real,
+        Some("1"),
+        "Quality factor Q = sqrt(L1 / C1) / R1 [1] of the motional branch at f_s.",
+    ),
+];
+
+/// The Transducer FMU.
+pub const INTERFACE: Interface = Interface {
+    model_name: MODEL_IDENTIFIER,
+    model_identifier: MODEL_IDENTIFIER,
+    description: "A piezoelectric transmitter as a Butterworth-Van Dyke equivalent circuit \
+                  (C0 in parallel with R1-L1-C1, force factor N) driven by a voltage source: \
+                  the face displacement and velocity for a voltage input",
+    max_output_derivative_order: 1,
+    units: UNITS,
+    log_categories: LOG_CATEGORIES,
+    log_category_description,
+    default_experiment: DEFAULT_EXPERIMENT,
+    variables: VARIABLES,
+};
+
+/// The variable of a kind and value reference.
+pub fn by_vr(kind: Kind, vr: u32) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.kind == kind && v.vr == vr)
+}
+
+/// The variable of a name.
+pub fn by_name(name: &str) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.name == name)
+}
+
+/// The GUID of Transducer.fmu (a fingerprint of its XML).
+pub fn guid() -> &'static str {
+    static GUID: OnceLock<String> = OnceLock::new();
+    GUID.get_or_init(|| guid_of(&INTERFACE))
+}
+
+/// modelDescription.xml of Transducer.fmu.
+pub fn model_description_xml() -> String {
+    render_interface(&INTERFACE, VARIABLES, guid())
+}
+
+/// The self-contained documentation/index.html of Transducer.fmu.
+pub fn documentation_html() -> String {
+    let mut out = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <title>{id} - FMI 2.0 Co-Simulation FMU</title>\n<style>\n{STYLE}\n</style>\n\
+         </head>\n<body>\n<h1>{id}</h1>\n\
+         <p>An FMI 2.0 Co-Simulation FMU (model identifier <code>{id}</code>): a piezoelectric \
+         ultrasonic transmitter as a Butterworth-Van Dyke equivalent circuit, driven by a \
+         voltage, giving the displacement and velocity of its radiating face. It is the \
+         upstream part of MpsCrack.fmu in its direct drive mode (<code>drive.mode = 2</code>): \
+         <code>face.x</code> (with the sign turned to MpsCrack's u3) feeds \
+         <code>drive.amplitude</code>, <code>face.v</code> its input derivative.</p>\n",
+        id = esc(MODEL_IDENTIFIER),
+    );
+    out.push_str(
+        "<h2>The circuit</h2>\n\
+         <pre>  V(t) --[ Rs ]--+----------+\n                 |          |\n                 C0         R1\n\
+         \x20                |          L1\n                 |          C1   i_m = N v\n\
+         \x20                +----------+</pre>\n\
+         <p>State: the charge q1 on C1, the motional current i_m and the terminal voltage v_t \
+         (for Rs &gt; 0):</p>\n\
+         <pre>dq1/dt  = i_m\nL1 di_m/dt = v_t - R1 i_m - q1 / C1\n\
+         C0 dv_t/dt = (V - v_t) / Rs - i_m        (Rs = 0: v_t = V)</pre>\n\
+         <p>The face velocity is v = i_m / N and the displacement x = q1 / N (N the force \
+         factor, C/m). The load of the specimen is part of R1; nothing flows back from the \
+         specimen (one-way coupling). Each communication step is integrated exactly for an \
+         input that is linear within the step (the matrix exponential of the linear system \
+         with a first-order-hold input, in units of the series resonance), so the results do \
+         not depend on the step size for such inputs and the scheme is stable for every \
+         step.</p>\n\
+         <p>The terminal impedance is Z = 1/(j w C0) || (R1 + j w L1 + 1/(j w C1)); series \
+         resonance f_s = 1/(2 pi sqrt(L1 C1)), parallel resonance f_p = f_s sqrt(1 + C1/C0), \
+         reported as calculated parameters with the quality factor.</p>\n\
+         <h2>Output derivatives</h2>\n\
+         <p>fmi2GetRealOutputDerivatives gives, at order 1, d(face.x)/dt = face.v and \
+         d(face.v)/dt, the face acceleration.</p>\n",
+    );
+    out.push_str("<h2>Variables</h2>\n");
+    for (title, causality, intro) in [
+        (
+            "Input",
+            Causality::Input,
+            "Continuous; interpolated linearly within a step from its derivative.",
+        ),
+        (
+            "Outputs",
+            Causality::Output,
+            "Continuous, available at every communication point.",
+        ),
+        (
+            "Parameters",
+            Causality::Parameter,
+            "Fixed: set before fmi2ExitInitializationMode; values outside the range are refused.",
+        ),
+        (
+            "Calculated parameters",
+            Causality::CalculatedParameter,
+            "Computed at initialization.",
+        ),
+    ] {
+        variable_table(&mut out, VARIABLES, title, causality, intro);
+    }
+    let [start, stop, step] = DEFAULT_EXPERIMENT;
+    out.push_str(&format!(
+        "<h2>Default experiment</h2>\n<p>Start time {} s, stop time {} s, communication step \
+         {} s.</p>\n<h2>Log categories</h2>\n<ul>\n",
+        fmt_real(start),
+        fmt_real(stop),
+        fmt_real(step)
+    ));
+    for c in LOG_CATEGORIES {
+        out.push_str(&format!(
+            "<li><code>{}</code>: {}</li>\n",
+            esc(c),
+            esc(log_category_description(c).unwrap_or(""))
+        ));
+    }
+    out.push_str(&format!(
+        "</ul>\n<p class=\"small\">Generated from the interface definition; GUID {}.</p>\n\
+         </body>\n</html>\n",
+        esc(guid())
+    ));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::Start;
+    use std::collections::HashSet;
+
+    #[test]
+    fn names_and_value_references_are_unique() {
+        let names: HashSet<_> = VARIABLES.iter().map(|v| v.name).collect();
+        let vrs: HashSet<_> = VARIABLES.iter().map(|v| v.vr).collect();
+        assert_eq!(names.len(), VARIABLES.len());
+        assert_eq!(vrs.len(), VARIABLES.len());
+    }
+
+    #[test]
+    fn value_references_are_grouped_by_causality() {
+        for v in VARIABLES {
+            let range = match v.causality {
+                Causality::Input => 1..100,
+                Causality::Output => 100..200,
+                Causality::Parameter => 200..300,
+                Causality::CalculatedParameter => 300..400,
+                _ => panic!("{}: unexpected causality", v.name),
+            };
+            assert!(range.contains(&v.vr), "{} has vr {}", v.name, v.vr);
+        }
+    }
+
+    #[test]
+    fn starts_lie_within_ranges_and_units_are_defined() {
+        for v in VARIABLES {
+            if let Some(Start::Real(x)) = v.start {
+                assert!(v.min.is_none_or(|lo| x >= lo), "{}", v.name);
+                assert!(v.max.is_none_or(|hi| x <= hi), "{}", v.name);
+            }
+            let u = v
+                .unit
+                .expect("every Transducer variable is a Real with a unit");
+            assert!(UNITS.iter().any(|d| d.name == u), "{}: unit {u}", v.name);
+        }
+        for u in UNITS {
+            assert!(
+                VARIABLES.iter().any(|v| v.unit == Some(u.name)),
+                "{} unused",
+                u.name
+            );
+        }
+    }
+
+    #[test]
+    fn units_are_dimensionally_consistent() {
+        let dim = |n: &str| {
+            let u = UNITS.iter().find(|u| u.name == n).unwrap();
+            [u.kg, u.m, u.s, u.a]
+        };
+        let mul = |a: [i32; 4], b: [i32; 4]| [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]];
+        // V = Ohm A; Ohm F = s; H / Ohm = s; (C/m) (m/s) = A.
+        assert_eq!(dim("V"), mul(dim("Ohm"), dim("A")));
+        assert_eq!(mul(dim("Ohm"), dim("F")), [0, 0, 1, 0]);
+        assert_eq!(dim("H"), mul(dim("Ohm"), [0, 0, 1, 0]));
+        assert_eq!(mul(dim("C/m"), dim("m/s")), dim("A"));
+    }
+
+    #[test]
+    fn defaults_are_a_1_mhz_transducer() {
+        use std::f64::consts::PI;
+        let fs = 1.0 / (2.0 * PI * (defaults::L1 * defaults::C1).sqrt());
+        assert!((fs / 1e6 - 1.0).abs() < 1e-5, "{fs}");
+        let q = (defaults::L1 / defaults::C1).sqrt() / defaults::R1;
+        assert!((2.0..20.0).contains(&q), "{q}");
+    }
+
+    #[test]
+    fn xml_carries_guid_electrical_units_and_derivative_order() {
+        let xml = model_description_xml();
+        assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+        assert!(xml.contains("modelIdentifier=\"Transducer\""));
+        assert!(xml.contains("maxOutputDerivativeOrder=\"1\""));
+        assert!(xml.contains("<Unit name=\"V\">"));
+        assert!(xml.contains("<BaseUnit kg=\"1\" m=\"2\" s=\"-3\" A=\"-1\"/>"));
+        assert_ne!(guid(), crate::xml::guid());
+    }
+
+    #[test]
+    fn html_is_self_contained_and_lists_every_variable() {
+        let html = documentation_html();
+        for forbidden in ["<script", "<link", "http://", "https://", "src="] {
+            assert!(!html.contains(forbidden), "{forbidden}");
+        }
+        for v in VARIABLES {
+            assert!(
+                html.contains(&format!("<code>{}</code>", v.name)),
+                "{}",
+                v.name
+            );
+        }
+        assert!(html.contains(guid()));
+    }
+}

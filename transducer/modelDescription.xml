@@ -1,0 +1,113 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Transducer" guid="{bd1e9996-a05e-161c-3715-22e047c8e127}" description="A piezoelectric transmitter as a Butterworth-Van Dyke equivalent circuit (C0 in parallel with R1-L1-C1, force factor N) driven by a voltage source: the face displacement and velocity for a voltage input" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="Transducer" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="Ohm">
+      <BaseUnit kg="1" m="2" s="-3" A="-2"/>
+    </Unit>
+    <Unit name="F">
+      <BaseUnit kg="-1" m="-2" s="4" A="2"/>
+    </Unit>
+    <Unit name="H">
+      <BaseUnit kg="1" m="2" s="-2" A="-2"/>
+    </Unit>
+    <Unit name="C/m">
+      <BaseUnit m="-1" s="1" A="1"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Calls of the FMI functions and changes of the instance state"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal"/>
+    <Category name="logStatusPending" description="Messages with status fmi2Pending"/>
+    <Category name="logAll" description="All messages"/>
+    <Category name="logCircuit" description="The circuit at initialization: resonance frequencies, quality factor, time constants"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="2e-5" stepSize="1e-8"/>
+  <ModelVariables>
+    <ScalarVariable name="source.voltage" valueReference="1" description="Open-circuit voltage V [V] of the source driving the transducer; within a communication step it is interpolated linearly from its derivative (fmi2SetRealInputDerivatives, order 1), held constant without one." causality="input" variability="continuous">
+      <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="face.x" valueReference="100" description="Displacement x [m] of the radiating face, positive out of the transducer (into the specimen): x = q1 / N, q1 the charge on bvd.C1 and N bvd.forceFactor. Its derivative (order 1) is face.v." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="face.v" valueReference="101" description="Velocity v [m/s] of the radiating face, the derivative of face.x: v = i_m / N, i_m the motional current. Its derivative (order 1) is the face acceleration." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="source.current" valueReference="102" description="Current [A] delivered by the source into the transducer terminals (through C0 and the motional branch)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.voltage" valueReference="103" description="Voltage [V] across the transducer terminals (across bvd.C0); equal to source.voltage when source.resistance = 0." causality="output" variability="continuous" initial="calculated">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.motionalCurrent" valueReference="104" description="Current i_m [A] in the motional branch R1-L1-C1." causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="source.resistance" valueReference="200" description="Internal resistance Rs [Ohm] of the voltage source; 0 = an ideal source (the terminals follow source.voltage), 1e12 = practically open." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Ohm" min="0" max="1e12" start="50"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.C0" valueReference="210" description="Static (clamped) capacitance C0 [F] of the piezoelectric element, in parallel with the motional branch." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="F" min="1e-15" max="1" start="1.5e-9"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.R1" valueReference="211" description="Motional resistance R1 [Ohm]: mechanical losses and the acoustic load of the specimen and the backing, seen on the electrical side." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Ohm" min="1e-6" max="1e9" start="50"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.L1" valueReference="212" description="Motional inductance L1 [H]: the vibrating mass seen on the electrical side." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="H" min="1e-12" max="1e3" start="5.066e-5"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.C1" valueReference="213" description="Motional capacitance C1 [F]: the compliance of the element seen on the electrical side." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="F" min="1e-18" max="1" start="5e-10"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.forceFactor" valueReference="214" description="Electromechanical turns ratio (force factor) N [C/m = N/V]: the motional current is N times the face velocity, i_m = N v." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="C/m" min="1e-9" max="1e9" start="1.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.seriesResonance" valueReference="300" description="Series (motional) resonance frequency f_s = 1 / (2 pi sqrt(L1 C1)) [Hz]." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.parallelResonance" valueReference="301" description="Parallel (anti-) resonance frequency f_p = f_s sqrt(1 + C1 / C0) [Hz]." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <ScalarVariable name="bvd.qualityFactor" valueReference="302" description="Quality factor Q = sqrt(L1 / C1) / R1 [1] of the motional branch at f_s." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
