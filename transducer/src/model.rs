@@ -1,0 +1,447 @@
+//! The Transducer model behind the FMI variables of
+//! `model_description::transducer`.
+//!
+//! Parameters are checked against their ranges when set (fmi2Error, the
+//! message names the parameter and the range) and once more at
+//! fmi2ExitInitializationMode, which builds the [`Circuit`]. The circuit
+//! starts at rest.
+//!
+//! The input: within a step V = u + u' (t - t_c), u the value set with
+//! fmi2SetReal and u' the derivative set with fmi2SetRealInputDerivatives
+//! (0 until set). After the step `source.voltage` holds the value reached,
+//! u + u' h, and the derivative stays as it was until set again, so a
+//! master that sets neither continues the line.
+
+use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
+use model_description::transducer::{by_vr, guid, vr, LOG_CATEGORIES, MODEL_IDENTIFIER};
+use model_description::{Causality, Kind, Variable};
+
+use crate::bvd::{Circuit, Outputs, Params, State};
+
+const ERR: &str = "logStatusError";
+const CIRCUIT: &str = "logCircuit";
+
+/// A communication point may differ from the FMU's time by this fraction
+/// of the step size.
+pub const TIME_TOLERANCE: f64 = 1e-6;
+
+/// Everything a saved FMU state holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransducerState {
+    pub params: Params,
+    pub initialized: bool,
+    pub time: f64,
+    /// source.voltage [V] and its derivative [V/s].
+    pub input: f64,
+    pub input_derivative: f64,
+    pub z: State,
+}
+
+impl TransducerState {
+    fn start() -> Self {
+        TransducerState {
+            params: Params::default(),
+            initialized: false,
+            time: 0.0,
+            input: 0.0,
+            input_derivative: 0.0,
+            z: [0.0; 3],
+        }
+    }
+}
+
+/// One instance.
+pub struct Transducer {
+    s: TransducerState,
+    /// Built at fmi2ExitInitializationMode (and by fmi2SetFMUstate).
+    circuit: Option<Circuit>,
+}
+
+fn error(message: String) -> ModelError {
+    ModelError::error(ERR, message)
+}
+
+fn no_variable(kind: Kind, r: ValueRef) -> ModelError {
+    error(format!(
+        "unknown value reference {r} for a {kind:?} variable"
+    ))
+}
+
+impl Transducer {
+    fn variable(kind: Kind, r: ValueRef) -> Result<&'static Variable, ModelError> {
+        by_vr(kind, r).ok_or_else(|| no_variable(kind, r))
+    }
+
+    /// The value of `v` must be finite and within its [min, max].
+    fn check_range(v: &Variable, x: f64) -> Result<(), ModelError> {
+        let lo = v.min.unwrap_or(f64::NEG_INFINITY);
+        let hi = v.max.unwrap_or(f64::INFINITY);
+        if x.is_finite() && x >= lo && x <= hi {
+            return Ok(());
+        }
+        let unit = v.unit.unwrap_or("");
+        Err(error(if v.min.is_some() || v.max.is_some() {
+            format!(
+                "'{}' = {x} {unit} is out of range: allowed range [{lo:e}, {hi:e}] {unit}",
+                v.name
+            )
+        } else {
+            format!("'{}' = {x} {unit}: must be finite", v.name)
+        }))
+    }
+
+    fn param_slot(&mut self, r: ValueRef) -> Option<&mut f64> {
+        let p = &mut self.s.params;
+        Some(match r {
+            vr::SOURCE_RESISTANCE => &mut p.rs,
+            vr::BVD_C0 => &mut p.c0,
+            vr::BVD_R1 => &mut p.r1,
+            vr::BVD_L1 => &mut p.l1,
+            vr::BVD_C1 => &mut p.c1,
+            vr::BVD_FORCE_FACTOR => &mut p.n,
+            _ => return None,
+        })
+    }
+
+    fn param_values(p: &Params) -> [(ValueRef, f64); 6] {
+        [
+            (vr::SOURCE_RESISTANCE, p.rs),
+            (vr::BVD_C0, p.c0),
+            (vr::BVD_R1, p.r1),
+            (vr::BVD_L1, p.l1),
+            (vr::BVD_C1, p.c1),
+            (vr::BVD_FORCE_FACTOR, p.n),
+        ]
+    }
+
+    fn outputs(&self) -> Outputs {
+        let circuit;
+        let c = match &self.circuit {
+            Some(c) => c,
+            None => {
+                circuit = Circuit::new(self.s.params);
+                &circuit
+            }
+        };
+        c.outputs(&self.s.z, self.s.input, self.s.input_derivative)
+    }
+}
+
+impl Fmi2Model for Transducer {
+    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;
+    type State = TransducerState;
+
+    fn guid() -> &'static str {
+        guid()
+    }
+
+    fn instantiate(_info: &InstanceInfo, _log: &dyn Log) -> Result<Self, ModelError> {
+        Ok(Transducer {
+            s: TransducerState::start(),
+            circuit: None,
+        })
+    }
+
+    fn setup_experiment(
+        &mut self,
+        _tolerance: Option<f64>,
+        start_time: f64,
+        _stop_time: Option<f64>,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        self.s.time = start_time;
+        Ok(())
+    }
+
+    fn enter_initialization_mode(&mut self, _log: &dyn Log) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self, log: &dyn Log) -> Result<(), ModelError> {
+        for (r, x) in Self::param_values(&self.s.params) {
+            Self::check_range(Self::variable(Kind::Real, r)?, x)?;
+        }
+        let p = self.s.params;
+        if log.enabled(CIRCUIT) {
+            let tau = if p.rs > 0.0 {
+                format!("{:.4e} s", p.rs * p.c0)
+            } else {
+                "0 (ideal source)".to_string()
+            };
+            log.log(
+                Status::Ok,
+                CIRCUIT,
+                &format!(
+                    "f_s = {:.6e} Hz, f_p = {:.6e} Hz, Q = {:.4}, motional decay time 2 L1/R1 = {:.4e} s, Rs C0 = {tau}",
+                    p.series_resonance(),
+                    p.parallel_resonance(),
+                    p.quality_factor(),
+                    2.0 * p.l1 / p.r1
+                ),
+            );
+        }
+        self.circuit = Some(Circuit::new(p));
+        self.s.initialized = true;
+        Ok(())
+    }
+
+    fn do_step(
+        &mut self,
+        current_time: f64,
+        h: f64,
+        _no_set_fmu_state_prior: bool,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        if (current_time - self.s.time).abs() > TIME_TOLERANCE * h {
+            return Err(error(format!(
+                "fmi2DoStep: currentCommunicationPoint {current_time:e} s is not the FMU's time {:e} s",
+                self.s.time
+            )));
+        }
+        let Some(circuit) = self.circuit.as_mut() else {
+            return Err(error("fmi2DoStep before initialization".into()));
+        };
+        let (u, du) = (self.s.input, self.s.input_derivative);
+        circuit.step(&mut self.s.z, u, du, h);
+        self.s.input = u + du * h;
+        self.s.time = current_time + h;
+        Ok(())
+    }
+
+    fn terminate(&mut self, _log: &dyn Log) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    fn reset(&mut self, _log: &dyn Log) -> Result<(), ModelError> {
+        self.s = TransducerState::start();
+        self.circuit = None;
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.s.time
+    }
+
+    fn get_real(&self, r: ValueRef, _phase: Phase) -> Result<f64, ModelError> {
+        let p = &self.s.params;
+        Ok(match r {
+            vr::SOURCE_VOLTAGE => self.s.input,
+            vr::FACE_X => self.outputs().x,
+            vr::FACE_V => self.outputs().v,
+            vr::SOURCE_CURRENT => self.outputs().source_current,
+            vr::BVD_VOLTAGE => self.outputs().terminal_voltage,
+            vr::BVD_MOTIONAL_CURRENT => self.outputs().motional_current,
+            vr::BVD_SERIES_RESONANCE => p.series_resonance(),
+            vr::BVD_PARALLEL_RESONANCE => p.parallel_resonance(),
+            vr::BVD_QUALITY_FACTOR => p.quality_factor(),
+            _ => {
+                let p = Self::param_values(p);
+                match p.iter().find(|(v, _)| *v == r) {
+                    Some((_, x)) => *x,
+                    None => return Err(no_variable(Kind::Real, r)),
+                }
+            }
+        })
+    }
+
+    fn get_integer(&self, r: ValueRef, _phase: Phase) -> Result<i32, ModelError> {
+        Err(no_variable(Kind::Integer, r))
+    }
+
+    fn get_boolean(&self, r: ValueRef, _phase: Phase) -> Result<bool, ModelError> {
+        Err(no_variable(Kind::Boolean, r))
+    }
+
+    fn get_string(&self, r: ValueRef, _phase: Phase) -> Result<String, ModelError> {
+        Err(no_variable(Kind::String, r))
+    }
+
+    fn set_real(
+        &mut self,
+        r: ValueRef,
+        value: f64,
+        phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        let v = Self::variable(Kind::Real, r)?;
+        match v.causality {
+            Causality::Input => {
+                if phase == Phase::Terminated {
+                    return Err(error(format!(
+                        "'{}' cannot be set after fmi2Terminate",
+                        v.name
+                    )));
+                }
+                Self::check_range(v, value)?;
+                self.s.input = value;
+                Ok(())
+            }
+            Causality::Parameter => {
+                if !matches!(phase, Phase::Instantiated | Phase::InitializationMode) {
+                    return Err(error(format!(
+                        "'{}' is a fixed parameter: it can be set only before fmi2ExitInitializationMode (now {phase:?})",
+                        v.name
+                    )));
+                }
+                Self::check_range(v, value)?;
+                *self.param_slot(r).expect("every Real parameter has a slot") = value;
+                Ok(())
+            }
+            _ => Err(error(format!(
+                "'{}' is computed by the FMU and cannot be set",
+                v.name
+            ))),
+        }
+    }
+
+    fn set_integer(
+        &mut self,
+        r: ValueRef,
+        _value: i32,
+        _phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        Err(no_variable(Kind::Integer, r))
+    }
+
+    fn set_boolean(
+        &mut self,
+        r: ValueRef,
+        _value: bool,
+        _phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        Err(no_variable(Kind::Boolean, r))
+    }
+
+    fn set_string(
+        &mut self,
+        r: ValueRef,
+        _value: &str,
+        _phase: Phase,
+        _log: &dyn Log,
+    ) -> Result<(), ModelError> {
+        Err(no_variable(Kind::String, r))
+    }
+
+    fn set_real_input_derivative(
+        &mut self,
+        r: ValueRef,
+        order: i32,
+        value: f64,
+        phase: Phase,
+    ) -> Result<(), ModelError> {
+        if r != vr::SOURCE_VOLTAGE {
+            return Err(error(format!(
+                "fmi2SetRealInputDerivatives: value reference {r} is not an input (only source.voltage, vr {})",
+                vr::SOURCE_VOLTAGE
+            )));
+        }
+        if order != 1 {
+            return Err(error(format!(
+                "fmi2SetRealInputDerivatives: order {order} for 'source.voltage'; only order 1 is supported"
+            )));
+        }
+        if !value.is_finite() {
+            return Err(error(format!(
+                "fmi2SetRealInputDerivatives: the derivative of 'source.voltage' = {value}: must be finite"
+            )));
+        }
+        if phase == Phase::Terminated {
+            return Err(error(
+                "fmi2SetRealInputDerivatives after fmi2Terminate".into(),
+            ));
+        }
+        self.s.input_derivative = value;
+        Ok(())
+    }
+
+    fn get_real_output_derivative(&self, r: ValueRef, order: i32) -> Result<f64, ModelError> {
+        if order != 1 {
+            return Err(error(format!(
+                "fmi2GetRealOutputDerivatives: order {order} (vr {r}); only order 1 is provided (maxOutputDerivativeOrder = 1)"
+            )));
+        }
+        let o = self.outputs();
+        match r {
+            vr::FACE_X => Ok(o.v),
+            vr::FACE_V => Ok(o.a),
+            _ => Err(error(format!(
+                "fmi2GetRealOutputDerivatives: value reference {r}: derivatives are provided for face.x (vr {}) and face.v (vr {})",
+                vr::FACE_X,
+                vr::FACE_V
+            ))),
+        }
+    }
+
+    fn get_state(&self) -> TransducerState {
+        self.s.clone()
+    }
+
+    fn set_state(&mut self, state: &TransducerState) -> Result<(), ModelError> {
+        self.s = state.clone();
+        self.circuit = state.initialized.then(|| Circuit::new(state.params));
+        Ok(())
+    }
+
+    fn serialize_state(s: &TransducerState) -> Vec<u8> {
+        let p = &s.params;
+        let mut out = Vec::with_capacity(SERIAL_LEN);
+        for x in [
+            p.rs,
+            p.c0,
+            p.r1,
+            p.l1,
+            p.c1,
+            p.n,
+            s.time,
+            s.input,
+            s.input_derivative,
+            s.z[0],
+            s.z[1],
+            s.z[2],
+        ] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.push(u8::from(s.initialized));
+        out
+    }
+
+    fn deserialize_state(b: &[u8]) -> Result<TransducerState, ModelError> {
+        if b.len() != SERIAL_LEN {
+            return Err(error(format!(
+                "bad Transducer state: {} bytes, expected {SERIAL_LEN}",
+                b.len()
+            )));
+        }
+        let f = |i: usize| f64::from_le_bytes(b[i * 8..i * 8 + 8].try_into().expect("8 bytes"));
+        let initialized = match b[SERIAL_LEN - 1] {
+            0 => false,
+            1 => true,
+            x => return Err(error(format!("bad Transducer state: flag {x}"))),
+        };
+        let s = TransducerState {
+            params: Params {
+                rs: f(0),
+                c0: f(1),
+                r1: f(2),
+                l1: f(3),
+                c1: f(4),
+                n: f(5),
+            },
+            initialized,
+            time: f(6),
+            input: f(7),
+            input_derivative: f(8),
+            z: [f(9), f(10), f(11)],
+        };
+        for (r, x) in Self::param_values(&s.params) {
+            Self::check_range(Self::variable(Kind::Real, r)?, x)?;
+        }
+        Ok(s)
+    }
+}
+
+/// Twelve f64 and the initialized flag.
+const SERIAL_LEN: usize = 12 * 8 + 1;
