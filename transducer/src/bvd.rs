@@ -88,27 +88,43 @@ impl Complex {
     pub fn arg(self) -> f64 {
         self.im.atan2(self.re)
     }
-    pub fn add(self, o: Complex) -> Complex {
+    pub fn inv(self) -> Complex {
+        Complex::new(1.0, 0.0) / self
+    }
+}
+
+impl std::ops::Add for Complex {
+    type Output = Complex;
+    fn add(self, o: Complex) -> Complex {
         Complex::new(self.re + o.re, self.im + o.im)
     }
-    pub fn sub(self, o: Complex) -> Complex {
+}
+
+impl std::ops::Sub for Complex {
+    type Output = Complex;
+    fn sub(self, o: Complex) -> Complex {
         Complex::new(self.re - o.re, self.im - o.im)
     }
-    pub fn mul(self, o: Complex) -> Complex {
+}
+
+impl std::ops::Mul for Complex {
+    type Output = Complex;
+    fn mul(self, o: Complex) -> Complex {
         Complex::new(
             self.re * o.re - self.im * o.im,
             self.re * o.im + self.im * o.re,
         )
     }
-    pub fn div(self, o: Complex) -> Complex {
+}
+
+impl std::ops::Div for Complex {
+    type Output = Complex;
+    fn div(self, o: Complex) -> Complex {
         let d = o.re * o.re + o.im * o.im;
         Complex::new(
             (self.re * o.re + self.im * o.im) / d,
             (self.im * o.re - self.re * o.im) / d,
         )
-    }
-    pub fn inv(self) -> Complex {
-        Complex::new(1.0, 0.0).div(self)
     }
 }
 
@@ -138,7 +154,7 @@ impl Params {
     /// [Ohm] (without the source resistance).
     pub fn impedance(&self, w: f64) -> Complex {
         let y0 = Complex::new(0.0, w * self.c0);
-        y0.add(self.motional_impedance(w).inv()).inv()
+        (y0 + self.motional_impedance(w).inv()).inv()
     }
 }
 

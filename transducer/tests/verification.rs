@@ -54,11 +54,11 @@ fn steady_state(
     let i_p = phasor(&cur, &ts, w);
     let x_p = phasor(&x, &ts, w);
     let v_p = phasor(&vin, &ts, w);
-    (vt_p.div(i_p), x_p.div(v_p))
+    (vt_p / i_p, x_p / v_p)
 }
 
 fn rel_err(a: Complex, b: Complex) -> f64 {
-    a.sub(b).abs() / b.abs()
+    (a - b).abs() / b.abs()
 }
 
 /// Goal: the simulated terminal impedance is the analytic
@@ -83,9 +83,7 @@ fn impedance_matches_the_analytic_bvd_impedance() {
         let (z, tx) = steady_state(p, f, 400, 100, 20);
         let za = p.impedance(w);
         let zm = p.motional_impedance(w);
-        let txa = za
-            .div(za.add(Complex::new(p.rs, 0.0)))
-            .div(zm.mul(Complex::new(0.0, w * p.n)));
+        let txa = za / (za + Complex::new(p.rs, 0.0)) / (zm * Complex::new(0.0, w * p.n));
         let (ez, ex) = (rel_err(z, za), rel_err(tx, txa));
         println!(
             "f = {:.6} MHz: |Z| = {:8.3} Ohm (analytic {:8.3}), phase {:7.2} deg ({:7.2}), rel. err {ez:.2e}; |x/V| = {:.4e} m/V, rel. err {ex:.2e}",
