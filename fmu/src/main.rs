@@ -1,7 +1,7 @@
 //! `fmu`: build, run and document MpsCrack.fmu.
 //!
 //! ```text
-//! cargo run --release -p fmu -- build [--out PATH]
+//! cargo run --release -p fmu -- build [--model all|mpscrack|transducer] [--out PATH]
 //! cargo run --release -p fmu -- run [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] --out DIR
 //! cargo run --release -p fmu -- paper --out DIR [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H]
 //! cargo run -p fmu -- header [--check]
@@ -22,14 +22,19 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Compile the FMU library (cargo build --release -p mpscrack --lib) and
-    /// zip MpsCrack.fmu.
+    /// Compile the FMU libraries (cargo build --release -p mpscrack --lib,
+    /// -p transducer --lib) and zip MpsCrack.fmu and Transducer.fmu.
     Build {
-        /// The archive to write [default: <target dir>/fmu/MpsCrack.fmu].
+        /// Which FMU: both (all), or one of them.
+        #[arg(long, value_enum, default_value_t = ModelArg::All)]
+        model: ModelArg,
+        /// The archive to write [default: <target dir>/fmu/<model>.fmu];
+        /// only with a single --model.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Package this already built libmpscrack.so instead of running
-        /// cargo build.
+        /// Package this already built library (libmpscrack.so,
+        /// libtransducer.so) instead of running cargo build; only with a
+        /// single --model.
         #[arg(long, value_name = "SO")]
         lib: Option<PathBuf>,
     },
@@ -70,6 +75,13 @@ enum Command {
     },
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ModelArg {
+    All,
+    Mpscrack,
+    Transducer,
+}
+
 #[derive(Args)]
 struct ExpArgs {
     /// The FMU [default: <target dir>/fmu/MpsCrack.fmu].
@@ -101,14 +113,27 @@ impl ExpArgs {
     }
 }
 
+fn build(model: ModelArg, out: Option<PathBuf>, lib: Option<PathBuf>) -> anyhow::Result<()> {
+    use fmu::package::{build_model, Model};
+    let models: &[Model] = match model {
+        ModelArg::All => &Model::ALL,
+        ModelArg::Mpscrack => &[Model::MpsCrack],
+        ModelArg::Transducer => &[Model::Transducer],
+    };
+    if models.len() > 1 && (out.is_some() || lib.is_some()) {
+        anyhow::bail!("--out and --lib need a single --model (mpscrack or transducer)");
+    }
+    for &m in models {
+        let path = out.clone().unwrap_or_else(|| m.default_path());
+        build_model(m, &path, lib.as_deref())?;
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Build { out, lib } => fmu::package::build(
-            &out.unwrap_or_else(fmu::package::default_fmu_path),
-            lib.as_deref(),
-        )
-        .map(|_| true),
+        Command::Build { model, out, lib } => build(model, out, lib).map(|_| true),
         Command::Run { exp, out } => {
             let (path, exp) = exp.split();
             fmu::runner::run(&path, &exp, &out).map(|_| true)

@@ -1,4 +1,5 @@
-//! `fmu build`: compile the FMU library and zip MpsCrack.fmu.
+//! `fmu build`: compile the FMU libraries and zip MpsCrack.fmu and
+//! Transducer.fmu.
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -28,7 +29,56 @@ pub fn target_dir() -> PathBuf {
 
 /// Where `build` writes the FMU and `run`/`paper` look for it by default.
 pub fn default_fmu_path() -> PathBuf {
-    target_dir().join("fmu").join("MpsCrack.fmu")
+    Model::MpsCrack.default_path()
+}
+
+/// The FMUs of the workspace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Model {
+    /// MpsCrack.fmu, from the root crate `mpscrack`.
+    MpsCrack,
+    /// Transducer.fmu, from the crate `transducer`.
+    Transducer,
+}
+
+impl Model {
+    pub const ALL: [Model; 2] = [Model::MpsCrack, Model::Transducer];
+
+    /// The cargo package (and library target) of the model.
+    pub fn package(self) -> &'static str {
+        match self {
+            Model::MpsCrack => "mpscrack",
+            Model::Transducer => "transducer",
+        }
+    }
+    /// The modelIdentifier: the name of binaries/<platform>/<id>.so.
+    pub fn identifier(self) -> &'static str {
+        match self {
+            Model::MpsCrack => model_description::MODEL_IDENTIFIER,
+            Model::Transducer => model_description::transducer::MODEL_IDENTIFIER,
+        }
+    }
+    /// modelDescription.xml, generated from the interface definition the
+    /// library was compiled against, so its GUID is the library's.
+    pub fn model_description_xml(self) -> String {
+        match self {
+            Model::MpsCrack => model_description::model_description_xml(),
+            Model::Transducer => model_description::transducer::model_description_xml(),
+        }
+    }
+    /// documentation/index.html.
+    pub fn documentation_html(self) -> String {
+        match self {
+            Model::MpsCrack => model_description::documentation_html(),
+            Model::Transducer => model_description::transducer::documentation_html(),
+        }
+    }
+    /// <target dir>/fmu/<id>.fmu.
+    pub fn default_path(self) -> PathBuf {
+        target_dir()
+            .join("fmu")
+            .join(format!("{}.fmu", self.identifier()))
+    }
 }
 
 /// The cargo that runs this tool (CARGO, set by `cargo run`), else `cargo`.
@@ -50,9 +100,16 @@ pub fn library_target_dir() -> PathBuf {
 /// returns the path of the built shared library, read from cargo's JSON
 /// artifact messages.
 pub fn cargo_build_library() -> Result<PathBuf> {
+    cargo_build_model_library(Model::MpsCrack)
+}
+
+/// `cargo build --release -p <package> --lib` for `model` into
+/// [`library_target_dir`]; returns the path of the built shared library.
+pub fn cargo_build_model_library(model: Model) -> Result<PathBuf> {
+    let package = model.package();
     let manifest = workspace_root().join("Cargo.toml");
     let mut cmd = Command::new(cargo());
-    cmd.args(["build", "--release", "-p", "mpscrack", "--lib"])
+    cmd.args(["build", "--release", "-p", package, "--lib"])
         .arg("--manifest-path")
         .arg(&manifest)
         .arg("--target-dir")
@@ -61,7 +118,7 @@ pub fn cargo_build_library() -> Result<PathBuf> {
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit());
     eprintln!(
-        "running {} build --release -p mpscrack --lib (target directory {})",
+        "running {} build --release -p {package} --lib (target directory {})",
         cargo().display(),
         library_target_dir().display()
     );
@@ -75,7 +132,7 @@ pub fn cargo_build_library() -> Result<PathBuf> {
         let Ok(msg) = serde_json::from_str::<serde_json::Value>(&line) else {
             continue;
         };
-        if msg["reason"] != "compiler-artifact" || msg["target"]["name"] != "mpscrack" {
+        if msg["reason"] != "compiler-artifact" || msg["target"]["name"] != package {
             continue;
         }
         let is_cdylib = msg["target"]["kind"]
@@ -101,12 +158,14 @@ pub fn cargo_build_library() -> Result<PathBuf> {
         Some(l) => Ok(l),
         None => {
             // Not reported (should not happen): the conventional place.
-            let l = library_target_dir().join("release").join("libmpscrack.so");
+            let l = library_target_dir()
+                .join("release")
+                .join(format!("lib{package}.so"));
             if l.is_file() {
                 Ok(l)
             } else {
                 bail!(
-                    "cargo reported no libmpscrack.so and {} does not exist",
+                    "cargo reported no lib{package}.so and {} does not exist",
                     l.display()
                 )
             }
@@ -185,6 +244,11 @@ pub fn check_exports(lib: &Path) -> Result<ExportCheck> {
 /// deflated and carry the zip format's fixed 1980-01-01 timestamp, so the
 /// archive depends only on its contents.
 pub fn write_fmu(out: &Path, lib: &Path) -> Result<()> {
+    write_model_fmu(Model::MpsCrack, out, lib)
+}
+
+/// [`write_fmu`] for `model`.
+pub fn write_model_fmu(model: Model, out: &Path, lib: &Path) -> Result<()> {
     let so = std::fs::read(lib).with_context(|| format!("reading {}", lib.display()))?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -196,15 +260,12 @@ pub fn write_fmu(out: &Path, lib: &Path) -> Result<()> {
     let opts = SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
-    let xml = model_description::model_description_xml();
-    let html = model_description::documentation_html();
+    let xml = model.model_description_xml();
+    let html = model.documentation_html();
     let entries: [(String, &[u8], u32); 3] = [
         ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
         (
-            format!(
-                "binaries/{PLATFORM}/{}.so",
-                model_description::MODEL_IDENTIFIER
-            ),
+            format!("binaries/{PLATFORM}/{}.so", model.identifier()),
             &so,
             0o755,
         ),
@@ -226,12 +287,17 @@ pub fn write_fmu(out: &Path, lib: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `fmu build`: compile (unless `prebuilt` names the library to package),
-/// check the exports, zip, and load the result once.
+/// `fmu build` of MpsCrack.fmu: compile (unless `prebuilt` names the
+/// library to package), check the exports, zip, and load the result once.
 pub fn build(out: &Path, prebuilt: Option<&Path>) -> Result<()> {
+    build_model(Model::MpsCrack, out, prebuilt)
+}
+
+/// [`build`] for `model`.
+pub fn build_model(model: Model, out: &Path, prebuilt: Option<&Path>) -> Result<()> {
     let lib = match prebuilt {
         Some(l) => l.to_path_buf(),
-        None => cargo_build_library()?,
+        None => cargo_build_model_library(model)?,
     };
     match check_exports(&lib)? {
         ExportCheck::Exact { others } => {
@@ -248,7 +314,7 @@ pub fn build(out: &Path, prebuilt: Option<&Path>) -> Result<()> {
             eprintln!("note: export check skipped: {why}")
         }
     }
-    write_fmu(out, &lib)?;
+    write_model_fmu(model, out, &lib)?;
     // What an importer does first: unzip, parse, load, resolve.
     let fmu = importer::Fmu::open(out).with_context(|| format!("loading {}", out.display()))?;
     if fmu.version() != "2.0" || fmu.types_platform() != "default" {
