@@ -1,0 +1,87 @@
+"""Transducer.fmu into MpsCrack.fmu (direct drive) through the example
+master examples/python/couple.py, and Transducer.fmu on its own.
+
+The FMUs are the ones `cargo run --release -p fmu -- build` writes
+(target/fmu/, or the paths in TRANSDUCER_FMU and MPSCRACK_FMU).
+"""
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "examples" / "python"))
+import couple  # noqa: E402
+
+TRANSDUCER = Path(os.environ.get("TRANSDUCER_FMU", ROOT / "target" / "fmu" / "Transducer.fmu"))
+MPSCRACK = Path(os.environ.get("MPSCRACK_FMU", ROOT / "target" / "fmu" / "MpsCrack.fmu"))
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    for f in (TRANSDUCER, MPSCRACK):
+        if not f.exists():
+            pytest.fail(f"{f} is missing: run `cargo run --release -p fmu -- build` first")
+    return str(TRANSDUCER), str(MPSCRACK)
+
+
+def test_transducer_validates(fmus):
+    assert validate_fmu(fmus[0]) == []
+
+
+def test_transducer_resonance_through_simulate_fmu(fmus):
+    """The calculated parameters through fmpy: f_s = 1 MHz and f_p =
+    f_s sqrt(1 + C1/C0) for the defaults and for changed C0."""
+    r = simulate_fmu(fmus[0], fmi_type="CoSimulation", stop_time=1e-7,
+                     start_values={"bvd.C0": 1e-9},
+                     output=["bvd.seriesResonance", "bvd.parallelResonance"])
+    fs, fp = r["bvd.seriesResonance"][-1], r["bvd.parallelResonance"][-1]
+    assert abs(fs / 1e6 - 1) < 1e-5
+    assert abs(fp / (fs * np.sqrt(1 + 0.5e-9 / 1e-9)) - 1) < 1e-12
+
+
+def test_coupled_run_shows_the_harmonics(fmus):
+    """Goal: the crack's harmonics survive the transducer in the loop.
+
+    Setup: couple.py's master, a 5-cycle 10 V burst at 1 MHz into the
+    default transducer, its face displacement into MpsCrack's direct drive
+    with the face velocity as input derivative, every 10 ns; the small
+    scene (l0 = 0.25 mm, 20 x 30 mm, probe 2 5 mm below the crack) to
+    16 us, with and without the crack. Reference: the run without the
+    crack. Tolerance: the crack lifts the levels at exactly 2 f0 and 3 f0
+    (re f0) of probe2.u3 by more than 10 dB (measured 16 and 24 dB).
+    Also: the top face follows -face.x; with the derivative the drive's
+    linear extrapolation misses by (w h)^2 / 2 = 2e-3 of the peak, without
+    it by w h = 6e-2: 1e-2 tells them apart.
+    """
+    td = couple.Slave(fmus[0], "transducer")
+    mp = couple.Slave(fmus[1], "mpscrack")
+    levels, peaks = {}, {}
+    for crack in (True, False):
+        t, rec = couple.run_coupled(td, mp, {**couple.SMALL_SCENE, "crack.enabled": crack},
+                                    couple.SMALL_STOP_TIME, outputs=("probe2.u3", "drive.u3"))
+        x = rec["probe2.u3"]
+        assert np.all(np.isfinite(x)) and np.max(np.abs(x)) > 1e-9
+        levels[crack] = couple.harmonics(t, x)
+        peak = np.max(np.abs(rec["face.x"]))
+        peaks[crack] = peak
+        miss = np.max(np.abs(rec["drive.u3"][1:] + rec["face.x"][1:]))
+        assert miss < 1e-2 * peak, (miss, peak)
+    td.close()
+    mp.close()
+    print("2f0, 3f0 re f0 with / without crack [dB]:", levels)
+    assert 5e-9 < peaks[True] < 20e-9, peaks
+    assert levels[True][0] - levels[False][0] > 10
+    assert levels[True][1] - levels[False][1] > 10
+
+
+def test_example_writes_its_figures(fmus, tmp_path):
+    assert couple.main(["--transducer", fmus[0], "--mpscrack", fmus[1], "--out", str(tmp_path),
+                        "--stop-time", "8e-6"]) == 0
+    for f in ("waveform.png", "spectrum.png", "couple.csv"):
+        assert (tmp_path / f).stat().st_size > 1000, f
