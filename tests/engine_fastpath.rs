@@ -139,3 +139,103 @@ fn the_computed_stability_limit_separates_stable_from_unstable() {
         other => panic!("expected a blow-up, got {other:?}"),
     }
 }
+
+/// Run the test scene `steps` steps with `setup` applied to the new
+/// simulation; the final displacements, velocities and outputs.
+fn final_state(
+    form: GeometricForm,
+    threads: u32,
+    steps: usize,
+    setup: impl Fn(&mut Simulation),
+) -> (
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    mpscrack::engine::Outputs,
+) {
+    let mut s = scene(threads);
+    s.solver.geometry = form;
+    let mut sim = Simulation::new(&s, 0.0).unwrap();
+    setup(&mut sim);
+    for _ in 0..steps {
+        sim.step();
+    }
+    let (u1, u3) = sim.displacements();
+    let (v1, v3) = sim.velocities();
+    (
+        u1.to_vec(),
+        u3.to_vec(),
+        v1.to_vec(),
+        v3.to_vec(),
+        sim.outputs(),
+    )
+}
+
+fn bits(f: &[f64]) -> Vec<u64> {
+    f.iter().map(|x| x.to_bits()).collect()
+}
+
+fn same_bits(
+    a: &(
+        Vec<f64>,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<f64>,
+        mpscrack::engine::Outputs,
+    ),
+    b: &(
+        Vec<f64>,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<f64>,
+        mpscrack::engine::Outputs,
+    ),
+) -> bool {
+    bits(&a.0) == bits(&b.0)
+        && bits(&a.1) == bits(&b.1)
+        && bits(&a.2) == bits(&b.2)
+        && bits(&a.3) == bits(&b.3)
+        && a.4 == b.4
+}
+
+/// Goal: the fused sweep (pass 1 two rows ahead of pass 2 in a ring of
+/// rows, the irregular particles with their row) computes exactly what the
+/// separate passes compute.
+/// Setup: the scene above (faces, crack, contact that engages), 600 steps
+/// each way, one and two threads, both geometric forms.
+/// Reference: the separate passes (`set_fused(false)`). Tolerance:
+/// bit-identical displacements, velocities and outputs.
+#[test]
+fn fused_sweep_is_bit_identical_to_the_separate_passes() {
+    for form in [GeometricForm::Linearised, GeometricForm::Current] {
+        let sep = final_state(form, 1, 600, |s| assert!(!s.set_fused(false)));
+        for threads in [1, 2] {
+            let fused = final_state(form, threads, 600, |s| assert!(s.set_fused(true)));
+            assert!(same_bits(&sep, &fused), "{form:?}, {threads} threads");
+        }
+    }
+}
+
+/// Goal: the AVX2 / AVX-512 code of the runtime dispatch gives the same
+/// results as the portable baseline (no fused multiply-adds, the same
+/// operations in the same order).
+/// Setup: the scene above, 300 steps at each level the processor has.
+/// Reference: the baseline level. Tolerance: bit-identical.
+#[test]
+fn every_simd_level_gives_the_same_bits() {
+    use mpscrack::simd::{detected, set_max_level, Level};
+    for form in [GeometricForm::Linearised, GeometricForm::Current] {
+        set_max_level(Level::Baseline);
+        let base = final_state(form, 2, 300, |_| {});
+        for level in [Level::Avx2, Level::Avx512] {
+            if level > detected() {
+                continue;
+            }
+            set_max_level(level);
+            let other = final_state(form, 2, 300, |_| {});
+            assert!(same_bits(&base, &other), "{form:?} at {level:?}");
+        }
+        set_max_level(Level::Avx512);
+    }
+}

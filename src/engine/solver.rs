@@ -37,12 +37,15 @@ use super::operators::{Mps, Neighbours, PairCoefficients};
 use super::scene::{DriveMode, FieldError, Formulation, GeometricForm, Scene, SceneError};
 use super::stencil::{
     accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
-    Stencil,
+    SRows, Stencil,
 };
 use std::fmt;
 use std::sync::Arc;
 
 mod exact_step;
+mod fused;
+
+use fused::BandScratch;
 
 /// Steps between two checks for a numerical blow-up.
 const BLOWUP_CHECK_INTERVAL: u64 = 32;
@@ -388,6 +391,37 @@ where
     );
 }
 
+/// As [`par_bands`], each band also getting its own element of `scratch`
+/// (one per band).
+fn par_bands_with<const K: usize, S: Send, F>(
+    bands: &[usize],
+    base: usize,
+    arrays: [&mut [f64]; K],
+    scratch: &mut [S],
+    f: &F,
+) where
+    F: Fn(usize, usize, [&mut [f64]; K], &mut S) + Sync,
+{
+    if bands.len() <= 2 {
+        f(bands[0], bands[bands.len() - 1], arrays, &mut scratch[0]);
+        return;
+    }
+    let mid = bands.len() / 2;
+    let cut = bands[mid] - base;
+    let mut left: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
+    let mut right: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
+    for (k, a) in arrays.into_iter().enumerate() {
+        let (l, r) = a.split_at_mut(cut);
+        left[k] = l;
+        right[k] = r;
+    }
+    let (sl, sr) = scratch.split_at_mut(mid);
+    rayon::join(
+        || par_bands_with(&bands[..=mid], base, left, sl, f),
+        || par_bands_with(&bands[mid..], bands[mid], right, sr, f),
+    );
+}
+
 /// How the drive is given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum DriveState {
@@ -432,6 +466,10 @@ pub struct Simulation {
     pool: Option<Arc<Workers>>,
     /// Particle index boundaries of the threads' row bands.
     bands: Vec<usize>,
+    /// Per-band scratch of the fused sweep.
+    scratch: Vec<BandScratch>,
+    /// Use the fused sweep (passes 1 and 2 in one pass over the rows).
+    fused: bool,
     /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
     prev: Outputs,
     cur: Outputs,
@@ -581,7 +619,15 @@ impl Simulation {
         } else {
             &op.irregular
         };
-        let ell = Irregular::new(slotted, &op.nb, &op.r0, &op.coef, l0);
+        let ell = Irregular::new(
+            slotted, &op.nb, &op.r0, &op.coef, l0, lattice.nx, lattice.nz,
+        );
+        let scratch = (0..bands.len() - 1)
+            .map(|_| BandScratch::new(lattice.nx, &ell))
+            .collect();
+        // The fused sweep keeps pass-1 rows in a ring, so a row's
+        // neighbours must be the rows next to it (no wrap along x3).
+        let fused = !lattice.periodic[1];
         let mut faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
         let contact_gain = if faces.is_some() {
@@ -668,6 +714,8 @@ impl Simulation {
             ell,
             pool,
             bands,
+            scratch,
+            fused,
             prev: Outputs::default(),
             cur: Outputs::default(),
             warnings,
@@ -827,11 +875,22 @@ impl Simulation {
     pub fn step(&mut self) {
         if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
             self.step_exact();
+        } else if self.op.stencil.is_some() && self.fused {
+            self.step_fused();
         } else if self.op.stencil.is_some() {
             self.step_stencil();
         } else {
             self.step_reference();
         }
+    }
+
+    /// Choose the fused sweep (the default where the lattice allows it)
+    /// or the separate passes (for the tests that compare the two);
+    /// returns whether the fused sweep is used.
+    #[doc(hidden)]
+    pub fn set_fused(&mut self, on: bool) -> bool {
+        self.fused = on && !self.lattice.periodic[1];
+        self.fused
     }
 
     /// One time step by the plain interaction lists of every particle: the
@@ -859,7 +918,7 @@ impl Simulation {
     /// bands over the worker threads. Every particle's arithmetic is the
     /// same whatever the band layout, so results do not depend on the
     /// thread count.
-    fn step_stencil(&mut self) {
+    pub(super) fn step_stencil(&mut self) {
         let op = &self.op;
         let re = op.mps.re;
         let st = op.stencil.as_ref().expect("stencil path");
@@ -896,6 +955,7 @@ impl Simulation {
         // Pass 2, eq. (2)-(3); the regular runs also update, eq. (7)-(8).
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
         let dt = self.dt;
+        let nx = self.lattice.nx;
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             for r in runs_in(&op.runs, b0, b1) {
                 let (lo, hi) = (r.start - b0, r.end - b0);
@@ -905,8 +965,8 @@ impl Simulation {
                         re,
                         &op.m,
                         dt,
-                        s1,
-                        s3,
+                        SRows::full(s1, nx),
+                        SRows::full(s3, nx),
                         u1,
                         u3,
                         r.start,
@@ -922,8 +982,8 @@ impl Simulation {
                         st,
                         &op.m,
                         dt,
-                        s1,
-                        s3,
+                        SRows::full(s1, nx),
+                        SRows::full(s3, nx),
                         u1,
                         u3,
                         r.start,
@@ -948,7 +1008,7 @@ impl Simulation {
             None => pass2(0, u1.len(), arrays),
         }
         self.ell
-            .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3);
+            .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3, nx);
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for the particles off the regular runs.
         self.add_contact(false);
@@ -1278,6 +1338,7 @@ impl Simulation {
     /// pass 2 runs with v = 0 and dt = 1, so its velocity output is a.
     fn apply_linearised_fast(&mut self, x1: &[f64], x3: &[f64]) {
         let op = &self.op;
+        let nx = self.lattice.nx;
         let st = op.stencil.as_ref().expect("stencil");
         for r in op.runs.iter().filter(|r| r.regular) {
             let (a, b) = (r.start, r.end);
@@ -1293,8 +1354,8 @@ impl Simulation {
                 st,
                 &op.m,
                 1.0,
-                &self.s1,
-                &self.s3,
+                SRows::full(&self.s1, nx),
+                SRows::full(&self.s3, nx),
                 x1,
                 x3,
                 a,
@@ -1313,6 +1374,7 @@ impl Simulation {
             &self.s3,
             &mut self.a1,
             &mut self.a3,
+            nx,
         );
     }
 

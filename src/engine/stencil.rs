@@ -90,11 +90,65 @@ fn shifted(f: &[f64], a: usize, n: usize, off: isize) -> &[f64] {
     &f[lo..lo + n]
 }
 
+/// Rows of the ring buffer of the fused sweep (pass-1 rows kept in cache).
+pub const RING: usize = 5;
+
+/// Where pass 2 reads a pass-1 field: the full array, or the ring of the
+/// fused sweep (row q of the lattice in ring row q mod [`RING`]).
+#[derive(Debug, Clone, Copy)]
+pub struct SRows<'a> {
+    pub data: &'a [f64],
+    pub nx: usize,
+    pub ring: bool,
+}
+
+impl<'a> SRows<'a> {
+    /// The whole field.
+    pub fn full(data: &'a [f64], nx: usize) -> Self {
+        SRows {
+            data,
+            nx,
+            ring: false,
+        }
+    }
+    /// A ring of [`RING`] rows.
+    pub fn ring(data: &'a [f64], nx: usize) -> Self {
+        SRows {
+            data,
+            nx,
+            ring: true,
+        }
+    }
+    /// The `n` values from particle `a` shifted by `dz` rows and `dx`
+    /// columns (a run's neighbours, all inside the lattice).
+    #[inline(always)]
+    pub fn shifted(&self, a: usize, n: usize, dz: isize, dx: isize) -> &'a [f64] {
+        let nx = self.nx as isize;
+        if self.ring {
+            let row = (a / self.nx) as isize + dz;
+            let col = (a % self.nx) as isize + dx;
+            let lo = (row.rem_euclid(RING as isize) * nx + col) as usize;
+            &self.data[lo..lo + n]
+        } else {
+            shifted(self.data, a, n, dz * nx + dx)
+        }
+    }
+    /// The value at particle j (ring position `at` of j in the ring).
+    #[inline(always)]
+    pub fn get(&self, j: usize, at: usize) -> f64 {
+        if self.ring {
+            self.data[at]
+        } else {
+            self.data[j]
+        }
+    }
+}
+
 /// Pass 1 over the regular run of particles [a, b): the strains by eq. (1)
 /// and the divergence arguments s1 = (C11 - 2 C55) e11 + C13 e33,
 /// s3 = C13 e11 + (C33 - 2 C55) e33 (per rho), written to `s1`, `s3`
 /// (slices of the run's length).
-#[inline(never)]
+#[inline(always)]
 pub fn strain_run(
     st: &Stencil,
     m: &Moduli,
@@ -136,16 +190,34 @@ pub fn strain_run(
     }
 }
 
+/// The stencil's Laplacian (without the factor 2 C55 / rho) of f over the
+/// run [a, a + out.len()) into `out`.
+#[inline(always)]
+fn laplacian_run(st: &Stencil, f: &[f64], a: usize, out: &mut [f64]) {
+    let n = out.len();
+    let nx = st.nx as isize;
+    let sl = |off| shifted(f, a, n, off);
+    let (c, e1, w1, n1, s1_) = (sl(0), sl(1), sl(-1), sl(nx), sl(-nx));
+    let (ne, nw, se, sw) = (sl(nx + 1), sl(nx - 1), sl(1 - nx), sl(-1 - nx));
+    let (e2, w2, n2, s2) = (sl(2), sl(-2), sl(2 * nx), sl(-2 * nx));
+    for k in 0..n {
+        let c4 = 4.0 * c[k];
+        out[k] = st.l1 * (((e1[k] + w1[k]) + (n1[k] + s1_[k])) - c4)
+            + st.ld * (((ne[k] + nw[k]) + (se[k] + sw[k])) - c4)
+            + st.l2 * (((e2[k] + w2[k]) + (n2[k] + s2[k])) - c4);
+    }
+}
+
 /// Pass 2 and the update over the regular run [a, b): the acceleration by
 /// eq. (2)-(3), then eq. (7) v += dt a and eq. (8) u_next = u + dt v.
 #[allow(clippy::too_many_arguments)]
-#[inline(never)]
+#[inline(always)]
 pub fn accelerate_run(
     st: &Stencil,
     m: &Moduli,
     dt: f64,
-    s1: &[f64],
-    s3: &[f64],
+    s1: SRows,
+    s3: SRows,
     u1: &[f64],
     u3: &[f64],
     a: usize,
@@ -156,41 +228,17 @@ pub fn accelerate_run(
 ) {
     let n = v1.len();
     let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
-    let nx = st.nx as isize;
-    let b = a + n;
-    let sl = |f, off| shifted(f, a, b - a, off);
+    let p = |dz, dx| s1.shifted(a, n, dz, dx);
+    let q = |dz, dx| s3.shifted(a, n, dz, dx);
     // Divergence of s1 I1 along x1 and of s3 I3 along x3.
-    let (pe1, pw1, pe2, pw2) = (sl(s1, 1), sl(s1, -1), sl(s1, 2), sl(s1, -2));
-    let (pne, pnw, pse, psw) = (
-        sl(s1, nx + 1),
-        sl(s1, nx - 1),
-        sl(s1, 1 - nx),
-        sl(s1, -1 - nx),
-    );
-    let (qn1, qs1, qn2, qs2) = (sl(s3, nx), sl(s3, -nx), sl(s3, 2 * nx), sl(s3, -2 * nx));
-    let (qne, qnw, qse, qsw) = (
-        sl(s3, nx + 1),
-        sl(s3, nx - 1),
-        sl(s3, 1 - nx),
-        sl(s3, -1 - nx),
-    );
-    let lap = |f: &[f64], out: &mut [f64]| {
-        let sl = |off| shifted(f, a, n, off);
-        let (c, e1, w1, n1, s1_) = (sl(0), sl(1), sl(-1), sl(nx), sl(-nx));
-        let (ne, nw, se, sw) = (sl(nx + 1), sl(nx - 1), sl(1 - nx), sl(-1 - nx));
-        let (e2, w2, n2, s2) = (sl(2), sl(-2), sl(2 * nx), sl(-2 * nx));
-        let out = &mut out[..n];
-        for k in 0..n {
-            let c4 = 4.0 * c[k];
-            out[k] = st.l1 * (((e1[k] + w1[k]) + (n1[k] + s1_[k])) - c4)
-                + st.ld * (((ne[k] + nw[k]) + (se[k] + sw[k])) - c4)
-                + st.l2 * (((e2[k] + w2[k]) + (n2[k] + s2[k])) - c4);
-        }
-    };
+    let (pe1, pw1, pe2, pw2) = (p(0, 1), p(0, -1), p(0, 2), p(0, -2));
+    let (pne, pnw, pse, psw) = (p(1, 1), p(1, -1), p(-1, 1), p(-1, -1));
+    let (qn1, qs1, qn2, qs2) = (q(1, 0), q(-1, 0), q(2, 0), q(-2, 0));
+    let (qne, qnw, qse, qsw) = (q(1, 1), q(1, -1), q(-1, 1), q(-1, -1));
     // The Laplacians go through the output slices first (no allocation).
-    lap(u1, un1);
-    lap(u3, un3);
-    let (c1, c3) = (sl(u1, 0), sl(u3, 0));
+    laplacian_run(st, u1, a, un1);
+    laplacian_run(st, u3, a, un3);
+    let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
     for k in 0..n {
         let d1 = st.c1 * (pe1[k] - pw1[k])
             + st.c2 * (pe2[k] - pw2[k])
@@ -215,6 +263,9 @@ pub struct Bond {
     pub ox: f64,
     pub oz: f64,
     pub off: isize,
+    /// Row and column offsets.
+    pub dz: isize,
+    pub dx: isize,
     pub cg: f64,
     pub cl: f64,
 }
@@ -229,6 +280,8 @@ pub fn bonds(st: &Stencil, l0: f64, n0: f64) -> Vec<Bond> {
                 ox: dx as f64 * l0,
                 oz: dz as f64 * l0,
                 off: dz as isize * st.nx as isize + dx as isize,
+                dz: dz as isize,
+                dx: dx as isize,
                 cg: DIM / n0 / d0,
                 cl: 2.0 * DIM / n0 / (d0 * d0),
             }
@@ -250,6 +303,7 @@ fn current(b: &Bond, re: f64, du1: f64, du3: f64) -> (f64, f64, f64) {
 /// Pass 1 of the current-configuration form over a regular run [a, a + n):
 /// eq. (1) with weights and directions from r = r0 + u.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn strain_run_current(
     bonds: &[Bond],
     re: f64,
@@ -284,13 +338,14 @@ pub fn strain_run_current(
 /// Pass 2 and the update of the current-configuration form over a regular
 /// run [a, a + n); `d1`, `d3` are scratch of the run's length.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn accelerate_run_current(
     bonds: &[Bond],
     re: f64,
     m: &Moduli,
     dt: f64,
-    s1: &[f64],
-    s3: &[f64],
+    s1: SRows,
+    s3: SRows,
     u1: &[f64],
     u3: &[f64],
     a: usize,
@@ -313,10 +368,10 @@ pub fn accelerate_run_current(
         f.fill(0.0);
     }
     let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
-    let (p1, p3) = (shifted(s1, a, n, 0), shifted(s3, a, n, 0));
+    let (p1, p3) = (s1.shifted(a, n, 0, 0), s3.shifted(a, n, 0, 0));
     for b in bonds {
         let (j1, j3) = (shifted(u1, a, n, b.off), shifted(u3, a, n, b.off));
-        let (q1, q3) = (shifted(s1, a, n, b.off), shifted(s3, a, n, b.off));
+        let (q1, q3) = (s1.shifted(a, n, b.dz, b.dx), s3.shifted(a, n, b.dz, b.dx));
         for k in 0..n {
             let (du1, du3) = (j1[k] - c1[k], j3[k] - c3[k]);
             let (gx, gz, lap) = current(b, re, du1, du3);
