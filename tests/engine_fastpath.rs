@@ -239,3 +239,49 @@ fn every_simd_level_gives_the_same_bits() {
         set_max_level(Level::Avx512);
     }
 }
+
+/// Goal: skipping the rows at rest (whose neighbourhood is exactly +0)
+/// changes nothing, while the wave has not yet reached most of the body.
+/// Setup: the scene above, both forms, one and three threads: 8 steps
+/// (33 of the 49 rows reached, exactly +0 beyond), 40 steps (the numerical
+/// precursor everywhere) and 600 steps (the burst claps the crack),
+/// also after a state restore (the rows are then re-derived).
+/// Reference: the full update (`set_skip_at_rest(false)`). Tolerance:
+/// bit-identical displacements, velocities and outputs.
+#[test]
+fn skipping_the_rows_at_rest_is_bit_identical_to_the_full_update() {
+    for form in [GeometricForm::Linearised, GeometricForm::Current] {
+        for steps in [8, 40, 600] {
+            let full = final_state(form, 1, steps, |s| s.set_skip_at_rest(false));
+            for threads in [1, 3] {
+                let skip = final_state(form, threads, steps, |s| s.set_skip_at_rest(true));
+                assert!(
+                    same_bits(&full, &skip),
+                    "{form:?}, {steps} steps, {threads} threads"
+                );
+            }
+        }
+    }
+    // Through a save and restore halfway.
+    let mut s = scene(2);
+    s.solver.geometry = GeometricForm::Linearised;
+    let mut a = Simulation::new(&s, 0.0).unwrap();
+    let mut b = Simulation::new(&s, 0.0).unwrap();
+    b.set_skip_at_rest(false);
+    for _ in 0..100 {
+        a.step();
+    }
+    let saved = a.state();
+    for _ in 0..50 {
+        a.step();
+    }
+    a.restore(&saved).unwrap();
+    for _ in 0..200 {
+        a.step();
+    }
+    for _ in 0..300 {
+        b.step();
+    }
+    assert_eq!(bits(a.displacements().1), bits(b.displacements().1));
+    assert_eq!(bits(a.velocities().0), bits(b.velocities().0));
+}

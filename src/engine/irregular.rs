@@ -107,6 +107,11 @@ impl Irregular {
         ell
     }
 
+    /// The irregular particles of row q.
+    pub fn row(&self, q: usize) -> &[u32] {
+        &self.particles[self.rows[q]..self.rows[q + 1]]
+    }
+
     /// Fresh accumulators for one thread's groups.
     pub fn accumulators(&self) -> [Vec<f64>; 4] {
         self.acc.clone()

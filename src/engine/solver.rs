@@ -45,7 +45,7 @@ use std::sync::Arc;
 mod exact_step;
 mod fused;
 
-use fused::BandScratch;
+use fused::{BandScratch, Live};
 
 /// Steps between two checks for a numerical blow-up.
 const BLOWUP_CHECK_INTERVAL: u64 = 32;
@@ -470,6 +470,9 @@ pub struct Simulation {
     scratch: Vec<BandScratch>,
     /// Use the fused sweep (passes 1 and 2 in one pass over the rows).
     fused: bool,
+    /// The rows that may be away from rest (the fused sweep skips the
+    /// others).
+    live: Live,
     /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
     prev: Outputs,
     cur: Outputs,
@@ -623,11 +626,12 @@ impl Simulation {
             slotted, &op.nb, &op.r0, &op.coef, l0, lattice.nx, lattice.nz,
         );
         let scratch = (0..bands.len() - 1)
-            .map(|_| BandScratch::new(lattice.nx, &ell))
+            .map(|_| BandScratch::new(lattice.nx, lattice.nz, &ell))
             .collect();
         // The fused sweep keeps pass-1 rows in a ring, so a row's
         // neighbours must be the rows next to it (no wrap along x3).
         let fused = !lattice.periodic[1];
+        let n_rows = lattice.nz;
         let mut faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
         let contact_gain = if faces.is_some() {
@@ -716,6 +720,7 @@ impl Simulation {
             bands,
             scratch,
             fused,
+            live: Live::new(n_rows),
             prev: Outputs::default(),
             cur: Outputs::default(),
             warnings,
@@ -829,6 +834,7 @@ impl Simulation {
         self.u3.copy_from_slice(u3);
         self.v1.copy_from_slice(v1);
         self.v3.copy_from_slice(v3);
+        self.live.unknown();
         self.cur = self.measure();
         self.prev = self.cur;
     }
@@ -882,6 +888,22 @@ impl Simulation {
         } else {
             self.step_reference();
         }
+    }
+
+    /// Flush subnormal numbers (below 2.2e-308) to zero in the sweeps of
+    /// formulation 1 (off by default; see [`crate::simd::flushing`]): the
+    /// numerical precursor far ahead of the wave then costs no more than
+    /// the rest, at a change of the fields below 1e-307 m.
+    pub fn set_flush_subnormals(&mut self, on: bool) {
+        self.live.flush_subnormals = on;
+    }
+
+    /// Let the fused sweep skip the rows whose neighbourhood is exactly at
+    /// rest (the default; bit-identical either way) or not (for the tests
+    /// and measurements that compare the two).
+    #[doc(hidden)]
+    pub fn set_skip_at_rest(&mut self, on: bool) {
+        self.live.on = on;
     }
 
     /// Choose the fused sweep (the default where the lattice allows it)
@@ -1032,6 +1054,7 @@ impl Simulation {
         }
         std::mem::swap(&mut self.u1, &mut self.un1);
         std::mem::swap(&mut self.u3, &mut self.un3);
+        self.live.advance();
         self.step += 1;
         self.prev = self.cur;
         self.cur = self.measure();
@@ -1556,6 +1579,7 @@ impl Simulation {
         self.u3.copy_from_slice(&s.u3);
         self.v1.copy_from_slice(&s.v1);
         self.v3.copy_from_slice(&s.v3);
+        self.live.unknown();
         self.prev = s.prev;
         self.cur = s.cur;
         self.drive = match self.drive {

@@ -12,6 +12,14 @@
 //! [`crate::simd::dispatch`] (AVX2 / AVX-512 where available, the same
 //! results at every level).
 //!
+//! Rows at rest are skipped (issue #4, "compute only where the wave is"):
+//! a row whose displacements and velocities, and those of the four rows
+//! either side (the reach of the two passes), are all exactly +0 keeps
+//! v = +0 and gets u = +0, which is what the full update computes there
+//! (the passes give zeros of either sign, and +0 + (-0) = +0), so skipping
+//! is bit-identical. [`Live`] tracks, conservatively, which rows may hold
+//! anything else.
+//!
 //! Every particle's arithmetic is that of [`Simulation::step_stencil`]
 //! (the unfused sweeps), so the two are bit-identical
 //! (tests/engine_fastpath.rs).
@@ -22,23 +30,117 @@ use crate::engine::stencil::{
     accelerate_run, accelerate_run_current, strain_run, strain_run_current, SRows, RING,
 };
 
-/// One band's scratch: the ring of pass-1 rows and the accumulators of
-/// the irregular groups.
+/// Two rows below and above for pass 1, four for both passes.
+const REACH: usize = 2;
+
+/// One band's scratch: the ring of pass-1 rows, the accumulators of the
+/// irregular groups and the band's rows of the next [`Live`] flags.
 #[derive(Debug, Clone)]
 pub(super) struct BandScratch {
     s1: Vec<f64>,
     s3: Vec<f64>,
     acc: [Vec<f64>; 4],
+    live: Vec<bool>,
 }
 
 impl BandScratch {
-    pub(super) fn new(nx: usize, ell: &Irregular) -> Self {
+    pub(super) fn new(nx: usize, nz: usize, ell: &Irregular) -> Self {
         BandScratch {
             s1: vec![0.0; RING * nx],
             s3: vec![0.0; RING * nx],
             acc: ell.accumulators(),
+            live: vec![true; nz],
         }
     }
+}
+
+/// Per row: may its displacements or velocities be anything but +0?
+/// (`true` is always safe: the row is then computed.)
+#[derive(Debug, Clone)]
+pub(super) struct Live {
+    /// Skip the rows at rest.
+    pub on: bool,
+    /// Flush subnormal numbers to zero in the sweep
+    /// ([`crate::simd::flushing`]).
+    pub flush_subnormals: bool,
+    /// The current state u_k, v_k.
+    cur: Vec<bool>,
+    /// The buffer the next displacements go to (it holds u_{k-1}).
+    buf: Vec<bool>,
+    /// The state being computed.
+    next: Vec<bool>,
+    /// `next` was computed by the fused sweep in this step.
+    known: bool,
+    /// The bands of this step (particle index boundaries).
+    bands: Vec<usize>,
+}
+
+impl Live {
+    /// At the start: the state is at rest, the buffers not (the setup uses
+    /// them as scratch).
+    pub(super) fn new(nz: usize) -> Self {
+        Live {
+            on: true,
+            flush_subnormals: false,
+            cur: vec![false; nz],
+            buf: vec![true; nz],
+            next: vec![true; nz],
+            known: false,
+            bands: Vec::new(),
+        }
+    }
+
+    /// Row-aligned bands (particle index boundaries) of `count` threads
+    /// with about equal numbers of rows to compute.
+    fn balance(&self, bands: &mut Vec<usize>, count: usize, nx: usize) {
+        let nz = self.cur.len();
+        let work = |r: usize| !self.on || near(&self.cur, r, 2 * REACH);
+        let total = (0..nz).filter(|&r| work(r)).count().max(1);
+        bands.clear();
+        bands.push(0);
+        let mut done = 0;
+        for r in 0..nz {
+            // Close band k once it holds k / count of the work.
+            if bands.len() < count && done * count >= bands.len() * total {
+                bands.push(r * nx);
+            }
+            done += work(r) as usize;
+        }
+        while bands.len() < count {
+            bands.push(nz * nx);
+        }
+        bands.push(nz * nx);
+    }
+
+    /// The state was set from outside: assume nothing.
+    pub(super) fn unknown(&mut self) {
+        self.cur.fill(true);
+        self.buf.fill(true);
+    }
+
+    /// The step's new displacements became the current ones.
+    pub(super) fn advance(&mut self) {
+        if self.known {
+            std::mem::swap(&mut self.buf, &mut self.cur);
+            std::mem::swap(&mut self.cur, &mut self.next);
+            self.known = false;
+        } else {
+            self.unknown();
+        }
+    }
+}
+
+/// Whether any row of `live` within `reach` of row r is live.
+#[inline(always)]
+fn near(live: &[bool], r: usize, reach: usize) -> bool {
+    let (lo, hi) = (r.saturating_sub(reach), (r + reach + 1).min(live.len()));
+    live[lo..hi].iter().any(|&l| l)
+}
+
+/// Whether any value is other than +0.
+#[inline(always)]
+fn moved(f: &[f64]) -> bool {
+    f.iter().fold(0u64, |a, x| a | x.to_bits()) != 0
 }
 
 impl Simulation {
@@ -51,19 +153,26 @@ impl Simulation {
         let (nx, nz) = (self.lattice.nx, self.lattice.nz);
         let dt = self.dt;
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
+        let (skip, live, buf) = (self.live.on, &self.live.cur[..], &self.live.buf[..]);
+        let ftz = self.live.flush_subnormals;
         let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
-            crate::simd::dispatch(Band {
-                op,
-                ell,
-                nx,
-                nz,
-                dt,
-                u1,
-                u3,
-                b0,
-                b1,
-                arrays,
-                sc,
+            crate::simd::flushing(ftz, || {
+                crate::simd::dispatch(Band {
+                    op,
+                    ell,
+                    skip,
+                    live,
+                    buf,
+                    nx,
+                    nz,
+                    dt,
+                    u1,
+                    u3,
+                    b0,
+                    b1,
+                    arrays,
+                    sc,
+                })
             })
         };
         let arrays = [
@@ -75,18 +184,40 @@ impl Simulation {
             &mut self.a3[..],
         ];
         let n = u1.len();
+        // Bands of equal work: rows at rest cost next to nothing, so the
+        // bands split the rows to compute evenly (any layout gives the
+        // same results).
+        let mut bands = std::mem::take(&mut self.live.bands);
+        self.live.balance(&mut bands, self.bands.len() - 1, nx);
         match &self.pool {
-            Some(p) => {
-                p.install(|| par_bands_with(&self.bands, 0, arrays, &mut self.scratch, &band))
-            }
+            Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),
             None => band(0, n, arrays, &mut self.scratch[0]),
+        }
+        // The rows the bands found live, then those of the irregular
+        // particles and the drive.
+        let mut next = std::mem::take(&mut self.live.next);
+        for (k, sc) in self.scratch.iter().enumerate() {
+            let (r0, r1) = (bands[k] / nx, bands[k + 1] / nx);
+            next[r0..r1].copy_from_slice(&sc.live[r0..r1]);
         }
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for the particles off the regular runs.
         self.add_contact(false);
         for k in 0..self.op.irregular.len() {
-            self.update(self.op.irregular[k] as usize);
+            let i = self.op.irregular[k] as usize;
+            self.update(i);
+            let bits = self.v1[i].to_bits()
+                | self.v3[i].to_bits()
+                | self.un1[i].to_bits()
+                | self.un3[i].to_bits();
+            next[i / nx] |= bits != 0;
         }
+        for &i in &self.driven {
+            next[i as usize / nx] = true;
+        }
+        self.live.next = next;
+        self.live.bands = bands;
+        self.live.known = true;
         self.finish_step();
     }
 }
@@ -95,6 +226,9 @@ impl Simulation {
 struct Band<'a, 'b> {
     op: &'a Operator,
     ell: &'a Irregular,
+    skip: bool,
+    live: &'a [bool],
+    buf: &'a [bool],
     nx: usize,
     nz: usize,
     dt: f64,
@@ -113,6 +247,9 @@ impl crate::simd::Kernel for Band<'_, '_> {
         let Band {
             op,
             ell,
+            skip,
+            live,
+            buf,
             nx,
             nz,
             dt,
@@ -123,8 +260,17 @@ impl crate::simd::Kernel for Band<'_, '_> {
             arrays,
             sc,
         } = self;
-        sweep_band(op, ell, nx, nz, dt, u1, u3, b0, b1, arrays, sc);
+        let rest = Rest { skip, live, buf };
+        sweep_band(op, ell, rest, nx, nz, dt, u1, u3, b0, b1, arrays, sc);
     }
+}
+
+/// Which rows a band may skip.
+#[derive(Clone, Copy)]
+struct Rest<'a> {
+    skip: bool,
+    live: &'a [bool],
+    buf: &'a [bool],
 }
 
 /// The band of particles [b0, b1) (whole rows): pass 1 into the ring two
@@ -136,6 +282,7 @@ impl crate::simd::Kernel for Band<'_, '_> {
 fn sweep_band(
     op: &Operator,
     ell: &Irregular,
+    rest: Rest,
     nx: usize,
     nz: usize,
     dt: f64,
@@ -157,11 +304,19 @@ fn sweep_band(
         s1: ring1,
         s3: ring3,
         acc,
+        live: next,
     } = sc;
+    #[allow(clippy::needless_range_loop)] // r also indexes the lattice rows
     for r in r0..r1 {
         // Pass 1 up to row r + 2.
         while q < (r + 3).min(q_end) {
             let (base, row0) = ((q % RING) * nx, q * nx);
+            if rest.skip && !near(rest.live, q, REACH) {
+                ring1[base..base + nx].fill(0.0);
+                ring3[base..base + nx].fill(0.0);
+                q += 1;
+                continue;
+            }
             for run in runs_in(&op.runs, row0, row0 + nx).filter(|run| run.regular) {
                 let (lo, hi) = (base + run.start - row0, base + run.end - row0);
                 let (o1, o3) = (&mut ring1[lo..hi], &mut ring3[lo..hi]);
@@ -180,6 +335,21 @@ fn sweep_band(
         // Pass 2 at row r.
         let (s1, s3) = (SRows::ring(ring1, nx), SRows::ring(ring3, nx));
         let row0 = r * nx;
+        let (lo, hi) = (row0 - b0, row0 + nx - b0);
+        if rest.skip && !near(rest.live, r, 2 * REACH) {
+            // At rest: v stays +0, u_next is +0, a is 0 (the irregular
+            // particles' update reads it).
+            if rest.buf[r] {
+                un1[lo..hi].fill(0.0);
+                un3[lo..hi].fill(0.0);
+            }
+            for &i in ell.row(r) {
+                a1[i as usize - b0] = 0.0;
+                a3[i as usize - b0] = 0.0;
+            }
+            next[r] = false;
+            continue;
+        }
         for run in runs_in(&op.runs, row0, row0 + nx).filter(|run| run.regular) {
             let (lo, hi) = (run.start - b0, run.end - b0);
             if op.current {
@@ -221,5 +391,9 @@ fn sweep_band(
             a1[i - b0] = a;
             a3[i - b0] = b;
         });
+        // (The row's irregular entries are still the last step's here: a
+        // conservative flag; their update adds its own.)
+        next[r] =
+            moved(&v1[lo..hi]) || moved(&v3[lo..hi]) || moved(&un1[lo..hi]) || moved(&un3[lo..hi]);
     }
 }
