@@ -626,7 +626,7 @@ impl Simulation {
             slotted, &op.nb, &op.r0, &op.coef, l0, lattice.nx, lattice.nz,
         );
         let scratch = (0..bands.len() - 1)
-            .map(|_| BandScratch::new(lattice.nx, lattice.nz, &ell))
+            .map(|_| BandScratch::new(lattice.nx, lattice.nz, &ell, op.current))
             .collect();
         // The fused sweep keeps pass-1 rows in a ring, so a row's
         // neighbours must be the rows next to it (no wrap along x3).
@@ -960,6 +960,7 @@ impl Simulation {
                         r.start,
                         &mut s1[lo..hi],
                         &mut s3[lo..hi],
+                        |_| None,
                     );
                 } else if r.regular {
                     strain_run(st, &op.m, u1, u3, r.start, &mut s1[lo..hi], &mut s3[lo..hi]);
@@ -998,6 +999,7 @@ impl Simulation {
                         &mut un3[lo..hi],
                         &mut a1[lo..hi],
                         &mut a3[lo..hi],
+                        |_| None,
                     );
                 } else if r.regular {
                     accelerate_run(

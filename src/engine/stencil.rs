@@ -295,16 +295,44 @@ pub fn bonds(st: &Stencil, l0: f64, n0: f64) -> Vec<Bond> {
 #[inline(always)]
 fn current(b: &Bond, re: f64, du1: f64, du3: f64) -> (f64, f64, f64) {
     let (rx, rz) = (b.ox + du1, b.oz + du3);
-    let inv = 1.0 / (rx * rx + rz * rz).sqrt();
+    current_with(b, re, rx, rz, inverse_length(rx, rz))
+}
+
+/// 1 / |r| for r = (rx, rz).
+#[inline(always)]
+fn inverse_length(rx: f64, rz: f64) -> f64 {
+    1.0 / (rx * rx + rz * rz).sqrt()
+}
+
+/// As [`current`] with r = (rx, rz) and 1 / |r| given.
+#[inline(always)]
+fn current_with(b: &Bond, re: f64, rx: f64, rz: f64, inv: f64) -> (f64, f64, f64) {
     let g = b.cg * (re * inv * inv - inv);
     (g * rx, g * rz, b.cl * (re * inv - 1.0))
+}
+
+/// The inverse lengths 1 / |r0 + u_j - u_i| of bond `b` (a forward one:
+/// j = i + b.off) for the particles [a, a + out.len()). The bond -b of
+/// particle j has r negated exactly (IEEE sums are symmetric under
+/// negation), so the same value serves both ends: the fused sweep
+/// computes each bond's square root and division once instead of four
+/// times (two ends, two passes), bit-identical to computing them.
+#[inline(always)]
+pub fn inverse_lengths(b: &Bond, u1: &[f64], u3: &[f64], a: usize, out: &mut [f64]) {
+    let n = out.len();
+    let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
+    let (j1, j3) = (shifted(u1, a, n, b.off), shifted(u3, a, n, b.off));
+    for k in 0..n {
+        let (rx, rz) = (b.ox + (j1[k] - c1[k]), b.oz + (j3[k] - c3[k]));
+        out[k] = inverse_length(rx, rz);
+    }
 }
 
 /// Pass 1 of the current-configuration form over a regular run [a, a + n):
 /// eq. (1) with weights and directions from r = r0 + u.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn strain_run_current(
+pub fn strain_run_current<'s>(
     bonds: &[Bond],
     re: f64,
     m: &Moduli,
@@ -313,14 +341,25 @@ pub fn strain_run_current(
     a: usize,
     s1: &mut [f64],
     s3: &mut [f64],
+    inv: impl Fn(usize) -> Option<&'s [f64]>,
 ) {
     let n = s1.len();
     let s3 = &mut s3[..n];
     s1.fill(0.0);
     s3.fill(0.0);
     let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
-    for b in bonds {
+    for (bi, b) in bonds.iter().enumerate() {
         let (j1, j3) = (shifted(u1, a, n, b.off), shifted(u3, a, n, b.off));
+        if let Some(inv) = inv(bi) {
+            let inv = &inv[..n];
+            for k in 0..n {
+                let (du1, du3) = (j1[k] - c1[k], j3[k] - c3[k]);
+                let (gx, gz, _) = current_with(b, re, b.ox + du1, b.oz + du3, inv[k]);
+                s1[k] += du1 * gx;
+                s3[k] += du3 * gz;
+            }
+            continue;
+        }
         for k in 0..n {
             let (du1, du3) = (j1[k] - c1[k], j3[k] - c3[k]);
             let (gx, gz, _) = current(b, re, du1, du3);
@@ -339,7 +378,7 @@ pub fn strain_run_current(
 /// run [a, a + n); `d1`, `d3` are scratch of the run's length.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn accelerate_run_current(
+pub fn accelerate_run_current<'s>(
     bonds: &[Bond],
     re: f64,
     m: &Moduli,
@@ -355,6 +394,7 @@ pub fn accelerate_run_current(
     un3: &mut [f64],
     d1: &mut [f64],
     d3: &mut [f64],
+    inv: impl Fn(usize) -> Option<&'s [f64]>,
 ) {
     let n = v1.len();
     let (v3, un1, un3, d1, d3) = (
@@ -369,9 +409,21 @@ pub fn accelerate_run_current(
     }
     let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
     let (p1, p3) = (s1.shifted(a, n, 0, 0), s3.shifted(a, n, 0, 0));
-    for b in bonds {
+    for (bi, b) in bonds.iter().enumerate() {
         let (j1, j3) = (shifted(u1, a, n, b.off), shifted(u3, a, n, b.off));
         let (q1, q3) = (s1.shifted(a, n, b.dz, b.dx), s3.shifted(a, n, b.dz, b.dx));
+        if let Some(inv) = inv(bi) {
+            let inv = &inv[..n];
+            for k in 0..n {
+                let (du1, du3) = (j1[k] - c1[k], j3[k] - c3[k]);
+                let (gx, gz, lap) = current_with(b, re, b.ox + du1, b.oz + du3, inv[k]);
+                d1[k] += (q1[k] + p1[k]) * gx;
+                d3[k] += (q3[k] + p3[k]) * gz;
+                un1[k] += du1 * lap;
+                un3[k] += du3 * lap;
+            }
+            continue;
+        }
         for k in 0..n {
             let (du1, du3) = (j1[k] - c1[k], j3[k] - c3[k]);
             let (gx, gz, lap) = current(b, re, du1, du3);

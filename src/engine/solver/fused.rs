@@ -12,6 +12,10 @@
 //! [`crate::simd::dispatch`] (AVX2 / AVX-512 where available, the same
 //! results at every level).
 //!
+//! In the current-configuration form the ring also holds each bond's
+//! 1 / |r| (one square root and division per bond, shared by its two ends
+//! and both passes; [`inverse_lengths`]).
+//!
 //! Rows at rest are skipped (issue #4, "compute only where the wave is"):
 //! a row whose displacements and velocities, and those of the four rows
 //! either side (the reach of the two passes), are all exactly +0 keeps
@@ -27,7 +31,8 @@
 use super::{par_bands_with, runs_in, Operator, Simulation};
 use crate::engine::irregular::Irregular;
 use crate::engine::stencil::{
-    accelerate_run, accelerate_run_current, strain_run, strain_run_current, SRows, RING,
+    accelerate_run, accelerate_run_current, inverse_lengths, strain_run, strain_run_current, Bond,
+    SRows, RING,
 };
 
 /// Two rows below and above for pass 1, four for both passes.
@@ -41,11 +46,18 @@ pub(super) struct BandScratch {
     s3: Vec<f64>,
     acc: [Vec<f64>; 4],
     live: Vec<bool>,
+    /// Current-configuration form: 1 / |r| of the forward bonds (j > i),
+    /// [`FORWARD`] rings of rows.
+    inv: Vec<f64>,
 }
 
+/// Bonds with j > i among the twelve.
+const FORWARD: usize = 6;
+
 impl BandScratch {
-    pub(super) fn new(nx: usize, nz: usize, ell: &Irregular) -> Self {
+    pub(super) fn new(nx: usize, nz: usize, ell: &Irregular, current: bool) -> Self {
         BandScratch {
+            inv: vec![0.0; if current { FORWARD * RING * nx } else { 0 }],
             s1: vec![0.0; RING * nx],
             s3: vec![0.0; RING * nx],
             acc: ell.accumulators(),
@@ -305,23 +317,43 @@ fn sweep_band(
         s3: ring3,
         acc,
         live: next,
+        inv,
     } = sc;
+    // Current form: bond k's forward bond and whether k is its other end.
+    let ends = bond_ends(&op.bonds);
+    let ring_len = RING * nx;
+    let mut p = r0.saturating_sub(2 * REACH);
     #[allow(clippy::needless_range_loop)] // r also indexes the lattice rows
     for r in r0..r1 {
         // Pass 1 up to row r + 2.
         while q < (r + 3).min(q_end) {
             let (base, row0) = ((q % RING) * nx, q * nx);
+            // The inverse lengths of rows up to q (pass 2 at row r reads
+            // rows r - 2..=r, pass 1 at q rows q - 2..=q).
+            while op.current && p <= q {
+                if !rest.skip || near(rest.live, p, 3 * REACH) {
+                    inverse_row(&op.bonds, &ends, u1, u3, nx, nz, p, inv);
+                }
+                p += 1;
+            }
             if rest.skip && !near(rest.live, q, REACH) {
                 ring1[base..base + nx].fill(0.0);
                 ring3[base..base + nx].fill(0.0);
                 q += 1;
                 continue;
             }
+            let inv = &inv[..];
             for run in runs_in(&op.runs, row0, row0 + nx).filter(|run| run.regular) {
                 let (lo, hi) = (base + run.start - row0, base + run.end - row0);
                 let (o1, o3) = (&mut ring1[lo..hi], &mut ring3[lo..hi]);
                 if op.current {
-                    strain_run_current(&op.bonds, re, m, u1, u3, run.start, o1, o3);
+                    let n = hi - lo;
+                    let at = |k| {
+                        Some(ring_inv(
+                            &op.bonds, &ends, inv, ring_len, nx, run.start, n, k,
+                        ))
+                    };
+                    strain_run_current(&op.bonds, re, m, u1, u3, run.start, o1, o3, at);
                 } else {
                     strain_run(st, m, u1, u3, run.start, o1, o3);
                 }
@@ -350,8 +382,15 @@ fn sweep_band(
             next[r] = false;
             continue;
         }
+        let inv = &inv[..];
         for run in runs_in(&op.runs, row0, row0 + nx).filter(|run| run.regular) {
             let (lo, hi) = (run.start - b0, run.end - b0);
+            let n = hi - lo;
+            let at = |k| {
+                Some(ring_inv(
+                    &op.bonds, &ends, inv, ring_len, nx, run.start, n, k,
+                ))
+            };
             if op.current {
                 accelerate_run_current(
                     &op.bonds,
@@ -369,6 +408,7 @@ fn sweep_band(
                     &mut un3[lo..hi],
                     &mut a1[lo..hi],
                     &mut a3[lo..hi],
+                    at,
                 );
             } else {
                 accelerate_run(
@@ -396,4 +436,81 @@ fn sweep_band(
         next[r] =
             moved(&v1[lo..hi]) || moved(&v3[lo..hi]) || moved(&un1[lo..hi]) || moved(&un3[lo..hi]);
     }
+}
+
+/// For each bond, the index among the forward bonds (j > i) of it or of
+/// its reverse, and whether it is the reverse.
+#[inline(always)]
+fn bond_ends(bonds: &[Bond]) -> [(usize, bool); 12] {
+    let mut ends = [(0, false); 12];
+    let forward = bonds.iter().filter(|b| b.off > 0);
+    for (k, b) in bonds.iter().enumerate().take(12) {
+        let back = b.off < 0;
+        let f = forward
+            .clone()
+            .position(|f| {
+                if back {
+                    f.off == -b.off
+                } else {
+                    f.off == b.off
+                }
+            })
+            .expect("the stencil is symmetric");
+        ends[k] = (f, back);
+    }
+    ends
+}
+
+/// 1 / |r| of the forward bonds of row p (the particles whose partner is
+/// inside the lattice) into the ring rows p mod [`RING`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn inverse_row(
+    bonds: &[Bond],
+    ends: &[(usize, bool); 12],
+    u1: &[f64],
+    u3: &[f64],
+    nx: usize,
+    nz: usize,
+    p: usize,
+    inv: &mut [f64],
+) {
+    for (k, b) in bonds.iter().enumerate().take(12) {
+        let (f, back) = ends[k];
+        if back || p as isize + b.dz >= nz as isize {
+            continue;
+        }
+        let lo = (-b.dx).max(0) as usize;
+        let hi = (nx as isize - b.dx.max(0)) as usize;
+        let at = f * RING * nx + (p % RING) * nx;
+        inverse_lengths(b, u1, u3, p * nx + lo, &mut inv[at + lo..at + hi]);
+    }
+}
+
+/// The inverse lengths of bond k for the run of n particles from a.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn ring_inv<'a>(
+    bonds: &[Bond],
+    ends: &[(usize, bool); 12],
+    inv: &'a [f64],
+    ring_len: usize,
+    nx: usize,
+    a: usize,
+    n: usize,
+    k: usize,
+) -> &'a [f64] {
+    let (f, back) = ends[k];
+    let (row, col) = (a / nx, a % nx);
+    let (row, col) = if back {
+        let b = &bonds[k];
+        (
+            (row as isize + b.dz) as usize,
+            (col as isize + b.dx) as usize,
+        )
+    } else {
+        (row, col)
+    };
+    let at = f * ring_len + (row % RING) * nx + col;
+    &inv[at..at + n]
 }
