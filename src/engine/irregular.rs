@@ -1,13 +1,11 @@
-//! The particles off the regular runs (near faces and the crack) in a
-//! slot-major layout, so their passes run over many particles at once.
+//! The particles off the regular runs (near faces and the crack), grouped
+//! by row.
 //!
-//! Each such particle gets the same number of slots (the most interactions
-//! any of them has); slot k of particle p holds its k-th interaction in the
-//! order of its interaction list, so the sums are formed in the same order
-//! as [`super::operators`]' reference; empty slots point at the particle
-//! itself with zero coefficients. Looping over slots outside and particles
-//! inside gives independent accumulations the processor can overlap, where
-//! one particle's list is a chain of dependent additions.
+//! Each such particle's interactions sit in slots: slot k of particle p
+//! holds its k-th interaction in the order of its interaction list, so the
+//! sums are formed in the same order as [`super::operators`]' reference;
+//! a particle runs over its own slot count (a surface particle has 8 or 9
+//! of the 12). Within a row group the layout is slot-major.
 //!
 //! The particles are grouped by lattice row, each group slot-major on its
 //! own, so the fused sweep handles a row's irregular particles with the
@@ -37,8 +35,8 @@ pub struct Irregular {
     r0: Vec<[f64; 2]>,
     /// Linearised coefficients (zero in empty slots).
     coef: Vec<PairCoefficients>,
-    /// Accumulators of the largest group.
-    acc: [Vec<f64>; 4],
+    /// Each particle's slot count.
+    len: Vec<u8>,
 }
 
 /// The ring position of particle j of a lattice with rows of nx.
@@ -69,7 +67,6 @@ impl Irregular {
         let rows: Vec<usize> = (0..=nz)
             .map(|q| particles.partition_point(|&i| (i as usize) < q * nx))
             .collect();
-        let widest = rows.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
         let mut ell = Irregular {
             particles: particles.to_vec(),
             slots,
@@ -82,7 +79,10 @@ impl Irregular {
             mask: vec![0.0; slots * np],
             r0: vec![[l0, 0.0]; slots * np],
             coef: vec![PairCoefficients::default(); slots * np],
-            acc: std::array::from_fn(|_| vec![0.0; widest]),
+            len: particles
+                .iter()
+                .map(|&i| nb.of(i as usize).len() as u8)
+                .collect(),
             rows,
         };
         for q in 0..nz {
@@ -112,11 +112,6 @@ impl Irregular {
         &self.particles[self.rows[q]..self.rows[q + 1]]
     }
 
-    /// Fresh accumulators for one thread's groups.
-    pub fn accumulators(&self) -> [Vec<f64>; 4] {
-        self.acc.clone()
-    }
-
     /// The coefficients of slot `at` for the displacement difference du:
     /// the stored linearised ones, or eq. (1)-(3)'s from r = r0 + du.
     #[inline(always)]
@@ -138,8 +133,7 @@ impl Irregular {
 
     /// Pass 1, eq. (1), at the irregular particles of row q: `put(i, ring
     /// position of i, s1, s3)` for each. `mps` selects the
-    /// current-configuration form; `acc` are accumulators of
-    /// [`Irregular::accumulators`].
+    /// current-configuration form.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn strain_row(
@@ -149,34 +143,27 @@ impl Irregular {
         mps: Option<&Mps>,
         u1: &[f64],
         u3: &[f64],
-        acc: &mut [Vec<f64>; 4],
         mut put: impl FnMut(usize, usize, f64, f64),
     ) {
         let (g0, g1) = (self.rows[q], self.rows[q + 1]);
         let np = g1 - g0;
-        let parts = &self.particles[g0..g1];
-        let [e11, e33, _, _] = acc;
-        let (e11, e33) = (&mut e11[..np], &mut e33[..np]);
-        e11.fill(0.0);
-        e33.fill(0.0);
-        for k in 0..self.slots {
-            let o = g0 * self.slots + k * np;
-            for p in 0..np {
-                let at = o + p;
-                let (i, j) = (parts[p] as usize, self.nbr[at] as usize);
+        let base = g0 * self.slots;
+        for p in 0..np {
+            let i = self.particles[g0 + p] as usize;
+            let (mut e11, mut e33) = (0.0, 0.0);
+            for k in 0..self.len[g0 + p] as usize {
+                let at = base + k * np + p;
+                let j = self.nbr[at] as usize;
                 let du = [u1[j] - u1[i], u3[j] - u3[i]];
                 let c = self.coefficients(at, mps, du);
-                e11[p] += du[0] * c.gx;
-                e33[p] += du[1] * c.gz;
+                e11 += du[0] * c.gx;
+                e33 += du[1] * c.gz;
             }
-        }
-        for p in 0..np {
-            let i = parts[p] as usize;
             put(
                 i,
                 self.ring_self[g0 + p] as usize,
-                m.a11 * e11[p] + m.b13 * e33[p],
-                m.b13 * e11[p] + m.a33 * e33[p],
+                m.a11 * e11 + m.b13 * e33,
+                m.b13 * e11 + m.a33 * e33,
             );
         }
     }
@@ -194,44 +181,34 @@ impl Irregular {
         u3: &[f64],
         s1: SRows,
         s3: SRows,
-        acc: &mut [Vec<f64>; 4],
         mut put: impl FnMut(usize, f64, f64),
     ) {
         let (g0, g1) = (self.rows[q], self.rows[q + 1]);
         let np = g1 - g0;
-        let parts = &self.particles[g0..g1];
-        let [d1, d3, l1, l3] = acc;
-        let (d1, d3, l1, l3) = (&mut d1[..np], &mut d3[..np], &mut l1[..np], &mut l3[..np]);
-        for f in [&mut *d1, &mut *d3, &mut *l1, &mut *l3] {
-            f.fill(0.0);
-        }
-        for k in 0..self.slots {
-            let o = g0 * self.slots + k * np;
-            for p in 0..np {
-                let at = o + p;
-                let (i, j) = (parts[p] as usize, self.nbr[at] as usize);
-                let (ri, rj) = (self.ring_self[g0 + p] as usize, self.ring_at[at] as usize);
+        let base = g0 * self.slots;
+        for p in 0..np {
+            let i = self.particles[g0 + p] as usize;
+            let ri = self.ring_self[g0 + p] as usize;
+            let (s1i, s3i) = (s1.get(i, ri), s3.get(i, ri));
+            let (mut d1, mut d3, mut l1, mut l3) = (0.0, 0.0, 0.0, 0.0);
+            for k in 0..self.len[g0 + p] as usize {
+                let at = base + k * np + p;
+                let (j, rj) = (self.nbr[at] as usize, self.ring_at[at] as usize);
                 let du = [u1[j] - u1[i], u3[j] - u3[i]];
                 let c = self.coefficients(at, mps, du);
-                d1[p] += (s1.get(j, rj) + s1.get(i, ri)) * c.gx;
-                d3[p] += (s3.get(j, rj) + s3.get(i, ri)) * c.gz;
-                l1[p] += du[0] * c.lap;
-                l3[p] += du[1] * c.lap;
+                d1 += (s1.get(j, rj) + s1i) * c.gx;
+                d3 += (s3.get(j, rj) + s3i) * c.gz;
+                l1 += du[0] * c.lap;
+                l3 += du[1] * c.lap;
             }
-        }
-        for p in 0..np {
-            put(
-                parts[p] as usize,
-                d1[p] + m.g55 * l1[p],
-                d3[p] + m.g55 * l3[p],
-            );
+            put(i, d1 + m.g55 * l1, d3 + m.g55 * l3);
         }
     }
 
     /// Pass 1 at every irregular particle: s1, s3 at the particles' indices.
     #[allow(clippy::too_many_arguments)]
     pub fn strain(
-        &mut self,
+        &self,
         m: &Moduli,
         mps: Option<&Mps>,
         u1: &[f64],
@@ -239,21 +216,19 @@ impl Irregular {
         s1: &mut [f64],
         s3: &mut [f64],
     ) {
-        let mut acc = std::mem::take(&mut self.acc);
         for q in 0..self.rows.len() - 1 {
-            self.strain_row(q, m, mps, u1, u3, &mut acc, |i, _, a, b| {
+            self.strain_row(q, m, mps, u1, u3, |i, _, a, b| {
                 s1[i] = a;
                 s3[i] = b;
             });
         }
-        self.acc = acc;
     }
 
     /// Pass 2 at every irregular particle: a1, a3 at the particles' indices
     /// (`nx` the row length).
     #[allow(clippy::too_many_arguments)]
     pub fn accel(
-        &mut self,
+        &self,
         m: &Moduli,
         mps: Option<&Mps>,
         u1: &[f64],
@@ -264,14 +239,12 @@ impl Irregular {
         a3: &mut [f64],
         nx: usize,
     ) {
-        let mut acc = std::mem::take(&mut self.acc);
         let (s1, s3) = (SRows::full(s1, nx), SRows::full(s3, nx));
         for q in 0..self.rows.len() - 1 {
-            self.accel_row(q, m, mps, u1, u3, s1, s3, &mut acc, |i, a, b| {
+            self.accel_row(q, m, mps, u1, u3, s1, s3, |i, a, b| {
                 a1[i] = a;
                 a3[i] = b;
             });
         }
-        self.acc = acc;
     }
 }

@@ -626,7 +626,7 @@ impl Simulation {
             slotted, &op.nb, &op.r0, &op.coef, l0, lattice.nx, lattice.nz,
         );
         let scratch = (0..bands.len() - 1)
-            .map(|_| BandScratch::new(lattice.nx, lattice.nz, &ell, op.current))
+            .map(|_| BandScratch::new(lattice.nx, lattice.nz, op.current))
             .collect();
         // The fused sweep keeps pass-1 rows in a ring, so a row's
         // neighbours must be the rows next to it (no wrap along x3).

@@ -38,13 +38,12 @@ use crate::engine::stencil::{
 /// Two rows below and above for pass 1, four for both passes.
 const REACH: usize = 2;
 
-/// One band's scratch: the ring of pass-1 rows, the accumulators of the
-/// irregular groups and the band's rows of the next [`Live`] flags.
+/// One band's scratch: the ring of pass-1 rows and the band's rows of the
+/// next [`Live`] flags.
 #[derive(Debug, Clone)]
 pub(super) struct BandScratch {
     s1: Vec<f64>,
     s3: Vec<f64>,
-    acc: [Vec<f64>; 4],
     live: Vec<bool>,
     /// Current-configuration form: 1 / |r| of the forward bonds (j > i),
     /// [`FORWARD`] rings of rows.
@@ -55,12 +54,11 @@ pub(super) struct BandScratch {
 const FORWARD: usize = 6;
 
 impl BandScratch {
-    pub(super) fn new(nx: usize, nz: usize, ell: &Irregular, current: bool) -> Self {
+    pub(super) fn new(nx: usize, nz: usize, current: bool) -> Self {
         BandScratch {
             inv: vec![0.0; if current { FORWARD * RING * nx } else { 0 }],
             s1: vec![0.0; RING * nx],
             s3: vec![0.0; RING * nx],
-            acc: ell.accumulators(),
             live: vec![true; nz],
         }
     }
@@ -315,7 +313,6 @@ fn sweep_band(
     let BandScratch {
         s1: ring1,
         s3: ring3,
-        acc,
         live: next,
         inv,
     } = sc;
@@ -358,7 +355,7 @@ fn sweep_band(
                     strain_run(st, m, u1, u3, run.start, o1, o3);
                 }
             }
-            ell.strain_row(q, m, mps, u1, u3, acc, |_, at, a, b| {
+            ell.strain_row(q, m, mps, u1, u3, |_, at, a, b| {
                 ring1[at] = a;
                 ring3[at] = b;
             });
@@ -427,7 +424,7 @@ fn sweep_band(
                 );
             }
         }
-        ell.accel_row(r, m, mps, u1, u3, s1, s3, acc, |i, a, b| {
+        ell.accel_row(r, m, mps, u1, u3, s1, s3, |i, a, b| {
             a1[i - b0] = a;
             a3[i - b0] = b;
         });
