@@ -285,3 +285,24 @@ fn skipping_the_rows_at_rest_is_bit_identical_to_the_full_update() {
     assert_eq!(bits(a.displacements().1), bits(b.displacements().1));
     assert_eq!(bits(a.velocities().0), bits(b.velocities().0));
 }
+
+/// Goal: formulation 2's sweep is bit-identical for any thread count too.
+/// Setup: the scene above with `solver.formulation = 2`, 300 steps.
+/// Reference: one thread. Tolerance: bit-identical.
+#[test]
+fn formulation_2_is_bit_identical_for_any_thread_count() {
+    let run = |threads| {
+        let mut s = scene(threads);
+        s.solver.formulation = mpscrack::engine::scene::Formulation::Exact;
+        let mut sim = Simulation::new(&s, 0.0).unwrap();
+        for _ in 0..300 {
+            sim.step();
+        }
+        let (u1, u3) = sim.displacements();
+        (bits(u1), bits(u3), sim.outputs())
+    };
+    let one = run(1);
+    for t in [2, 3] {
+        assert!(one == run(t), "{t} threads differ");
+    }
+}

@@ -7,9 +7,8 @@
 //! a particle runs over its own slot count (a surface particle has 8 or 9
 //! of the 12). Within a row group the layout is slot-major.
 //!
-//! The particles are grouped by lattice row, each group slot-major on its
-//! own, so the fused sweep handles a row's irregular particles with the
-//! row (on the row band's thread).
+//! The row groups let the fused sweep handle a row's irregular particles
+//! with the row (on the row band's thread).
 
 use super::operators::{Mps, Neighbours, PairCoefficients};
 use super::stencil::{Moduli, SRows, RING};

@@ -21,7 +21,9 @@
 //! Formulation 2 (`solver.formulation = 2`, the exact orthotropic
 //! equations of src/engine/exact.rs) replaces steps 2-3 by its own two
 //! passes (bonds plus remainder stresses); steps 4-5 are the same. Its
-//! fixed-stencil sweep is in `solver/exact_step.rs`.
+//! fixed-stencil sweep is in `solver/exact_step.rs`. Formulation 1's
+//! default sweep (passes 1 and 2 fused over the rows, rows at rest
+//! skipped, AVX2 / AVX-512 by runtime dispatch) is in `solver/fused.rs`.
 //!
 //! The top face inside the transducer aperture has its u3 prescribed at
 //! every step: the burst of eq. (10) while it lasts, then 0 (the transducer
@@ -937,9 +939,11 @@ impl Simulation {
     }
 
     /// One time step with the fixed stencil on the regular runs, in row
-    /// bands over the worker threads. Every particle's arithmetic is the
-    /// same whatever the band layout, so results do not depend on the
-    /// thread count.
+    /// bands over the worker threads, pass 1 and pass 2 separately (the
+    /// fused sweep of `solver/fused.rs` is the default; this path serves
+    /// lattices periodic along x3 and the tests). Every particle's
+    /// arithmetic is the same whatever the band layout, so results do not
+    /// depend on the thread count.
     pub(super) fn step_stencil(&mut self) {
         let op = &self.op;
         let re = op.mps.re;
