@@ -1,7 +1,10 @@
 //! The time-step benchmark: particle updates per second for the paper's
 //! scene, each geometric form, 1 and 2 threads.
 //!
-//! `cargo bench --bench step [-- --steps N|full --spacings 0.25e-3,0.125e-3 --forms linearised,current --threads 1,2 --ftz off,on --skip on,off]`
+//! `cargo bench --bench step [-- --steps N|full --spacings 0.25e-3,0.125e-3 --forms linearised,current --threads 1,2 --ftz off,on --skip on,off --simd avx512]`
+//!
+//! `--simd baseline|avx2|avx512` caps the runtime dispatch level (default:
+//! the best the processor has).
 //!
 //! Each configuration builds the scene (timed apart: the setup column,
 //! mostly the stability limit's power iteration), takes 20 warm-up steps,
@@ -81,6 +84,20 @@ fn main() {
     );
     let ftz = list(&args, "--ftz", on_off("--ftz"), vec![false]);
     let skip = list(&args, "--skip", on_off("--skip"), vec![true]);
+    if let Some(level) = list(
+        &args,
+        "--simd",
+        |l| match l {
+            "baseline" => Some(mpscrack::simd::Level::Baseline),
+            "avx2" => Some(mpscrack::simd::Level::Avx2),
+            "avx512" => Some(mpscrack::simd::Level::Avx512),
+            other => panic!("--simd baseline|avx2|avx512: unknown {other}"),
+        },
+        vec![None],
+    )[0]
+    {
+        mpscrack::simd::set_max_level(level);
+    }
     let stop = model_description::DEFAULT_STOP_TIME;
     println!("SIMD level: {:?}", mpscrack::simd::level());
     println!(
