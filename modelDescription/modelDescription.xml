@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{eee56955-4b54-ad96-1b7b-be28a8202c53}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{1b5e62a7-60ce-7a6b-214d-dac742da7ae2}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -22,6 +22,9 @@
     </Unit>
     <Unit name="1">
       <BaseUnit/>
+    </Unit>
+    <Unit name="J/m">
+      <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -60,6 +63,9 @@
     </ScalarVariable>
     <ScalarVariable name="drive.u3" valueReference="106" description="Top-face displacement u3 [m] applied by the drive in this step, at the current communication point." causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.frictionEnergy" valueReference="107" description="Energy [J/m] (per unit thickness) dissipated by friction on the crack faces since the start; 0 without friction (crack.friction = 0)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="J/m"/>
     </ScalarVariable>
     <ScalarVariable name="drive.mode" valueReference="200" description="Drive mode: 1 = burst, the internal tone burst of eq. (10) with amplitude drive.amplitude; 2 = direct, the input drive.amplitude is the top-face displacement." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
@@ -160,6 +166,9 @@
     <ScalarVariable name="scene.file" valueReference="270" description="Path of a TOML or JSON scene file, relative to the FMU resources directory or absolute; empty = none." causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
+    <ScalarVariable name="crack.friction" valueReference="280" description="Coulomb friction coefficient mu [1] of the crack faces (0 = frictionless, the paper's): pairs in contact carry a tangential penalty spring of the normal stiffness up to mu times their normal force (closure pressure included), then slip; the dissipated energy is the output crack.frictionEnergy." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0"/>
+    </ScalarVariable>
     <ScalarVariable name="solver.timeStep" valueReference="300" description="Internal time step dt [s] of the symplectic Euler scheme (eq. 7-8), from solver.courant." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
@@ -179,6 +188,7 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
+      <Unknown index="9"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -188,9 +198,10 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
+      <Unknown index="9"/>
       <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -75,6 +75,7 @@ pub fn native(scene_file: Option<&Path>, exp: &Experiment, out: &Path) -> Result
                 "probe2.u3" => o.probe2[1],
                 "crack.opening" => o.opening,
                 "crack.contactRatio" => o.contact_ratio,
+                "crack.frictionEnergy" => o.friction_energy,
                 _ => o.drive_u3,
             })
             .collect()

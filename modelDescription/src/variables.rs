@@ -193,6 +193,7 @@ pub const UNITS: &[Unit] = &[
     unit("kg/m3", 1, -3, 0, 0),
     unit("rad", 0, 0, 0, 1),
     unit("1", 0, 0, 0, 0),
+    unit("J/m", 1, 1, -2, 0),
 ];
 
 /// The value references, by variable name (`drive.amplitude` ->
@@ -210,6 +211,7 @@ pub mod vr {
     pub const CRACK_OPENING: u32 = 104;
     pub const CRACK_CONTACT_RATIO: u32 = 105;
     pub const DRIVE_U3: u32 = 106;
+    pub const CRACK_FRICTION_ENERGY: u32 = 107;
 
     // parameters: drive
     pub const DRIVE_MODE: u32 = 200;
@@ -237,6 +239,7 @@ pub mod vr {
     pub const CRACK_CLOSURE_PRESSURE: u32 = 237;
     pub const CRACK_ROUGHNESS: u32 = 238;
     pub const CRACK_SEED: u32 = 239;
+    pub const CRACK_FRICTION: u32 = 280;
     // parameters: probes
     pub const PROBE_X1: u32 = 240;
     pub const PROBE_X3: u32 = 241;
@@ -464,6 +467,13 @@ pub const VARIABLES: &[Variable] = &[
         "m",
         "Top-face displacement u3 [m] applied by the drive in this step, at the current \
          communication point.",
+    ),
+    output_real(
+        "crack.frictionEnergy",
+        vr::CRACK_FRICTION_ENERGY,
+        "J/m",
+        "Energy [J/m] (per unit thickness) dissipated by friction on the crack faces since \
+         the start; 0 without friction (crack.friction = 0).",
     ),
     // ---- parameters: drive ----
     param_int(
@@ -784,6 +794,18 @@ pub const VARIABLES: &[Variable] = &[
         None,
         "Path of a TOML or JSON scene file, relative to the FMU resources directory or \
          absolute; empty = none.",
+    ),
+    param_real(
+        "crack.friction",
+        vr::CRACK_FRICTION,
+        "1",
+        0.0,
+        0.0,
+        10.0,
+        "Coulomb friction coefficient mu [1] of the crack faces (0 = frictionless, the \
+         paper's): pairs in contact carry a tangential penalty spring of the normal stiffness \
+         up to mu times their normal force (closure pressure included), then slip; the \
+         dissipated energy is the output crack.frictionEnergy.",
     ),
     // ---- calculated parameters ----
     calculated(

@@ -113,6 +113,9 @@ pub struct Crack {
     pub roughness: f64,
     /// Seed of the roughness sample.
     pub seed: u32,
+    /// Coulomb friction coefficient of the faces [1] (0 = frictionless,
+    /// the paper's).
+    pub friction: f64,
 }
 
 impl Default for Crack {
@@ -128,6 +131,7 @@ impl Default for Crack {
             closure_pressure: 0.0,
             roughness: 0.0,
             seed: 0,
+            friction: 0.0,
         }
     }
 }
@@ -397,6 +401,7 @@ params! {
     "crack.closurePressure" => real crack.closure_pressure,
     "crack.roughness" => real crack.roughness,
     "crack.seed" => int crack.seed,
+    "crack.friction" => real crack.friction,
     "drive.mode" => mode drive.mode,
     "drive.amplitude" => real drive.amplitude,
     "drive.frequency" => real drive.frequency,
@@ -418,6 +423,9 @@ params! {
 /// Fewer particles per wavelength than this at the drive frequency (slowest
 /// longitudinal wave) gives a warning.
 pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
+
+/// The largest friction coefficient accepted.
+pub const MAX_FRICTION: f64 = 10.0;
 
 /// The largest closure pressure [Pa] accepted (well above the transverse
 /// strength of CFRP).
@@ -755,6 +763,12 @@ impl Scene {
                         "{} Pa with crack.gap = {} m: faces pressed together have no gap; set one of them to 0",
                         c.closure_pressure, c.gap
                     ),
+                );
+            }
+            if !(0.0..=MAX_FRICTION).contains(&c.friction) {
+                err!(
+                    "crack.friction",
+                    format!("{}: allowed range is [0, {MAX_FRICTION}]", c.friction),
                 );
             }
             if !(0.0..=l0).contains(&c.roughness) {

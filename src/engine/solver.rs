@@ -125,6 +125,9 @@ pub struct Outputs {
     pub contact_ratio: f64,
     /// The top-face displacement u3 applied by the drive [m].
     pub drive_u3: f64,
+    /// Energy dissipated by friction on the crack faces since the start,
+    /// per unit thickness [J/m].
+    pub friction_energy: f64,
 }
 
 impl Outputs {
@@ -136,6 +139,7 @@ impl Outputs {
             opening: l(a.opening, b.opening),
             contact_ratio: l(a.contact_ratio, b.contact_ratio),
             drive_u3: l(a.drive_u3, b.drive_u3),
+            friction_energy: l(a.friction_energy, b.friction_energy),
         }
     }
 }
@@ -439,6 +443,22 @@ pub struct Simulation {
     /// Scratch of the contact: the pairs that changed sides in the last
     /// step.
     transitions: Vec<Transition>,
+    /// Friction: each pair's anchor, the tangential relative displacement
+    /// at which its tangential spring is unstretched [m].
+    slip: Vec<f64>,
+    /// Energy dissipated by friction since the start [J/m].
+    dissipated: f64,
+}
+
+/// How [`Simulation::add_contact`] is called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Contact {
+    /// Every pair a linear normal spring (the stability analysis).
+    Linear,
+    /// A time step: friction's slip state advances.
+    Step,
+    /// A diagnostic at the current state: nothing changes.
+    Probe,
 }
 
 /// A contact pair that crossed delta = 0 in the last step: its delta at
@@ -467,6 +487,10 @@ pub struct State {
     pub amplitude: f64,
     /// Direct drive segment (value, slope, t0).
     pub direct: [f64; 3],
+    /// Friction anchors of the contact pairs [m] and the energy dissipated
+    /// [J/m].
+    pub slip: Vec<f64>,
+    pub dissipated: f64,
 }
 
 impl Simulation {
@@ -672,6 +696,8 @@ impl Simulation {
             cur: Outputs::default(),
             warnings,
             transitions: Vec::with_capacity(faces_pairs),
+            slip: vec![0.0; faces_pairs],
+            dissipated: 0.0,
             scene: s,
         };
         sim.stability_limit = sim.compute_stability_limit();
@@ -837,7 +863,7 @@ impl Simulation {
     /// One time step by the plain interaction lists of every particle: the
     /// reference implementation of eq. (1)-(10).
     pub fn step_reference(&mut self) {
-        self.reference_acceleration();
+        self.reference_acceleration(Contact::Step);
         for i in 0..self.u1.len() {
             self.update(i);
         }
@@ -951,7 +977,7 @@ impl Simulation {
             .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3);
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for the particles off the regular runs.
-        self.add_contact(false);
+        self.add_contact(Contact::Step);
         for k in 0..self.op.irregular.len() {
             self.update(self.op.irregular[k] as usize);
         }
@@ -982,13 +1008,13 @@ impl Simulation {
     /// plus eq. (9), before the drive constraint [m/s^2] (a diagnostic: it
     /// allocates).
     pub fn acceleration(&mut self) -> (Vec<f64>, Vec<f64>) {
-        self.reference_acceleration();
+        self.reference_acceleration(Contact::Probe);
         (self.a1.clone(), self.a3.clone())
     }
 
     /// a1, a3 at the current state by the interaction lists: eq. (6) in
     /// the scene's geometric form plus the contact of eq. (9).
-    fn reference_acceleration(&mut self) {
+    fn reference_acceleration(&mut self, mode: Contact) {
         if self.scene.solver.geometry == GeometricForm::Current {
             self.op.refresh(&self.u1, &self.u3);
         }
@@ -1000,7 +1026,7 @@ impl Simulation {
             &mut self.a1,
             &mut self.a3,
         );
-        self.add_contact(false);
+        self.add_contact(mode);
     }
 
     /// Eq. (9): contact accelerations added to a1, a3. With `all` every
@@ -1010,9 +1036,12 @@ impl Simulation {
     /// [`transition_correction`] (the one-sided spring is then energy
     /// consistent). Called with a1, a3 holding every other acceleration of
     /// the face particles and v1, v3 their v_{k+1/2}.
-    fn add_contact(&mut self, all: bool) {
+    fn add_contact(&mut self, mode: Contact) {
         let Some(faces) = &self.faces else { return };
+        let all = mode == Contact::Linear;
         let g = self.contact_gain;
+        let mu = self.scene.crack.friction;
+        let mass = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
         let dt = self.dt;
         let current = self.scene.solver.geometry == GeometricForm::Current;
         let stretch = |p: &ContactPair, du: [f64; 2]| {
@@ -1022,9 +1051,43 @@ impl Simulation {
                 (p.n[0] * du[0] + p.n[1] * du[1], p.n)
             }
         };
-        for p in &faces.pairs {
+        for (k, p) in faces.pairs.iter().enumerate() {
             let (i, j) = (p.i as usize, p.j as usize);
             let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+            if mu > 0.0 && !all {
+                // Coulomb friction: a tangential spring of the normal
+                // spring's stiffness from the pair's anchor, its force
+                // capped at mu times the total normal force (static
+                // pre-compression included); beyond it the anchor slips.
+                let (delta, _) = stretch(p, du);
+                let t = [-p.n[1], p.n[0]];
+                let tau = t[0] * du[0] + t[1] * du[1];
+                let pressed = -(delta + p.offset);
+                let ft = if pressed > 0.0 {
+                    let cap = mu * g * pressed;
+                    let trial = g * (tau - self.slip[k]);
+                    if trial.abs() > cap {
+                        let ft = cap.copysign(trial);
+                        if mode == Contact::Step {
+                            let anchor = tau - ft / g;
+                            self.dissipated += mass * cap * (anchor - self.slip[k]).abs();
+                            self.slip[k] = anchor;
+                        }
+                        ft
+                    } else {
+                        trial
+                    }
+                } else {
+                    if mode == Contact::Step {
+                        self.slip[k] = tau;
+                    }
+                    0.0
+                };
+                self.a1[i] += ft * t[0];
+                self.a3[i] += ft * t[1];
+                self.a1[j] -= ft * t[0];
+                self.a3[j] -= ft * t[1];
+            }
             let (delta, dir) = if all {
                 (p.n[0] * du[0] + p.n[1] * du[1], p.n)
             } else {
@@ -1123,6 +1186,7 @@ impl Simulation {
             opening,
             contact_ratio: ratio,
             drive_u3,
+            friction_energy: self.dissipated,
         }
     }
 
@@ -1239,8 +1303,24 @@ impl Simulation {
                 let d = p.n[0] * (self.u1[j] - self.u1[i]) + p.n[1] * (self.u3[j] - self.u3[i]);
                 contact += m * contact_law(self.contact_gain, d, p.offset).0;
             }
+            // The tangential springs of friction, stretched from their
+            // anchors (at most to the slip limit).
+            let mu = self.scene.crack.friction;
+            if mu > 0.0 {
+                let g = self.contact_gain;
+                for (k, p) in f.pairs.iter().enumerate() {
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+                    let pressed = -(p.n[0] * du[0] + p.n[1] * du[1] + p.offset);
+                    if pressed > 0.0 {
+                        let tau = -p.n[1] * du[0] + p.n[0] * du[1];
+                        let e = (tau - self.slip[k]).clamp(-mu * pressed, mu * pressed);
+                        contact += 0.5 * m * g * e * e;
+                    }
+                }
+            }
         }
-        self.add_contact(false);
+        self.add_contact(Contact::Probe);
         let driven_fixed = |i: usize| self.driven.binary_search(&(i as u32)).is_ok();
         let mut kinetic = 0.0;
         for i in 0..self.u1.len() {
@@ -1356,7 +1436,7 @@ impl Simulation {
             self.u1 = std::mem::take(&mut x1);
             self.u3 = std::mem::take(&mut x3);
             if contact {
-                self.add_contact(true);
+                self.add_contact(Contact::Linear);
             }
             x1 = std::mem::take(&mut self.u1);
             x3 = std::mem::take(&mut self.u3);
@@ -1476,6 +1556,8 @@ impl Simulation {
             cur: self.cur,
             amplitude,
             direct,
+            slip: self.slip.clone(),
+            dissipated: self.dissipated,
         }
     }
 
@@ -1488,6 +1570,15 @@ impl Simulation {
                 s.u1.len()
             )));
         }
+        if s.slip.len() != self.slip.len() {
+            return Err(EngineError::Usage(format!(
+                "the saved state has {} contact pairs, this scene {}",
+                s.slip.len(),
+                self.slip.len()
+            )));
+        }
+        self.slip.copy_from_slice(&s.slip);
+        self.dissipated = s.dissipated;
         self.step = s.step;
         self.t_start = s.t_start;
         self.u1.copy_from_slice(&s.u1);

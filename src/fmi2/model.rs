@@ -63,7 +63,7 @@ struct Header {
     time: f64,
     input: f64,
     input_derivative: f64,
-    outputs: [f64; 7],
+    outputs: [f64; 8],
     sim: Option<SimHeader>,
 }
 
@@ -71,14 +71,17 @@ struct Header {
 struct SimHeader {
     step: u64,
     t_start: f64,
-    prev: [f64; 7],
-    cur: [f64; 7],
+    prev: [f64; 8],
+    cur: [f64; 8],
     amplitude: Option<f64>,
     direct: [f64; 3],
     particles: usize,
+    /// Friction anchors of the contact pairs [m] (few: in the header).
+    slip: Vec<f64>,
+    dissipated: f64,
 }
 
-fn pack(o: &Outputs) -> [f64; 7] {
+fn pack(o: &Outputs) -> [f64; 8] {
     [
         o.probe[0],
         o.probe[1],
@@ -87,16 +90,18 @@ fn pack(o: &Outputs) -> [f64; 7] {
         o.opening,
         o.contact_ratio,
         o.drive_u3,
+        o.friction_energy,
     ]
 }
 
-fn unpack(a: &[f64; 7]) -> Outputs {
+fn unpack(a: &[f64; 8]) -> Outputs {
     Outputs {
         probe: [a[0], a[1]],
         probe2: [a[2], a[3]],
         opening: a[4],
         contact_ratio: a[5],
         drive_u3: a[6],
+        friction_energy: a[7],
     }
 }
 
@@ -249,6 +254,8 @@ impl MpsCrack {
                     amplitude: st.amplitude.is_finite().then_some(st.amplitude),
                     direct: st.direct,
                     particles: s.particles(),
+                    slip: st.slip.clone(),
+                    dissipated: st.dissipated,
                 }
             }),
         }
@@ -425,6 +432,7 @@ impl Fmi2Model for MpsCrack {
             vr::PROBE2_U3 => o.probe2[1],
             vr::CRACK_OPENING => o.opening,
             vr::CRACK_CONTACT_RATIO => o.contact_ratio,
+            vr::CRACK_FRICTION_ENERGY => o.friction_energy,
             vr::DRIVE_U3 => o.drive_u3,
             vr::SOLVER_TIME_STEP => match &self.sim {
                 Some(s) => s.dt(),
@@ -708,6 +716,8 @@ impl Fmi2Model for MpsCrack {
                     cur: unpack(&sh.cur),
                     amplitude: sh.amplitude.unwrap_or(f64::NAN),
                     direct: sh.direct,
+                    slip: sh.slip.clone(),
+                    dissipated: sh.dissipated,
                 };
                 if st
                     .u1

@@ -78,7 +78,7 @@ impl Simulation {
             (self.a1[i], self.a3[i]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
         }
         // Contact (eq. 9) acts on face particles, which are never regular.
-        self.add_contact(false);
+        self.add_contact(super::Contact::Step);
         // Eq. (7)-(8) off the regular runs (as Simulation::update).
         let sw = self.op.exact.as_ref().and_then(|x| x.sweep.as_ref());
         for &i in &sw.expect("sweep").irregular {
