@@ -389,3 +389,65 @@ fn friction_against_the_stick_slip_limit() {
         }
     }
 }
+
+/// Goal: several cracks from the scene file's `cracks` list are cut,
+/// paired and in contact each like the first; a bad entry is refused
+/// naming the list and the entry.
+/// Setup: the paper's scene at l0 = 1 mm; a second 2 mm crack 8 mm to the
+/// side of the first, from a TOML scene file; 60 us.
+/// Reference: the pair count of the two alone (3 + 3 at 1 mm, counted by
+/// building each alone); the faces clap (contact ratio falls below 1 and
+/// returns), energy bounded after the burst.
+/// Tolerance: pairs exactly the sum; energy after the burst within 1e-3.
+#[test]
+fn several_cracks_from_a_scene_file() {
+    let toml = r#"
+        [mesh]
+        spacing = 1e-3
+        [[cracks]]
+        x1 = 0.033
+        x3 = 0.0375
+        length = 0.002
+    "#;
+    let s = Scene::from_str(toml, true).unwrap();
+    assert_eq!(s.cracks.len(), 1);
+    let pairs = |s: &Scene| {
+        Simulation::new(s, 0.0)
+            .unwrap()
+            .faces()
+            .unwrap()
+            .pairs
+            .len()
+    };
+    let mut first = s.clone();
+    first.cracks.clear();
+    let mut second = s.clone();
+    second.crack = s.cracks[0].clone();
+    second.cracks.clear();
+    let (a, b, both) = (pairs(&first), pairs(&second), pairs(&s));
+    println!("pairs: {a} + {b} = {both}");
+    assert_eq!(both, a + b);
+
+    let mut sim = Simulation::new(&s, 0.0).unwrap();
+    let quiet = (s.drive.cycles + 1.0) / s.drive.frequency;
+    sim.advance_to(quiet, |_| {}).unwrap();
+    let e0 = sim.energy().total();
+    let (mut lo, mut hi, mut min_contact) = (0.0f64, 0.0f64, 1.0f64);
+    for k in 1..=60 {
+        sim.advance_to(quiet + k as f64 * 1e-6, |_| {}).unwrap();
+        let r = sim.energy().total() / e0 - 1.0;
+        (lo, hi) = (lo.min(r), hi.max(r));
+        min_contact = min_contact.min(sim.outputs().contact_ratio);
+    }
+    println!("two cracks: drift [{lo:+.2e}, {hi:+.2e}], min contact ratio {min_contact:.2}");
+    assert!(lo > -1e-3 && hi < 1e-3);
+    assert!(min_contact < 1.0);
+
+    let mut bad = s.clone();
+    bad.cracks[0].length = 1e-4;
+    let e = Simulation::new(&bad, 0.0).err().expect("accepted");
+    assert!(e.to_string().contains("cracks[0]: crack.length"), "{e}");
+    bad.cracks[0].length = f64::NAN;
+    let e = Simulation::new(&bad, 0.0).err().expect("accepted");
+    assert!(e.to_string().contains("cracks[0].length"), "{e}");
+}

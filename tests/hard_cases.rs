@@ -624,7 +624,7 @@ fn long_run_keeps_the_energy_bounded() {
 /// Setup: the paper's scene at l0 = 1 mm, Courant 0.3, k' = 1.5 (dt /
 /// limit = 0.870) and k' = 1.9 (0.978), 550 us; the 30-degree crack with
 /// k' = 1.1 (its staircase face particles belong to several pairs: limit
-/// 1.19).
+/// 1.24).
 /// Reference: the energy after the burst.
 /// Tolerance: the one-sided spring's transition error is cancelled by the
 /// transition correction (solver::transition_correction); what remains
@@ -664,7 +664,7 @@ fn stiff_penalty_keeps_the_energy_bounded_on_a_long_run() {
 /// Setup: the paper's scene at l0 = 1 mm with a 30-degree crack, k' = 2
 /// and Courant 1.0: Simulation::new refuses it naming crack.penalty (a
 /// staircase face particle belongs to several pairs, so the springs' limit
-/// is k' < 1.19 there); built with new_without_stability_check and stepped
+/// is k' < 1.24 there); built with new_without_stability_check and stepped
 /// one step at a time. (At Courant 0.3 the same k' = 2 no longer blows up
 /// within 4000 steps since the contact is energy consistent: the springs
 /// above their limit are never all engaged together.)
@@ -672,16 +672,16 @@ fn stiff_penalty_keeps_the_energy_bounded_on_a_long_run() {
 /// particle velocity above 0.25 c_max or a displacement above l0).
 /// Tolerance: the error comes at the latest at the first blow-up check
 /// (every 32 steps) after |u| passes l0, before any value is non-finite.
-/// Measured: the velocity passes 0.25 c_max at step 715 (|u| = 0.22 l0)
-/// and |u| passes l0 at step ~790 (growth of ~2 % per step); reported at
-/// step 800.
+/// Measured: the guard's conditions first hold at step 547, |u| passes l0
+/// at step 579 (growth of ~2 % per step); reported at step 608 (the
+/// velocity check).
 #[test]
 fn contact_driven_blow_up_is_reported() {
     let mut s = paper_1mm();
     s.crack.angle = 30f64.to_radians();
     s.crack.penalty = 2.0;
     s.solver.courant = 1.0;
-    assert_refused(&s, "crack.penalty", &["allowed range [0, 1.19"]);
+    assert_refused(&s, "crack.penalty", &["allowed range [0, 1.23"]);
     // Step by step without checks: where the guard's conditions first hold
     // (either) and where the displacement passes l0.
     let mut sim = Simulation::new_without_stability_check(&s, 0.0).unwrap();

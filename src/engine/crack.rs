@@ -103,6 +103,11 @@ pub struct ContactPair {
     /// < 0 (delta = |r_ij| - rest); s > 0 an open gap, s < 0 faces pressed
     /// together by a closure pressure (see `solver`); 0 for the paper's.
     pub offset: f64,
+    /// The pair's contact spring per unit mass, k / m [1/s^2] (eq. 9: k' /
+    /// dt^2, scaled for an inclined crack; see `solver`).
+    pub gain: f64,
+    /// Coulomb friction coefficient [1] of the pair's crack.
+    pub mu: f64,
 }
 
 /// Faces and contact pairs of a crack on a lattice.
@@ -117,6 +122,31 @@ pub struct CrackFaces {
 }
 
 impl CrackFaces {
+    /// The faces of several cracks as one: the first's line, the union of
+    /// the face particles, every pair once (a pair two cracks share keeps
+    /// the first crack's law).
+    pub fn merge(mut all: Vec<CrackFaces>) -> Option<CrackFaces> {
+        let mut first = if all.is_empty() {
+            return None;
+        } else {
+            all.remove(0)
+        };
+        for f in all {
+            first.plus.extend(f.plus);
+            first.minus.extend(f.minus);
+            for p in f.pairs {
+                if !first.pairs.iter().any(|q| (q.i, q.j) == (p.i, p.j)) {
+                    first.pairs.push(p);
+                }
+            }
+        }
+        first.plus.sort_unstable();
+        first.plus.dedup();
+        first.minus.sort_unstable();
+        first.minus.dedup();
+        Some(first)
+    }
+
     /// Identify the faces and pairs from the list of cut interactions
     /// (each undirected interaction once).
     pub fn new(line: CrackLine, lattice: &Lattice, cut: &[(u32, u32)]) -> Self {
@@ -167,6 +197,8 @@ impl CrackFaces {
                     n: [d[0] / rest, d[1] / rest],
                     rest,
                     offset: 0.0,
+                    gain: 0.0,
+                    mu: 0.0,
                 }
             })
             .collect();

@@ -17,6 +17,11 @@ pub struct Scene {
     pub material: Material,
     pub geometry: Geometry,
     pub crack: Crack,
+    /// Further cracks (scene file only; the FMU's parameters set the first,
+    /// `crack`). Each is cut, paired and in contact like the first; the
+    /// crack outputs cover the faces of all.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cracks: Vec<Crack>,
     pub drive: Drive,
     /// Observation point A (first probe).
     pub probe: Probe,
@@ -449,6 +454,7 @@ impl Default for Scene {
                 x3: 0.0275,
             },
             crack,
+            cracks: Vec::new(),
             material: Material::default(),
             geometry: Geometry::default(),
             drive: Drive::default(),
@@ -728,99 +734,134 @@ impl Scene {
                 ),
             );
         }
-        let c = &self.crack;
-        if c.enabled {
-            if c.length < 2.0 * l0 {
-                err!(
-                    "crack.length",
-                    format!("{} m: must be at least 2 l0 = {} m", c.length, 2.0 * l0),
-                );
+        // The scene-file list of further cracks is checked like the first;
+        // its errors name the list and the entry.
+        for (k, c) in self.cracks.iter().enumerate() {
+            for (name, x) in [
+                ("x1", c.x1),
+                ("x3", c.x3),
+                ("length", c.length),
+                ("angle", c.angle),
+                ("penalty", c.penalty),
+                ("gap", c.gap),
+                ("closurePressure", c.closure_pressure),
+                ("roughness", c.roughness),
+                ("friction", c.friction),
+            ] {
+                if !x.is_finite() {
+                    err!(
+                        "cracks",
+                        format!("cracks[{k}].{name} = {x} is not a finite number")
+                    );
+                }
             }
-            if !(0.0..=2.0).contains(&c.penalty) {
-                err!(
-                    "crack.penalty",
-                    format!("{}: allowed range is [0, 2]", c.penalty),
+        }
+        if !errs.is_empty() {
+            return Err(SceneError(errs));
+        }
+        let cracks = std::iter::once((None, &self.crack))
+            .chain(self.cracks.iter().enumerate().map(|(k, c)| (Some(k), c)));
+        for (which, c) in cracks {
+            let before = errs.len();
+            if c.enabled {
+                if c.length < 2.0 * l0 {
+                    err!(
+                        "crack.length",
+                        format!("{} m: must be at least 2 l0 = {} m", c.length, 2.0 * l0),
+                    );
+                }
+                if !(0.0..=2.0).contains(&c.penalty) {
+                    err!(
+                        "crack.penalty",
+                        format!("{}: allowed range is [0, 2]", c.penalty),
+                    );
+                }
+                if !(0.0..=l0).contains(&c.gap) {
+                    err!(
+                        "crack.gap",
+                        format!("{} m: allowed range is [0, l0 = {l0}] m", c.gap),
+                    );
+                }
+                if !(0.0..=MAX_CLOSURE_PRESSURE).contains(&c.closure_pressure) {
+                    err!(
+                        "crack.closurePressure",
+                        format!(
+                            "{} Pa: allowed range is [0, {MAX_CLOSURE_PRESSURE:e}] Pa",
+                            c.closure_pressure
+                        ),
+                    );
+                } else if c.closure_pressure > 0.0 && c.gap > 0.0 {
+                    err!(
+                        "crack.closurePressure",
+                        format!(
+                            "{} Pa with crack.gap = {} m: faces pressed together have no gap; set one of them to 0",
+                            c.closure_pressure, c.gap
+                        ),
+                    );
+                }
+                if !(0.0..=MAX_FRICTION).contains(&c.friction) {
+                    err!(
+                        "crack.friction",
+                        format!("{}: allowed range is [0, {MAX_FRICTION}]", c.friction),
+                    );
+                }
+                if !(0.0..=l0).contains(&c.roughness) {
+                    err!(
+                        "crack.roughness",
+                        format!("{} m: allowed range is [0, l0 = {l0}] m", c.roughness),
+                    );
+                }
+                if c.angle.abs() > std::f64::consts::PI {
+                    err!(
+                        "crack.angle",
+                        format!("{} rad: allowed range is [-pi, pi]", c.angle),
+                    );
+                }
+                // A horizontal crack is moved to the nearest line midway between
+                // two particle rows (crack.rs); both rows must exist, or the
+                // crack cuts nothing and the run silently has no crack.
+                let row = (c.x3 / l0).floor();
+                if (c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI)
+                    && !g.periodic_x3
+                    && (row < 0.0 || row + 1.0 > nz - 1.0)
+                {
+                    err!(
+                        "crack.x3",
+                        format!(
+                            "{} m: a horizontal crack is moved to the line midway between the particle rows around it, here x3 = {:.6e} m, outside the body; allowed range [0, {}) m",
+                            c.x3,
+                            (row + 0.5) * l0,
+                            (nz - 1.0) * l0
+                        ),
+                    );
+                }
+                let (dx, dz) = (
+                    c.angle.cos() * c.length / 2.0,
+                    c.angle.sin() * c.length / 2.0,
                 );
+                // Along a periodic direction a crack may run past the seam (a
+                // crack across the whole period of a strip).
+                let within = |x1: f64, x3: f64| {
+                    inside(
+                        if g.periodic_x1 { 0.0 } else { x1 },
+                        if g.periodic_x3 { 0.0 } else { x3 },
+                    )
+                };
+                if !within(c.x1 - dx, c.x3 - dz) || !within(c.x1 + dx, c.x3 + dz) {
+                    err!(
+                        "crack.x1",
+                        format!(
+                            "the crack from ({:.6}, {:.6}) to ({:.6}, {:.6}) m leaves the body [0, {}] x [0, {}] m",
+                            c.x1 - dx, c.x3 - dz, c.x1 + dx, c.x3 + dz, g.width, g.height
+                        ),
+                    );
+                }
             }
-            if !(0.0..=l0).contains(&c.gap) {
-                err!(
-                    "crack.gap",
-                    format!("{} m: allowed range is [0, l0 = {l0}] m", c.gap),
-                );
-            }
-            if !(0.0..=MAX_CLOSURE_PRESSURE).contains(&c.closure_pressure) {
-                err!(
-                    "crack.closurePressure",
-                    format!(
-                        "{} Pa: allowed range is [0, {MAX_CLOSURE_PRESSURE:e}] Pa",
-                        c.closure_pressure
-                    ),
-                );
-            } else if c.closure_pressure > 0.0 && c.gap > 0.0 {
-                err!(
-                    "crack.closurePressure",
-                    format!(
-                        "{} Pa with crack.gap = {} m: faces pressed together have no gap; set one of them to 0",
-                        c.closure_pressure, c.gap
-                    ),
-                );
-            }
-            if !(0.0..=MAX_FRICTION).contains(&c.friction) {
-                err!(
-                    "crack.friction",
-                    format!("{}: allowed range is [0, {MAX_FRICTION}]", c.friction),
-                );
-            }
-            if !(0.0..=l0).contains(&c.roughness) {
-                err!(
-                    "crack.roughness",
-                    format!("{} m: allowed range is [0, l0 = {l0}] m", c.roughness),
-                );
-            }
-            if c.angle.abs() > std::f64::consts::PI {
-                err!(
-                    "crack.angle",
-                    format!("{} rad: allowed range is [-pi, pi]", c.angle),
-                );
-            }
-            // A horizontal crack is moved to the nearest line midway between
-            // two particle rows (crack.rs); both rows must exist, or the
-            // crack cuts nothing and the run silently has no crack.
-            let row = (c.x3 / l0).floor();
-            if (c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI)
-                && !g.periodic_x3
-                && (row < 0.0 || row + 1.0 > nz - 1.0)
-            {
-                err!(
-                    "crack.x3",
-                    format!(
-                        "{} m: a horizontal crack is moved to the line midway between the particle rows around it, here x3 = {:.6e} m, outside the body; allowed range [0, {}) m",
-                        c.x3,
-                        (row + 0.5) * l0,
-                        (nz - 1.0) * l0
-                    ),
-                );
-            }
-            let (dx, dz) = (
-                c.angle.cos() * c.length / 2.0,
-                c.angle.sin() * c.length / 2.0,
-            );
-            // Along a periodic direction a crack may run past the seam (a
-            // crack across the whole period of a strip).
-            let within = |x1: f64, x3: f64| {
-                inside(
-                    if g.periodic_x1 { 0.0 } else { x1 },
-                    if g.periodic_x3 { 0.0 } else { x3 },
-                )
-            };
-            if !within(c.x1 - dx, c.x3 - dz) || !within(c.x1 + dx, c.x3 + dz) {
-                err!(
-                    "crack.x1",
-                    format!(
-                        "the crack from ({:.6}, {:.6}) to ({:.6}, {:.6}) m leaves the body [0, {}] x [0, {}] m",
-                        c.x1 - dx, c.x3 - dz, c.x1 + dx, c.x3 + dz, g.width, g.height
-                    ),
-                );
+            if let Some(k) = which {
+                for e in &mut errs[before..] {
+                    e.message = format!("cracks[{k}]: {}: {}", e.field, e.message);
+                    e.field = "cracks";
+                }
             }
         }
         if !errs.is_empty() {

@@ -34,7 +34,9 @@ use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
-use super::scene::{DriveMode, FieldError, Formulation, GeometricForm, Scene, SceneError};
+use super::scene::{
+    Crack, DriveMode, FieldError, Formulation, GeometricForm, Geometry, Scene, SceneError,
+};
 use super::stencil::{
     accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
     Stencil,
@@ -408,8 +410,6 @@ pub struct Simulation {
     lattice: Lattice,
     op: Operator,
     faces: Option<CrackFaces>,
-    /// k' / dt^2: contact acceleration per unit penetration [1/s^2].
-    contact_gain: f64,
     dt: f64,
     stability_limit: f64,
     t_start: f64,
@@ -525,21 +525,22 @@ impl Simulation {
             re: s.mesh.radius * l0,
             n0: n0(s.mesh.radius, l0),
         };
-        let line = s.crack.enabled.then(|| {
-            CrackLine::new(
-                &lattice,
-                s.crack.x1,
-                s.crack.x3,
-                s.crack.length,
-                s.crack.angle,
-            )
-        });
+        // The first crack (the FMU's parameters) and the scene file's
+        // further ones.
+        let cracks: Vec<&Crack> = std::iter::once(&s.crack)
+            .chain(&s.cracks)
+            .filter(|c| c.enabled)
+            .collect();
+        let lines: Vec<CrackLine> = cracks
+            .iter()
+            .map(|c| CrackLine::new(&lattice, c.x1, c.x3, c.length, c.angle))
+            .collect();
         let mut nb = Neighbours {
             start: Vec::with_capacity(n + 1),
             index: Vec::with_capacity(n * offs.len()),
         };
         let mut r0 = Vec::with_capacity(n * offs.len());
-        let mut cut = Vec::new();
+        let mut cut: Vec<Vec<(u32, u32)>> = vec![Vec::new(); lines.len()];
         nb.start.push(0);
         for i in 0..n {
             let (ix, iz) = ((i % lattice.nx) as i64, (i / lattice.nx) as i64);
@@ -547,13 +548,17 @@ impl Simulation {
             for &(dx, dz) in &offs {
                 if let Some(j) = lattice.index(ix + dx as i64, iz + dz as i64) {
                     let pj = [pi[0] + dx as f64 * l0, pi[1] + dz as f64 * l0];
-                    if let Some(line) = &line {
+                    let mut severed = false;
+                    for (line, cut) in lines.iter().zip(&mut cut) {
                         if line.cuts(pi, pj) {
                             if i < j {
                                 cut.push((i as u32, j as u32));
                             }
-                            continue;
+                            severed = true;
                         }
+                    }
+                    if severed {
+                        continue;
                     }
                     nb.index.push(j as u32);
                     r0.push([dx as f64 * l0, dz as f64 * l0]);
@@ -606,17 +611,21 @@ impl Simulation {
             &op.irregular
         };
         let ell = Irregular::new(slotted, &op.nb, &op.r0, &op.coef, l0);
-        let mut faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
-        let contact_gain = if faces.is_some() {
-            s.crack.penalty / (dt * dt)
-        } else {
-            0.0
-        };
-        if let Some(f) = &mut faces {
-            let mass = s.material.density * l0 * l0;
-            set_offsets(f, &s, crack_length_inside(&s), mass * contact_gain);
-        }
+        let mass = s.material.density * l0 * l0;
+        let faces = CrackFaces::merge(
+            lines
+                .into_iter()
+                .zip(&cut)
+                .zip(&cracks)
+                .map(|((line, cut), c)| {
+                    let mut f = CrackFaces::new(line, &lattice, cut);
+                    let length = crack_length_inside(c, &s.geometry);
+                    set_contact(&mut f, c, length, l0, dt, mass);
+                    f
+                })
+                .collect(),
+        );
         let top = lattice.nz - 1;
         let (a0, a1) = (
             s.drive.x1 - s.drive.width / 2.0,
@@ -657,7 +666,7 @@ impl Simulation {
                 t0: t_start,
             },
         };
-        if let Some(f) = &faces {
+        if let Some(f) = faces.as_ref().filter(|_| s.crack.enabled) {
             let shift = f.line.centre[1] - s.crack.x3;
             if shift != 0.0 {
                 warnings.push(format!(
@@ -671,7 +680,6 @@ impl Simulation {
             lattice,
             op,
             faces,
-            contact_gain,
             dt,
             stability_limit: f64::INFINITY,
             t_start,
@@ -1039,8 +1047,6 @@ impl Simulation {
     fn add_contact(&mut self, mode: Contact) {
         let Some(faces) = &self.faces else { return };
         let all = mode == Contact::Linear;
-        let g = self.contact_gain;
-        let mu = self.scene.crack.friction;
         let mass = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
         let dt = self.dt;
         let current = self.scene.solver.geometry == GeometricForm::Current;
@@ -1054,6 +1060,7 @@ impl Simulation {
         for (k, p) in faces.pairs.iter().enumerate() {
             let (i, j) = (p.i as usize, p.j as usize);
             let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+            let (g, mu) = (p.gain, p.mu);
             if mu > 0.0 && !all {
                 // Coulomb friction: a tangential spring of the normal
                 // spring's stiffness from the pair's anchor, its force
@@ -1148,7 +1155,7 @@ impl Simulation {
             let p = &faces.pairs[t.pair];
             let (i, j) = (p.i as usize, p.j as usize);
             let d2 = predicted(&self.a1, &self.a3, p).3;
-            let eta = transition_correction(g, p.offset, dt, t.d0, t.d1, t.d2, d2);
+            let eta = transition_correction(p.gain, p.offset, dt, t.d0, t.d1, t.d2, d2);
             self.a1[i] -= eta * t.dir[0];
             self.a3[i] -= eta * t.dir[1];
             self.a1[j] += eta * t.dir[0];
@@ -1301,14 +1308,13 @@ impl Simulation {
             for p in &f.pairs {
                 let (i, j) = (p.i as usize, p.j as usize);
                 let d = p.n[0] * (self.u1[j] - self.u1[i]) + p.n[1] * (self.u3[j] - self.u3[i]);
-                contact += m * contact_law(self.contact_gain, d, p.offset).0;
+                contact += m * contact_law(p.gain, d, p.offset).0;
             }
             // The tangential springs of friction, stretched from their
             // anchors (at most to the slip limit).
-            let mu = self.scene.crack.friction;
-            if mu > 0.0 {
-                let g = self.contact_gain;
-                for (k, p) in f.pairs.iter().enumerate() {
+            for (k, p) in f.pairs.iter().enumerate() {
+                let (g, mu) = (p.gain, p.mu);
+                if mu > 0.0 {
                     let (i, j) = (p.i as usize, p.j as usize);
                     let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
                     let pressed = -(p.n[0] * du[0] + p.n[1] * du[1] + p.offset);
@@ -1704,14 +1710,13 @@ fn contact_law(g: f64, delta: f64, s: f64) -> (f64, f64) {
     (0.5 * g * (c * c - c0 * c0) - g * c0 * delta, g * (c - c0))
 }
 
-/// The length [m] of the scene's crack inside the body: its segment
-/// clipped to the rectangle [0, width] x [0, height] (a crack across a
-/// periodic strip counts once).
-fn crack_length_inside(s: &Scene) -> f64 {
-    let c = &s.crack;
+/// The length [m] of a crack inside the body: its segment clipped to the
+/// rectangle [0, width] x [0, height] (a crack across a periodic strip
+/// counts once).
+fn crack_length_inside(c: &Crack, g: &Geometry) -> f64 {
     let (t1, t3) = (c.angle.cos(), c.angle.sin());
     let (mut lo, mut hi) = (-c.length / 2.0, c.length / 2.0);
-    for (x, t, max) in [(c.x1, t1, s.geometry.width), (c.x3, t3, s.geometry.height)] {
+    for (x, t, max) in [(c.x1, t1, g.width), (c.x3, t3, g.height)] {
         if t.abs() < 1e-15 {
             continue;
         }
@@ -1722,15 +1727,45 @@ fn crack_length_inside(s: &Scene) -> f64 {
     (hi - lo).max(0.0)
 }
 
-/// The pairs' offsets from the scene: crack.gap plus a seeded normal sample
-/// of standard deviation crack.roughness, minus the static penetration
-/// P0 = p0 L / k of crack.closurePressure p0 over each pair's share L of
-/// the crack length (`stiffness` k = m g the pair's spring [N/m per m]).
-fn set_offsets(f: &mut CrackFaces, s: &Scene, length: f64, stiffness: f64) {
-    let c = &s.crack;
+/// Whether a crack lies along the lattice (angle a multiple of pi / 2): its
+/// faces are straight rows or columns, one pair per particle, as in the
+/// paper.
+fn lattice_aligned(angle: f64) -> bool {
+    let q = angle / std::f64::consts::FRAC_PI_2;
+    (q - q.round()).abs() < 1e-12
+}
+
+/// The contact law of a crack's pairs (`length` its length inside the
+/// body):
+/// - the spring of eq. (9), g = k' / dt^2 per unit mass. On a crack along
+///   the lattice every face particle has one pair, as in the paper. An
+///   inclined crack's staircase faces have more pairs per unit length, in
+///   several directions n_p: each is scaled by
+///   (length / l0 + 1) / sum_p (n_p . N)^2 (N the crack normal), so that
+///   the faces' normal stiffness per unit length, sum_p g (n_p . N)^2 /
+///   length, is the aligned crack's g / l0 (the + 1: an aligned crack of
+///   length L spans L / l0 + 1 particles).
+/// - the offset: crack.gap plus a seeded normal sample of standard
+///   deviation crack.roughness, minus the static penetration P0 = p0 L / k
+///   of crack.closurePressure p0 over the pair's share L of the crack
+///   length (k = m g the pair's spring).
+/// - the friction coefficient.
+fn set_contact(f: &mut CrackFaces, c: &Crack, length: f64, l0: f64, dt: f64, mass: f64) {
     let n = f.pairs.len().max(1) as f64;
-    let pressed = if c.closure_pressure > 0.0 && stiffness > 0.0 {
-        c.closure_pressure * (length / n) / stiffness
+    let mut g = c.penalty / (dt * dt);
+    if !lattice_aligned(c.angle) {
+        let normal = f.line.normal;
+        let sum: f64 = f
+            .pairs
+            .iter()
+            .map(|p| (p.n[0] * normal[0] + p.n[1] * normal[1]).powi(2))
+            .sum();
+        if sum > 0.0 {
+            g *= (length / l0 + 1.0) / sum;
+        }
+    }
+    let pressed = if c.closure_pressure > 0.0 && g > 0.0 {
+        c.closure_pressure * (length / n) / (mass * g)
     } else {
         0.0
     };
@@ -1742,6 +1777,8 @@ fn set_offsets(f: &mut CrackFaces, s: &Scene, length: f64, stiffness: f64) {
             0.0
         };
         p.offset = c.gap + rough - pressed;
+        p.gain = g;
+        p.mu = c.friction;
     }
 }
 
