@@ -1411,3 +1411,63 @@ fn scene_file_from_resources() {
     assert_error_logged(&inst, s, &["'scene.file'", "no fmuResourceLocation"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Goal: the crack-face parameters beyond the paper reach the engine
+/// through the FMU, and friction's slip state survives a serialized state.
+/// Setup: the small scene with crack.friction = 0.5 and
+/// crack.closurePressure = 20 kPa (of the order of the wave's stress at 10
+/// nm); 600 steps of 50 ns; the state serialized after 200 and restored in
+/// a new instance.
+/// Reference: frictionless, crack.frictionEnergy stays exactly 0; with
+/// friction it grows (never decreases); the restored run equals the
+/// original bit for bit, the dissipated energy included.
+/// Tolerance: exact.
+#[test]
+fn friction_energy_and_its_state_through_the_fmu() {
+    let h = 5e-8;
+    let energy = |inst: &Inst, t0: f64, n: usize| -> Vec<f64> {
+        let mut t = t0;
+        (0..n)
+            .map(|_| {
+                assert_eq!(inst.step(t, h), fmi2OK, "{:?}", inst.records());
+                t += h;
+                inst.real(vr::CRACK_FRICTION_ENERGY)
+            })
+            .collect()
+    };
+    let plain = instantiate("frictionless");
+    plain.init(&Setup::small(4e-5));
+    assert!(energy(&plain, 0.0, 600).iter().all(|&e| e == 0.0));
+
+    let setup = Setup::small(4e-5)
+        .real(vr::CRACK_FRICTION, 0.5)
+        .real(vr::CRACK_CLOSURE_PRESSURE, 2e4);
+    let a = instantiate("friction");
+    a.init(&setup);
+    let head = energy(&a, 0.0, 200);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(a.get_state(&mut state), fmi2OK);
+    let (s, blob) = a.serialize(state);
+    assert_eq!(s, fmi2OK);
+    let tail = energy(&a, 200.0 * h, 400);
+    let all: Vec<f64> = head.iter().chain(&tail).copied().collect();
+    assert!(all.windows(2).all(|w| w[1] >= w[0]), "never decreases");
+    let last = *all.last().unwrap();
+    println!("dissipated by friction: {last:.3e} J/m");
+    assert!(last > 0.0);
+
+    let b = instantiate("restored");
+    let mut restored: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        b.deserialize(&blob, &mut restored),
+        fmi2OK,
+        "{:?}",
+        b.records()
+    );
+    assert_eq!(b.set_state(restored), fmi2OK, "{:?}", b.records());
+    let again = energy(&b, 200.0 * h, 400);
+    assert_eq!(
+        again.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        tail.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    );
+}
