@@ -3,9 +3,10 @@
 //! the message), the largest displacement, the energy drift after the burst
 //! and, where meaningful, the harmonic levels. Prints a markdown table.
 //!
-//! `cargo run --release --example hard_cases [-- GROUP ...]`, GROUP one of
-//! courant, penalty, anisotropy, drive, geometry, long, blowup (default:
-//! all; about 15 minutes on 2 cores).
+//! `cargo run --release --example hard_cases [-- [--out FILE] GROUP ...]`,
+//! GROUP one of courant, penalty, anisotropy, drive, geometry, long,
+//! blowup, faces (default: all; about 20 minutes on 2 cores); `--out
+//! docs/hard-cases.md` also writes the table with its command.
 //!
 //! Harmonic levels are those of the second probe (10 mm below the crack of
 //! the paper's scene), gated one period before the bottom echo, as in the
@@ -15,7 +16,7 @@
 //! is done), with Simulation::energy every microsecond.
 
 use mpscrack::engine::analysis::{harmonics, Gate};
-use mpscrack::engine::scene::GeometricForm;
+use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{EngineError, Scene, Simulation};
 use std::time::Instant;
 
@@ -99,9 +100,11 @@ fn run_sim(
 
 fn settings_of(s: &Scene) -> String {
     let m = &s.material;
-    let form = match s.solver.geometry {
-        GeometricForm::Linearised => "lin",
-        GeometricForm::Current => "cur",
+    let form = match (s.solver.formulation, s.solver.geometry) {
+        (Formulation::Paper, GeometricForm::Linearised) => "lin",
+        (Formulation::Paper, GeometricForm::Current) => "cur",
+        (_, GeometricForm::Linearised) => "formulation 2, lin",
+        (_, GeometricForm::Current) => "formulation 2, cur",
     };
     format!(
         "l0 {} mm, {} x {} mm, C {:.4}/{:.4}/{:.4}/{:.4} GPa, crack {}, k' {}, A {:.3e} m, Courant {}, {form}",
@@ -126,7 +129,29 @@ fn settings_of(s: &Scene) -> String {
         s.crack.penalty,
         s.drive.amplitude,
         s.solver.courant,
-    )
+    ) + &faces_of(s)
+}
+
+/// The crack-face settings beyond the paper's, where set.
+fn faces_of(s: &Scene) -> String {
+    let c = &s.crack;
+    let mut out = String::new();
+    if c.closure_pressure > 0.0 {
+        out += &format!(", p0 {} kPa", c.closure_pressure / 1e3);
+    }
+    if c.gap > 0.0 {
+        out += &format!(", gap {} nm", c.gap * 1e9);
+    }
+    if c.friction > 0.0 {
+        out += &format!(", mu {}", c.friction);
+    }
+    if c.roughness > 0.0 {
+        out += &format!(", roughness {} nm (seed {})", c.roughness * 1e9, c.seed);
+    }
+    if !s.cracks.is_empty() {
+        out += &format!(", {} more crack(s)", s.cracks.len());
+    }
+    out
 }
 
 /// One case: build (with or without the stability check), run, tabulate.
@@ -203,9 +228,14 @@ fn refusal(group: &'static str, name: &str, s: &Scene) -> Row {
 }
 
 fn courant(rows: &mut Vec<Row>) {
-    for form in [GeometricForm::Linearised, GeometricForm::Current] {
+    for (formulation, form) in [
+        (Formulation::Paper, GeometricForm::Linearised),
+        (Formulation::Paper, GeometricForm::Current),
+        (Formulation::Exact, GeometricForm::Linearised),
+    ] {
         let mut s = paper(0.25e-3);
         s.solver.geometry = form;
+        s.solver.formulation = formulation;
         let sim = Simulation::new(&s, 0.0).expect("paper scene");
         let at03 = 0.3 * sim.stability_limit() / sim.dt();
         s.solver.courant = 1.5;
@@ -221,7 +251,7 @@ fn courant(rows: &mut Vec<Row>) {
         };
         rows.push(Row {
             group: "courant",
-            case: format!("{form:?}: limit and refusal"),
+            case: format!("{formulation:?}, {form:?}: limit and refusal"),
             settings: "paper scene, l0 0.25 mm, crack".into(),
             outcome: format!(
                 "at Courant 0.3 the limit is Courant {at03:.4} (dt / limit {:.4}, margin x{:.2}); at 1.5 it is {limit:.5} (elastic); {:.7} accepted: {below}; {:.7}: {above}",
@@ -519,12 +549,54 @@ fn blowup(rows: &mut Vec<Row>) {
     ));
 }
 
+/// The crack faces beyond the paper on the paper's scene: closure
+/// pressure, gap, friction, roughness, a second crack.
+fn faces(rows: &mut Vec<Row>) {
+    let base = paper(0.25e-3);
+    let g = gate_of(&base);
+    type Tweak = fn(&mut Scene);
+    let tweaks: [(&str, Tweak); 9] = [
+        ("closure pressure 10 kPa", |s| {
+            s.crack.closure_pressure = 1e4
+        }),
+        ("closure pressure 30 kPa", |s| {
+            s.crack.closure_pressure = 3e4
+        }),
+        ("closure pressure 100 kPa", |s| {
+            s.crack.closure_pressure = 1e5
+        }),
+        ("gap 5 nm", |s| s.crack.gap = 5e-9),
+        ("gap 20 nm", |s| s.crack.gap = 20e-9),
+        ("friction 0.5", |s| s.crack.friction = 0.5),
+        ("friction 0.5, closure pressure 30 kPa", |s| {
+            s.crack.friction = 0.5;
+            s.crack.closure_pressure = 3e4;
+        }),
+        ("roughness 5 nm (seed 0)", |s| s.crack.roughness = 5e-9),
+        ("a second crack 8 mm aside", |s| {
+            let mut c = s.crack.clone();
+            c.x1 += 8e-3;
+            s.cracks.push(c);
+        }),
+    ];
+    for (name, f) in tweaks {
+        let mut s = base.clone();
+        f(&mut s);
+        rows.push(case("faces", name, &s, g.end, Some(g), true));
+    }
+}
+
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let out = args.iter().position(|a| a == "--out").map(|k| {
+        let path = args.get(k + 1).cloned().expect("--out FILE");
+        args.drain(k..=k + 1);
+        path
+    });
     let want = |g: &str| args.is_empty() || args.iter().any(|a| a == g);
     let mut rows = Vec::new();
     type Group = fn(&mut Vec<Row>);
-    let groups: [(&str, Group); 7] = [
+    let groups: [(&str, Group); 8] = [
         ("courant", courant),
         ("penalty", penalty),
         ("anisotropy", anisotropy),
@@ -532,6 +604,7 @@ fn main() {
         ("geometry", geometry),
         ("long", long),
         ("blowup", blowup),
+        ("faces", faces),
     ];
     for (name, f) in groups {
         if want(name) {
@@ -540,12 +613,13 @@ fn main() {
             eprintln!("{name}: {:.0} s", t.elapsed().as_secs_f64());
         }
     }
-    println!("| group | case | settings | outcome | max abs u | energy drift after the burst | 2nd / 3rd harmonic (dB re 1st) |");
-    println!("|---|---|---|---|---|---|---|");
+    let mut md = String::new();
+    md += "| group | case | settings | outcome | max abs u | energy drift after the burst | 2nd / 3rd harmonic (dB re 1st) |\n";
+    md += "|---|---|---|---|---|---|---|\n";
     let cell = |s: &str| s.replace('|', "\\|");
     for r in &rows {
-        println!(
-            "| {} | {} | {} | {} | {} | {} | {} |",
+        md += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             r.group,
             cell(&r.case),
             cell(&r.settings),
@@ -554,5 +628,26 @@ fn main() {
             r.drift,
             r.harmonics
         );
+    }
+    print!("{md}");
+    if let Some(path) = out {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|c| {
+                c.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+            })
+            .unwrap_or_else(|| "unknown CPU".into());
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let doc = format!(
+            "# Hard cases: the full sweep\n\nWritten by `cargo run --release --example hard_cases -- --out docs/hard-cases.md` \
+             ({threads} threads, {cpu}); the CI versions are in `tests/hard_cases.rs`. Each case runs stably to its \
+             end with finite outputs, or is refused up front with the message shown. Energies from one drive period \
+             after the burst on (every microsecond); harmonic levels of the second probe (10 mm below the crack), \
+             gated one period before the bottom echo, at l0 = 0.25 mm unless stated.\n\n{md}"
+        );
+        std::fs::write(&path, doc).unwrap_or_else(|e| panic!("{path}: {e}"));
+        eprintln!("wrote {path}");
     }
 }
