@@ -2,7 +2,8 @@
 //!
 //! Goal: the solver propagates plane waves at the analytic speeds, with the
 //! dispersion the MPS stencil predicts.
-//! Setup: a doubly periodic strip (6 particles across, one wavelength of
+//! Setup (`mpscrack::engine::verify`, shared with `fmu report`): a doubly
+//! periodic strip (6 particles across, one wavelength of
 //! `ppw` particles along the wave), one Fourier mode as the initial field.
 //! On a periodic lattice a Fourier mode is an exact discrete eigenmode, so
 //! the recorded displacement obeys u_{n+1} + u_{n-1} = 2 cos(theta) u_n and
@@ -19,82 +20,19 @@
 //! -6.44 % and -1.65 %; eq. (6) shear along x3: -1.78 % and -0.45 %.
 
 use mpscrack::engine::kernel::{lattice_offsets, weight};
-use mpscrack::engine::{Scene, Simulation};
+use mpscrack::engine::verify::{self, Wave};
+use mpscrack::engine::Scene;
 use std::f64::consts::PI;
 
-#[derive(Clone, Copy, Debug)]
-enum Wave {
-    /// u3 along x3.
-    P3,
-    /// u1 along x1.
-    P1,
-    /// u1 along x3 (shear).
-    S3,
-}
-
-fn strip(wave: Wave, ppw: usize, l0: f64, courant: f64) -> Scene {
-    let mut s = Scene::paper();
-    s.crack.enabled = false;
-    s.drive.width = 0.0;
-    s.mesh.spacing = l0;
-    s.solver.courant = courant;
-    s.geometry.periodic_x1 = true;
-    s.geometry.periodic_x3 = true;
-    let along = ppw as f64 * l0;
-    let across = 6.0 * l0;
-    match wave {
-        Wave::P1 => {
-            s.geometry.width = along;
-            s.geometry.height = across;
-        }
-        Wave::P3 | Wave::S3 => {
-            s.geometry.width = across;
-            s.geometry.height = along;
-        }
-    }
-    s.probe = mpscrack::engine::scene::Probe { x1: 0.0, x3: 0.0 };
-    s.probe2 = s.probe.clone();
-    s
-}
-
 /// Measured (spatial) phase speed omega / k and fully discrete phase speed
-/// theta / (k dt) of one mode.
+/// theta / (k dt) of one mode, on the strip of `verify::strip` at
+/// l0 = 1 mm (`verify::measure`).
 fn measure(wave: Wave, ppw: usize, courant: f64) -> (f64, f64) {
-    let l0 = 1e-3;
-    let scene = strip(wave, ppw, l0, courant);
-    let mut sim = Simulation::new(&scene, 0.0).unwrap();
-    let lat = sim.lattice().clone();
-    let n = lat.len();
-    let k = 2.0 * PI / (ppw as f64 * l0);
-    let (mut u1, mut u3) = (vec![0.0; n], vec![0.0; n]);
-    for i in 0..n {
-        let p = lat.position(i);
-        // sin(k x) + 0.3 cos(k x): no node at the sampled particle.
-        let phase = |x: f64| (k * x).sin() + 0.3 * (k * x).cos();
-        match wave {
-            Wave::P3 => u3[i] = 1e-9 * phase(p[1]),
-            Wave::P1 => u1[i] = 1e-9 * phase(p[0]),
-            Wave::S3 => u1[i] = 1e-9 * phase(p[1]),
-        }
-    }
-    let zero = vec![0.0; n];
-    sim.set_fields(&u1, &u3, &zero, &zero);
-    let probe = 0; // particle at the origin
-    let read = |sim: &Simulation| match wave {
-        Wave::P3 => sim.displacements().1[probe],
-        _ => sim.displacements().0[probe],
-    };
-    let mut rec = vec![read(&sim)];
-    for _ in 0..3 {
-        sim.step();
-        rec.push(read(&sim));
-    }
-    // Symplectic Euler on one mode: u_{n+1} - 2 u_n + u_{n-1} = -(omega dt)^2 u_n.
-    let dt = sim.dt();
-    let w2dt2 = (2.0 * rec[2] - rec[3] - rec[1]) / rec[2];
-    let omega = w2dt2.sqrt() / dt;
-    let theta = (1.0 - w2dt2 / 2.0).acos();
-    (omega / k, theta / (k * dt))
+    let mut base = Scene::paper();
+    base.solver.courant = courant;
+    let scene = verify::strip(&base, wave, ppw, 1e-3);
+    let m = verify::measure(&scene, wave, ppw).unwrap();
+    (m.spatial, m.full)
 }
 
 /// Dispersion of eq. (6) on the lattice, from the operator sums: for a
@@ -132,13 +70,10 @@ fn predicted_speed(wave: Wave, ppw: usize, l0: f64) -> f64 {
     omega2.sqrt() / k * l0 / l0
 }
 
+/// The analytic speed of eq. (6) (formulation 1): its shear wave runs at
+/// sqrt(2 C55 / rho).
 fn exact_speed(wave: Wave) -> f64 {
-    let m = Scene::paper().material;
-    match wave {
-        Wave::P3 => (m.C33 / m.density).sqrt(),
-        Wave::P1 => (m.C11 / m.density).sqrt(),
-        Wave::S3 => (2.0 * m.C55 / m.density).sqrt(),
-    }
+    verify::continuum_speed(&Scene::paper(), wave)
 }
 
 #[test]

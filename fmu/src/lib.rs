@@ -6,6 +6,7 @@
 //! - [`runner`]: `fmu run` (one co-simulation, probe.csv, summary.json).
 //! - [`native`]: `fmu native` (the same on the engine directly).
 //! - [`paper`]: `fmu paper` (with/without crack, figures, harmonic table).
+//! - [`report`]: `fmu report` (the accuracy/speed report).
 //! - [`header`]: `fmu header` (the C header by cbindgen).
 
 pub mod header;
@@ -13,4 +14,5 @@ pub mod importer;
 pub mod native;
 pub mod package;
 pub mod paper;
+pub mod report;
 pub mod runner;

@@ -4,6 +4,7 @@
 //! cargo run --release -p fmu -- build [--out PATH]
 //! cargo run --release -p fmu -- run [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] --out DIR
 //! cargo run --release -p fmu -- paper --out DIR [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H]
+//! cargo run --release -p fmu -- report --out DIR [--finest L0] [--budget-minutes M] [--quick]
 //! cargo run -p fmu -- header [--check]
 //! ```
 
@@ -61,6 +62,26 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// The accuracy/speed report: plane waves, the paper's scene on a
+    /// resolution ladder with and without the crack, a Courant study, both
+    /// geometric forms; writes DIR/accuracy-speed.md and
+    /// DIR/accuracy-speed/*.png (on the engine directly, no FMU).
+    Report {
+        /// Output directory (docs for the committed report).
+        #[arg(long)]
+        out: PathBuf,
+        /// Finest spacing of the ladder 0.5, 0.25, 0.125, 0.0625 mm [m].
+        #[arg(long, default_value_t = 0.0625e-3)]
+        finest: f64,
+        /// Wall-time budget of the ladder [min]: a rung that would take it
+        /// past this (estimated from the previous rung) is not run.
+        #[arg(long, default_value_t = 25.0)]
+        budget_minutes: f64,
+        /// Two coarse rungs (1 and 0.5 mm) and short records: for
+        /// development and the smoke test.
+        #[arg(long)]
+        quick: bool,
     },
     /// Regenerate src/fmi2/MpsCrack.h with cbindgen.
     Header {
@@ -121,6 +142,18 @@ fn main() -> ExitCode {
             let (path, exp) = exp.split();
             fmu::paper::paper(&path, &exp, &out).map(|_| true)
         }
+        Command::Report {
+            out,
+            finest,
+            budget_minutes,
+            quick,
+        } => fmu::report::report(&fmu::report::Options {
+            out,
+            finest,
+            quick,
+            budget: budget_minutes * 60.0,
+        })
+        .map(|_| true),
         Command::Header { check } => fmu::header::header(check),
     };
     match result {

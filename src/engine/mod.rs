@@ -15,6 +15,7 @@ pub mod run;
 pub mod scene;
 pub mod solver;
 pub mod stencil;
+pub mod verify;
 
 pub use scene::Scene;
 pub use solver::{EngineError, Outputs, Simulation};

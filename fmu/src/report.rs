@@ -1,0 +1,1617 @@
+//! `fmu report`: the accuracy/speed report (docs/accuracy-speed.md and
+//! its figures): plane waves against exact answers, a resolution ladder of
+//! the paper's scene with and without the crack, a Courant study of the
+//! contact, both geometric forms, and the defaults chosen from them.
+//!
+//! Every number in the written markdown is formatted from a measurement of
+//! this run; nothing is copied in by hand.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use mpscrack::engine::analysis::{harmonics, Gate, Harmonics};
+use mpscrack::engine::scene::{Formulation, GeometricForm};
+use mpscrack::engine::verify::{self, Wave};
+use mpscrack::engine::{Scene, Simulation};
+use plotters::prelude::*;
+
+/// The FMU's DefaultExperiment communication step and stop time: the
+/// records are sampled as an FMU user sees them.
+const SAMPLE: f64 = model_description::DEFAULT_STEP_SIZE;
+const STOP: f64 = model_description::DEFAULT_STOP_TIME;
+
+/// The full ladder of the paper's scene [m], coarsest first.
+const LADDER: [f64; 4] = [0.5e-3, 0.25e-3, 0.125e-3, 0.0625e-3];
+/// The quick ladder (`--quick`) and its stop time [s] (after the probe 2
+/// gate, so the gate is exercised).
+const QUICK_LADDER: [f64; 2] = [1.0e-3, 0.5e-3];
+const QUICK_STOP: f64 = 45e-6;
+/// The current-configuration form runs the rungs at or above this spacing.
+const CURRENT_FINEST: f64 = 0.125e-3;
+/// The Courant study: its spacing (the FMU default's rung if in the ladder)
+/// and Courant numbers.
+const COURANTS: [f64; 5] = [0.1, 0.2, 0.3, 0.6, 1.0];
+/// Plane waves: particles per wavelength, and the travelled distance in
+/// wavelengths for the waveform error.
+const PPW: [usize; 4] = [5, 10, 20, 40];
+const QUICK_PPW: [usize; 2] = [5, 10];
+const WAVELENGTHS: f64 = 10.0;
+/// The accuracy criterion on the harmonic levels [dB].
+const CRITERION_DB: f64 = 1.0;
+/// Steps of the reference (per-interaction-list) path timed for the
+/// "before" figure.
+const REFERENCE_STEPS: u64 = 200;
+const QUICK_REFERENCE_STEPS: u64 = 20;
+
+/// What `fmu report` runs.
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub out: PathBuf,
+    /// The finest spacing of the paper-scene ladder [m].
+    pub finest: f64,
+    /// The development / smoke-test version: two coarse rungs, short runs.
+    pub quick: bool,
+    /// Wall-time budget of the linearised ladder [s]: a rung whose estimated
+    /// cost would take the ladder past it is not run (and the report says
+    /// so).
+    pub budget: f64,
+}
+
+impl Options {
+    fn command(&self) -> String {
+        let mut s = format!(
+            "cargo run --release -p fmu -- report --out {} --finest {:e} --budget-minutes {}",
+            self.out.display(),
+            self.finest,
+            self.budget / 60.0
+        );
+        if self.quick {
+            s.push_str(" --quick");
+        }
+        s
+    }
+}
+
+// ---------------------------------------------------------------- plane waves
+
+/// One plane-wave measurement.
+#[derive(Debug, Clone)]
+struct WaveRow {
+    formulation: i32,
+    form: GeometricForm,
+    wave: Wave,
+    ppw: usize,
+    exact: f64,
+    continuum: f64,
+    speed: verify::PhaseSpeed,
+    /// Travelling wave after WAVELENGTHS wavelengths (at the continuum
+    /// speed): phase error [rad] and relative L2 errors against the
+    /// continuum and the exact wave, the same derived from the phase.
+    phase: f64,
+    waveform_continuum: f64,
+    waveform_exact: f64,
+    waveform_derived: f64,
+    ns_per_update: f64,
+}
+
+impl WaveRow {
+    fn err_continuum(&self) -> f64 {
+        self.speed.spatial / self.continuum - 1.0
+    }
+    fn err_full(&self) -> f64 {
+        self.speed.full / self.continuum - 1.0
+    }
+    fn err_exact(&self) -> f64 {
+        self.speed.spatial / self.exact - 1.0
+    }
+}
+
+fn base_scene(formulation: Formulation, form: GeometricForm) -> Scene {
+    let mut s = Scene::paper();
+    s.solver.formulation = formulation;
+    s.solver.geometry = form;
+    s
+}
+
+fn plane_waves(quick: bool) -> Result<Vec<WaveRow>> {
+    let ppws: &[usize] = if quick { &QUICK_PPW } else { &PPW };
+    let l0 = 1e-3; // the errors depend on ppw only
+    let mut rows = Vec::new();
+    for (n, f) in verify::formulations() {
+        for form in [GeometricForm::Linearised, GeometricForm::Current] {
+            let mut base = base_scene(f, form);
+            base.solver.threads = 1;
+            for wave in Wave::ALL {
+                for &ppw in ppws {
+                    let scene = verify::strip(&base, wave, ppw, l0);
+                    let speed = verify::measure(&scene, wave, ppw)
+                        .map_err(|e| anyhow::anyhow!("{wave:?} {ppw} ppw: {e}"))?;
+                    let exact = verify::exact_speed(&base, wave);
+                    let continuum = verify::continuum_speed(&base, wave);
+                    let lambda = ppw as f64 * l0;
+                    let run = verify::travelling_wave(
+                        &scene,
+                        wave,
+                        ppw,
+                        speed.theta,
+                        WAVELENGTHS * lambda,
+                        continuum,
+                    )
+                    .map_err(|e| anyhow::anyhow!("{wave:?} {ppw} ppw: {e}"))?;
+                    let phase = (speed.theta / speed.dt - run.k * continuum) * run.time;
+                    rows.push(WaveRow {
+                        formulation: n,
+                        form,
+                        wave,
+                        ppw,
+                        exact,
+                        continuum,
+                        speed,
+                        phase,
+                        waveform_continuum: run.error_against(continuum),
+                        waveform_exact: run.error_against(exact),
+                        waveform_derived: verify::waveform_error_from_phase(phase),
+                        ns_per_update: run.seconds_per_particle_step() * 1e9,
+                    });
+                }
+            }
+        }
+    }
+    Ok(rows)
+}
+
+// ---------------------------------------------------------------- paper scene
+
+/// One run of the paper's scene.
+#[derive(Debug, Clone)]
+struct Spec {
+    l0: f64,
+    crack: bool,
+    form: GeometricForm,
+    formulation: (i32, Formulation),
+    courant: f64,
+    penalty: f64,
+}
+
+impl Spec {
+    fn scene(&self) -> Scene {
+        let mut s = base_scene(self.formulation.1, self.form);
+        s.mesh.spacing = self.l0;
+        s.crack.enabled = self.crack;
+        s.solver.courant = self.courant;
+        s.crack.penalty = self.penalty;
+        s
+    }
+}
+
+#[derive(Debug, Clone)]
+struct PaperRun {
+    spec: Spec,
+    probe2: Vec<f64>,
+    particles: usize,
+    steps: u64,
+    dt: f64,
+    /// Scene set-up (lattice, crack, stability limit) and the stepping [s].
+    setup: f64,
+    stepping: f64,
+    h_a: Harmonics,
+    h_2: Harmonics,
+}
+
+impl PaperRun {
+    fn total(&self) -> f64 {
+        self.setup + self.stepping
+    }
+    fn updates_per_second(&self) -> f64 {
+        self.particles as f64 * self.steps as f64 / self.stepping.max(1e-12)
+    }
+}
+
+/// The probe 2 gate (before its bottom echo, as `fmu paper` uses), or the
+/// whole record when the record ends earlier.
+fn probe2_gate(scene: &Scene, stop: f64) -> Gate {
+    let c = (scene.material.C33 / scene.material.density).sqrt();
+    match Gate::before_bottom_echo(
+        scene.geometry.height,
+        scene.probe2.x3,
+        c,
+        scene.drive.frequency,
+    ) {
+        Some(g) if g.end <= stop => g,
+        _ => Gate::ALL,
+    }
+}
+
+/// Run one spec; Err(message) if the engine refuses it.
+fn run_paper(spec: &Spec, stop: f64) -> std::result::Result<PaperRun, String> {
+    let scene = spec.scene();
+    let start = Instant::now();
+    let rec =
+        mpscrack::engine::run::run(&scene, stop, SAMPLE, |_| {}).map_err(|e| e.to_string())?;
+    let total = start.elapsed().as_secs_f64();
+    let f0 = scene.drive.frequency;
+    let probe_a = rec.probe_u3(0);
+    let probe2 = rec.probe_u3(1);
+    let h_a = harmonics(&probe_a, 0.0, SAMPLE, f0, Gate::ALL);
+    let h_2 = harmonics(&probe2, 0.0, SAMPLE, f0, probe2_gate(&scene, stop));
+    let r = PaperRun {
+        spec: spec.clone(),
+        probe2,
+        particles: rec.particles,
+        steps: rec.steps,
+        dt: rec.dt,
+        setup: total - rec.wall_seconds,
+        stepping: rec.wall_seconds,
+        h_a,
+        h_2,
+    };
+    eprintln!(
+        "report: l0 = {} mm {:?} formulation {} crack {} C = {} k' = {:.4}: {} particles, {} steps, {:.1} s ({:.1} M updates/s); probe 2 h2 {:.2} h3 {:.2} dB",
+        spec.l0 * 1e3,
+        spec.form,
+        spec.formulation.0,
+        spec.crack,
+        spec.courant,
+        spec.penalty,
+        r.particles,
+        r.steps,
+        r.total(),
+        r.updates_per_second() * 1e-6,
+        r.h_2.h2_db,
+        r.h_2.h3_db
+    );
+    Ok(r)
+}
+
+/// Relative L2 difference of two records over the probe 2 gate.
+fn waveform_error(x: &[f64], reference: &[f64], gate: Gate) -> f64 {
+    let a = gate.apply(x, 0.0, SAMPLE);
+    let b = gate.apply(reference, 0.0, SAMPLE);
+    let n = a.len().min(b.len());
+    let num: f64 = a[..n]
+        .iter()
+        .zip(&b[..n])
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum();
+    let den: f64 = b[..n].iter().map(|y| y * y).sum();
+    (num / den).sqrt()
+}
+
+/// Richardson extrapolation from three values at spacings h, h/2, h/4
+/// (coarsest first): Some((extrapolated, observed order)) when the
+/// differences shrink monotonically (same sign, |d2| < |d1|).
+fn richardson(q: [f64; 3]) -> Option<(f64, f64)> {
+    let d1 = q[1] - q[0];
+    let d2 = q[2] - q[1];
+    if d2 == 0.0 {
+        return Some((q[2], f64::INFINITY));
+    }
+    let ratio = d1 / d2;
+    if ratio.is_nan() || ratio <= 1.0 || ratio.is_infinite() {
+        return None;
+    }
+    Some((q[2] + d2 / (ratio - 1.0), ratio.log2()))
+}
+
+/// The four harmonic measures of a run, in table order.
+const MEASURES: [&str; 4] = [
+    "h2 probe 2 (gated)",
+    "h3 probe 2 (gated)",
+    "h2 probe A",
+    "h3 probe A",
+];
+
+fn measures(r: &PaperRun) -> [f64; 4] {
+    [r.h_2.h2_db, r.h_2.h3_db, r.h_a.h2_db, r.h_a.h3_db]
+}
+
+/// The reference levels of one formulation: extrapolated where the three
+/// finest linearised rungs converge monotonically, else the finest.
+#[derive(Debug, Clone)]
+struct Reference {
+    values: [f64; 4],
+    /// Per measure: Some((order, the three values)) if extrapolated.
+    how: Vec<RefHow>,
+    finest_l0: f64,
+}
+
+#[derive(Debug, Clone)]
+enum RefHow {
+    Extrapolated { order: f64, three: [f64; 3] },
+    Finest { why: String },
+}
+
+fn reference(ladder: &[&PaperRun]) -> Reference {
+    let finest = ladder.last().expect("a ladder of at least one rung");
+    let mut values = measures(finest);
+    let mut how = Vec::new();
+    for (m, value) in values.iter_mut().enumerate() {
+        if ladder.len() < 3 {
+            how.push(RefHow::Finest {
+                why: format!("{} rung(s): no extrapolation", ladder.len()),
+            });
+            continue;
+        }
+        let n = ladder.len();
+        let three = [
+            measures(ladder[n - 3])[m],
+            measures(ladder[n - 2])[m],
+            measures(ladder[n - 1])[m],
+        ];
+        match richardson(three) {
+            Some((ext, order)) => {
+                *value = ext;
+                how.push(RefHow::Extrapolated { order, three });
+            }
+            None => how.push(RefHow::Finest {
+                why: format!(
+                    "non-monotone ({:.2}, {:.2}, {:.2} dB): the finest",
+                    three[0], three[1], three[2]
+                ),
+            }),
+        }
+    }
+    Reference {
+        values,
+        how,
+        finest_l0: finest.spec.l0,
+    }
+}
+
+// ---------------------------------------------------------------- machine
+
+fn machine() -> String {
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let date = std::process::Command::new("date")
+        .args(["-u", "+%Y-%m-%d %H:%M UTC"])
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|| "unknown date".into());
+    format!("{cores} cores (nproc), {cpu}, {date}")
+}
+
+// ---------------------------------------------------------------- plots
+
+type DrawResult<T> = std::result::Result<T, Box<dyn std::error::Error + Send + Sync>>;
+
+const RED: RGBColor = RGBColor(200, 30, 30);
+const BLUE: RGBColor = RGBColor(30, 70, 200);
+const GREEN: RGBColor = RGBColor(20, 140, 60);
+const ORANGE: RGBColor = RGBColor(220, 120, 0);
+const GREY: RGBColor = RGBColor(110, 110, 110);
+const PALETTE: [RGBColor; 5] = [RED, BLUE, GREEN, ORANGE, GREY];
+
+/// A log axis range covering the positive values, padded.
+fn log_range(v: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = v
+        .filter(|x| *x > 0.0 && x.is_finite())
+        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    if !lo.is_finite() {
+        return 0.1..10.0;
+    }
+    let lo = 10f64.powf((lo / 1.2).log10().floor());
+    let hi = 10f64.powf((hi * 1.2).log10().ceil()).max(lo * 10.0);
+    lo..hi
+}
+
+/// A series on a log-log chart: points (x, y), its colour, whether to use
+/// triangles (else circles), and its label.
+struct Series {
+    pts: Vec<(f64, f64)>,
+    colour: RGBColor,
+    triangle: bool,
+    label: String,
+}
+
+/// One log-log panel of series, with optional horizontal lines (value,
+/// label).
+#[allow(clippy::too_many_arguments)]
+fn loglog_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    hlines: &[(f64, String)],
+    legend: SeriesLabelPosition,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let xr = log_range(series.iter().flat_map(|s| s.pts.iter().map(|p| p.0)));
+    let yr = log_range(
+        series
+            .iter()
+            .flat_map(|s| s.pts.iter().map(|p| p.1))
+            .chain(hlines.iter().map(|h| h.0)),
+    );
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(xr.clone().log_scale(), yr.log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .axis_desc_style(("sans-serif", 20))
+        .label_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    for (v, label) in hlines {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(xr.start, *v), (xr.end, *v)],
+                8,
+                6,
+                BLACK.stroke_width(1),
+            ))?
+            .label(label.clone())
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 25, y)], BLACK));
+    }
+    for s in series {
+        let pts: Vec<(f64, f64)> = s
+            .pts
+            .iter()
+            .copied()
+            .filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite())
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let col = s.colour;
+        chart.draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))?;
+        let tri = s.triangle;
+        if tri {
+            chart.draw_series(
+                pts.iter()
+                    .map(|&p| TriangleMarker::new(p, 7, col.filled()).into_dyn()),
+            )?
+        } else {
+            chart.draw_series(
+                pts.iter()
+                    .map(|&p| Circle::new(p, 6, col.filled()).into_dyn()),
+            )?
+        }
+        .label(s.label.clone())
+        .legend(move |(x, y)| {
+            if tri {
+                TriangleMarker::new((x + 12, y), 6, col.filled()).into_dyn()
+            } else {
+                Circle::new((x + 12, y), 5, col.filled()).into_dyn()
+            }
+        });
+    }
+    chart
+        .configure_series_labels()
+        .position(legend)
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// One panel: caption, x and y descriptions, series, horizontal lines.
+type Panel<'a> = (String, &'a str, &'a str, Vec<Series>, Vec<(f64, String)>);
+
+fn draw(path: &Path, title: &str, legend: SeriesLabelPosition, panels: &[Panel]) -> Result<()> {
+    let run = || -> DrawResult<()> {
+        let root = BitMapBackend::new(path, (1400, 700 * panels.len().div_ceil(2) as u32))
+            .into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(title, ("sans-serif", 30))?;
+        let areas = root.split_evenly((panels.len().div_ceil(2), panels.len().min(2)));
+        for (area, (cap, xd, yd, series, hl)) in areas.iter().zip(panels) {
+            loglog_panel(area, cap, xd, yd, series, hl, legend.clone())?;
+        }
+        root.present()?;
+        Ok(())
+    };
+    run().map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))
+}
+
+/// Courant study plot: levels against the Courant number (linear axes).
+fn draw_courant(path: &Path, rows: &[CourantRow]) -> Result<()> {
+    let run = || -> DrawResult<()> {
+        let root = BitMapBackend::new(path, (1400, 700)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(
+            "Harmonic levels at probe 2 (gated) against the Courant number",
+            ("sans-serif", 30),
+        )?;
+        let vals: Vec<f64> = rows
+            .iter()
+            .flat_map(|r| [&r.fixed_kp, &r.fixed_k])
+            .filter_map(|r| r.as_ref().ok())
+            .flat_map(|r| [r.h_2.h2_db, r.h_2.h3_db])
+            .collect();
+        let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if lo.is_finite() {
+            ((lo - 2.0).floor(), (hi + 2.0).ceil())
+        } else {
+            (-60.0, 0.0)
+        };
+        let cmax = rows.iter().map(|r| r.courant).fold(0.0, f64::max) * 1.05;
+        let mut chart = ChartBuilder::on(&root)
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0.0..cmax, lo..hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("Courant number C (dt = C l0 / c_max)")
+            .y_desc("level re f0 [dB]")
+            .axis_desc_style(("sans-serif", 20))
+            .label_style(("sans-serif", 16))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        for (h, col) in [(2usize, RED), (3, BLUE)] {
+            for fixed_k in [false, true] {
+                let pts: Vec<(f64, f64)> = rows
+                    .iter()
+                    .filter_map(|r| {
+                        let run = if fixed_k { &r.fixed_k } else { &r.fixed_kp };
+                        run.as_ref()
+                            .ok()
+                            .map(|x| (r.courant, if h == 2 { x.h_2.h2_db } else { x.h_2.h3_db }))
+                    })
+                    .collect();
+                let label = format!(
+                    "h{h}, {}",
+                    if fixed_k {
+                        "k = k' m / dt^2 held fixed"
+                    } else {
+                        "k' held fixed"
+                    }
+                );
+                if fixed_k {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            pts.clone(),
+                            8,
+                            6,
+                            col.stroke_width(2),
+                        ))?
+                        .label(label)
+                        .legend(move |(x, y)| {
+                            TriangleMarker::new((x + 12, y), 6, col.filled()).into_dyn()
+                        });
+                    chart.draw_series(
+                        pts.iter()
+                            .map(|&p| TriangleMarker::new(p, 7, col.filled()).into_dyn()),
+                    )?;
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))?
+                        .label(label)
+                        .legend(move |(x, y)| Circle::new((x + 12, y), 5, col.filled()).into_dyn());
+                    chart.draw_series(
+                        pts.iter()
+                            .map(|&p| Circle::new(p, 6, col.filled()).into_dyn()),
+                    )?;
+                }
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font(("sans-serif", 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    };
+    run().map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))
+}
+
+// ---------------------------------------------------------------- courant
+
+struct CourantRow {
+    courant: f64,
+    kp_scaled: f64,
+    fixed_kp: std::result::Result<PaperRun, String>,
+    fixed_k: std::result::Result<PaperRun, String>,
+}
+
+// ---------------------------------------------------------------- report
+
+fn form_name(f: GeometricForm) -> &'static str {
+    match f {
+        GeometricForm::Linearised => "linearised",
+        GeometricForm::Current => "current",
+    }
+}
+
+fn mm(l0: f64) -> String {
+    format!("{}", l0 * 1e3)
+}
+
+fn pct(x: f64) -> String {
+    format!("{:+.3} %", 100.0 * x)
+}
+
+fn fmt_order(o: f64) -> String {
+    if o.is_finite() {
+        format!("{o:.2}")
+    } else {
+        "-".into()
+    }
+}
+
+/// `fmu report`.
+pub fn report(opts: &Options) -> Result<()> {
+    let started = Instant::now();
+    let fig_dir = opts.out.join("accuracy-speed");
+    std::fs::create_dir_all(&fig_dir).with_context(|| format!("creating {}", fig_dir.display()))?;
+    let paper = Scene::paper();
+    let default_courant = paper.solver.courant;
+    let default_penalty = paper.crack.penalty;
+    let default_l0 = paper.mesh.spacing;
+    let stop = if opts.quick { QUICK_STOP } else { STOP };
+    let ladder_all: Vec<f64> = if opts.quick {
+        QUICK_LADDER.to_vec()
+    } else {
+        LADDER
+            .iter()
+            .copied()
+            .filter(|&l| l >= opts.finest * (1.0 - 1e-9))
+            .collect()
+    };
+    anyhow::ensure!(
+        !ladder_all.is_empty(),
+        "--finest {} is coarser than the coarsest rung {} m",
+        opts.finest,
+        LADDER[0]
+    );
+
+    // (a) plane waves
+    eprintln!("report: plane waves");
+    let t_waves = Instant::now();
+    let waves = plane_waves(opts.quick)?;
+    let waves_seconds = t_waves.elapsed().as_secs_f64();
+
+    // (b) the ladder: formulation 1 linearised first, within the budget.
+    let formulations = verify::formulations();
+    let f1 = formulations[0];
+    let mut runs: Vec<PaperRun> = Vec::new();
+    let mut notes: Vec<String> = Vec::new();
+    let mut ladder_run: Vec<f64> = Vec::new();
+    let spec = |l0: f64, crack: bool, form: GeometricForm, f: (i32, Formulation)| Spec {
+        l0,
+        crack,
+        form,
+        formulation: f,
+        courant: default_courant,
+        penalty: default_penalty,
+    };
+    for &f in &formulations {
+        let t_ladder = Instant::now();
+        let mut last: Option<(f64, f64)> = None; // (l0, cost of the pair)
+        for &l0 in &ladder_all {
+            if let Some((lp, cost)) = last {
+                let estimate = cost * (lp / l0).powi(3);
+                let spent = t_ladder.elapsed().as_secs_f64();
+                if spent + estimate > opts.budget {
+                    notes.push(format!(
+                        "Formulation {}: the rung l0 = {} mm was not run: its estimated {:.0} s \
+                         (the previous rung's {:.0} s times (l0 ratio)^3) would take the ladder \
+                         to {:.0} s, past the budget of {:.0} s (`--budget-minutes`).",
+                        f.0,
+                        mm(l0),
+                        estimate,
+                        cost,
+                        spent + estimate,
+                        opts.budget
+                    ));
+                    break;
+                }
+            }
+            let t = Instant::now();
+            for crack in [true, false] {
+                let r = run_paper(&spec(l0, crack, GeometricForm::Linearised, f), stop)
+                    .map_err(|e| anyhow::anyhow!("l0 = {l0}: {e}"))?;
+                runs.push(r);
+            }
+            last = Some((l0, t.elapsed().as_secs_f64()));
+            if f == f1 {
+                ladder_run.push(l0);
+            }
+        }
+    }
+    let finest_run = *ladder_run.last().expect("at least one rung");
+
+    // The Courant study at the FMU default's spacing if run, else the finest.
+    let courant_l0 = if ladder_run.iter().any(|&l| (l - default_l0).abs() < 1e-12) {
+        default_l0
+    } else {
+        finest_run
+    };
+    let mut courant_rows = Vec::new();
+    for &c in &COURANTS {
+        let kp_scaled = default_penalty * (c / default_courant).powi(2);
+        let mk = |kp: f64| Spec {
+            courant: c,
+            penalty: kp,
+            ..spec(courant_l0, true, GeometricForm::Linearised, f1)
+        };
+        let fixed_kp = if (c - default_courant).abs() < 1e-12 {
+            runs.iter()
+                .find(|r| {
+                    r.spec.crack
+                        && r.spec.l0 == courant_l0
+                        && r.spec.form == GeometricForm::Linearised
+                        && r.spec.formulation == f1
+                })
+                .cloned()
+                .ok_or_else(|| "missing".to_string())
+        } else {
+            run_paper(&mk(default_penalty), stop)
+        };
+        let fixed_k = if (c - default_courant).abs() < 1e-12 {
+            fixed_kp.clone()
+        } else {
+            run_paper(&mk(kp_scaled), stop)
+        };
+        courant_rows.push(CourantRow {
+            courant: c,
+            kp_scaled,
+            fixed_kp,
+            fixed_k,
+        });
+    }
+
+    // The current-configuration form on the rungs at or above CURRENT_FINEST.
+    let current_rungs: Vec<f64> = ladder_run
+        .iter()
+        .copied()
+        .filter(|&l| opts.quick || l >= CURRENT_FINEST * (1.0 - 1e-9))
+        .collect();
+    for &l0 in &current_rungs {
+        for crack in [true, false] {
+            match run_paper(&spec(l0, crack, GeometricForm::Current, f1), stop) {
+                Ok(r) => runs.push(r),
+                Err(e) => notes.push(format!(
+                    "The current form at l0 = {} mm (crack {crack}) was refused: {e}",
+                    mm(l0)
+                )),
+            }
+        }
+    }
+
+    // References per formulation (its linearised ladder with the crack).
+    let ladder_of = |f: (i32, Formulation), form: GeometricForm, crack: bool| -> Vec<&PaperRun> {
+        let mut v: Vec<&PaperRun> = runs
+            .iter()
+            .filter(|r| {
+                r.spec.formulation == f
+                    && r.spec.form == form
+                    && r.spec.crack == crack
+                    && r.spec.courant == default_courant
+                    && r.spec.penalty == default_penalty
+            })
+            .collect();
+        v.sort_by(|a, b| b.spec.l0.total_cmp(&a.spec.l0));
+        v
+    };
+
+    // "Before": the reference path (per-interaction lists, as the first
+    // version stepped every particle) timed at the chosen rung.
+    let refs: Vec<(i32, Reference)> = formulations
+        .iter()
+        .map(|&f| {
+            (
+                f.0,
+                reference(&ladder_of(f, GeometricForm::Linearised, true)),
+            )
+        })
+        .collect();
+
+    // ------------------------------------------------------------ markdown
+    let mut md = String::new();
+    let _ = writeln!(md, "# Accuracy against speed\n");
+    let _ = writeln!(
+        md,
+        "Written by `{}` (issue #4); every number below is measured by that command, \
+         which rewrites this page and its figures in `{}/accuracy-speed/`. Timings \
+         vary with the machine's load; the errors reproduce.\n",
+        opts.command(),
+        opts.out.display()
+    );
+    let _ = writeln!(md, "Machine: {}.\n", machine());
+    if opts.quick {
+        let _ = writeln!(
+            md,
+            "**Quick version** (`--quick`): a coarse ladder and a {:.0} µs record, for \
+             development and the smoke test; its numbers are not the report's.\n",
+            stop * 1e6
+        );
+    }
+    let _ = writeln!(
+        md,
+        "Total wall time of the report: @TOTAL@ s (plane waves {waves_seconds:.1} s).\n"
+    );
+    // defaults section first (computed below), inserted at @DEFAULTS@
+    md.push_str("@DEFAULTS@\n");
+
+    // --- plane waves
+    let _ = writeln!(md, "## (a) Plane waves against exact answers\n");
+    let _ = writeln!(
+        md,
+        "A doubly periodic strip (`mpscrack::engine::verify`: 6 particles across, one \
+         wavelength along), Courant number {default_courant}, amplitude 1e-9 m. The phase \
+         speed comes from three steps of a standing Fourier mode, which on the periodic \
+         lattice is an exact discrete eigenmode: *spatial* is omega / k of the spatial \
+         operator alone, *full* theta / (k dt) with the time stepping. The waveform error is \
+         **run**, not derived: a travelling wave A sin(k x - omega t), started with the \
+         velocity of the discrete mode, is stepped over {WAVELENGTHS} wavelengths (at the \
+         formulation's continuum speed) and compared over every particle with the continuum \
+         wave and with the exact orthotropic wave (relative L2). The same error derived from \
+         the measured phase, 2 |sin(phase/2)|, agrees with the run to {:.1e} (largest \
+         difference in the table). The phase error after {WAVELENGTHS} wavelengths is given \
+         in radians too, since the L2 error saturates at 2.\n",
+        waves
+            .iter()
+            .map(|w| (w.waveform_continuum - w.waveform_derived).abs())
+            .fold(0.0, f64::max)
+    );
+    let _ = writeln!(
+        md,
+        "Exact orthotropic speeds: P along x3 sqrt(C33/rho) = {:.1} m/s, P along x1 \
+         sqrt(C11/rho) = {:.1} m/s, S along x3 sqrt(C55/rho) = {:.1} m/s. Formulation 1 \
+         (the paper's eq. 6) carries shear at sqrt(2 C55/rho) = {:.1} m/s by design: its S \
+         rows are measured against that continuum speed and the exact one.\n",
+        verify::exact_speed(&paper, Wave::P3),
+        verify::exact_speed(&paper, Wave::P1),
+        verify::exact_speed(&paper, Wave::S3),
+        verify::continuum_speed(&paper, Wave::S3),
+    );
+    let _ = writeln!(
+        md,
+        "Formulations in this build: {}.\n",
+        formulations
+            .iter()
+            .map(|f| format!("{} ({:?})", f.0, f.1))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for &(n, _) in &formulations {
+        let _ = writeln!(md, "### Formulation {n}, linearised form\n");
+        let _ = writeln!(
+            md,
+            "| wave | ppw | continuum [m/s] | spatial error | order | full error | error against exact | phase after {WAVELENGTHS} λ [rad] | waveform error (continuum) | waveform error (exact) | ns / particle-step |"
+        );
+        let _ = writeln!(
+            md,
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        );
+        for wave in Wave::ALL {
+            let rows: Vec<&WaveRow> = waves
+                .iter()
+                .filter(|w| {
+                    w.formulation == n && w.form == GeometricForm::Linearised && w.wave == wave
+                })
+                .collect();
+            for (i, w) in rows.iter().enumerate() {
+                let order = if i > 0 {
+                    fmt_order(
+                        (rows[i - 1].err_continuum() / w.err_continuum()).log2()
+                            / (w.ppw as f64 / rows[i - 1].ppw as f64).log2(),
+                    )
+                } else {
+                    "-".into()
+                };
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {:.1} | {} | {} | {} | {} | {:+.3} | {:.2e} | {:.2e} | {:.1} |",
+                    wave.label(),
+                    w.ppw,
+                    w.continuum,
+                    pct(w.err_continuum()),
+                    order,
+                    pct(w.err_full()),
+                    pct(w.err_exact()),
+                    w.phase,
+                    w.waveform_continuum,
+                    w.waveform_exact,
+                    w.ns_per_update
+                );
+            }
+        }
+        md.push('\n');
+        // current against linearised
+        let pairs: Vec<(f64, f64)> = waves
+            .iter()
+            .filter(|w| w.formulation == n && w.form == GeometricForm::Current)
+            .filter_map(|c| {
+                waves
+                    .iter()
+                    .find(|l| {
+                        l.formulation == n
+                            && l.form == GeometricForm::Linearised
+                            && l.wave == c.wave
+                            && l.ppw == c.ppw
+                    })
+                    .map(|l| {
+                        (
+                            (c.speed.spatial / l.speed.spatial - 1.0).abs(),
+                            (c.waveform_continuum - l.waveform_continuum).abs(),
+                        )
+                    })
+            })
+            .collect();
+        let dmax = pairs.iter().map(|p| p.0).fold(0.0, f64::max);
+        let wmax = pairs.iter().map(|p| p.1).fold(0.0, f64::max);
+        let ns_cur: Vec<f64> = waves
+            .iter()
+            .filter(|w| w.formulation == n && w.form == GeometricForm::Current)
+            .map(|w| w.ns_per_update)
+            .collect();
+        let ns_lin: Vec<f64> = waves
+            .iter()
+            .filter(|w| w.formulation == n && w.form == GeometricForm::Linearised)
+            .map(|w| w.ns_per_update)
+            .collect();
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let _ = writeln!(
+            md,
+            "Current-configuration form: at 1e-9 m amplitude its phase speeds equal the \
+             linearised form's to {dmax:.1e} (relative, largest over the table) and its \
+             waveform errors to {wmax:.1e}: the geometric nonlinearity is of the size of the \
+             strain, so the table above holds for both forms. It costs {:.0} ns per \
+             particle-step on these strips against {:.0} ns for the linearised form (the \
+             strips are tiny, so both include per-step overhead; the paper scene's rates \
+             are below).\n",
+            mean(&ns_cur),
+            mean(&ns_lin)
+        );
+    }
+    draw(
+        &fig_dir.join("plane_waves.png"),
+        "Plane waves: phase speed error against particles per wavelength",
+        SeriesLabelPosition::UpperRight,
+        &[
+            (
+                "spatial error |omega/k / c - 1| (c: the formulation's continuum speed)".into(),
+                "particles per wavelength",
+                "relative phase speed error",
+                wave_series(&waves, &formulations, |w| w.err_continuum().abs()),
+                vec![],
+            ),
+            (
+                format!("waveform error after {WAVELENGTHS} wavelengths (relative L2, run)"),
+                "particles per wavelength",
+                "relative L2 error",
+                wave_series(&waves, &formulations, |w| w.waveform_continuum),
+                vec![],
+            ),
+        ],
+    )?;
+    let _ = writeln!(md, "![plane waves](accuracy-speed/plane_waves.png)\n");
+
+    // --- the paper's scene
+    let _ = writeln!(md, "## (b) The paper's scene: resolution ladder\n");
+    let _ = writeln!(
+        md,
+        "The paper's scene (`Scene::paper()`: 50 mm x 100 mm, crack 2 mm at x3 = {} mm, 1 MHz \
+         5-cycle burst) at Courant {default_courant} and k' = {default_penalty}, stop {:.1} µs, \
+         probes sampled every {:.0} ns as the FMU's DefaultExperiment does \
+         (`Simulation::advance_to` + `outputs_at`). Levels (dB re f0, at exactly n f0, \
+         `analysis::harmonics`): probe 2 gated before its bottom echo (t < {:.2} µs), probe A \
+         the whole record. Ladder: {} mm (finest requested {} mm). Threads: all cores; wall \
+         times are set-up (lattice, crack, stability limit) plus stepping.\n",
+        paper.crack.x3 * 1e3,
+        stop * 1e6,
+        SAMPLE * 1e9,
+        probe2_gate(&paper, stop).end * 1e6,
+        ladder_run
+            .iter()
+            .map(|&l| mm(l))
+            .collect::<Vec<_>>()
+            .join(", "),
+        mm(if opts.quick {
+            QUICK_LADDER[1]
+        } else {
+            opts.finest
+        }),
+    );
+    for n in &notes {
+        let _ = writeln!(md, "- {n}");
+    }
+    if !notes.is_empty() {
+        md.push('\n');
+    }
+    for &(n, ref rf) in &refs {
+        let f = *formulations.iter().find(|f| f.0 == n).expect("listed");
+        let _ = writeln!(md, "### Formulation {n}: reference levels\n");
+        let _ = writeln!(
+            md,
+            "The reference of each level is a Richardson extrapolation from the three finest \
+             linearised rungs where their differences shrink monotonically (observed order \
+             p = log2(d1/d2)), else the finest rung (l0 = {} mm). The waveform reference is \
+             the finest rung's record.\n",
+            mm(rf.finest_l0)
+        );
+        let _ = writeln!(
+            md,
+            "| measure | three finest [dB] | observed order | reference [dB] | reference is |"
+        );
+        let _ = writeln!(md, "|---|---|---:|---:|---|");
+        for (m, name) in MEASURES.iter().enumerate() {
+            match &rf.how[m] {
+                RefHow::Extrapolated { order, three } => {
+                    let _ = writeln!(
+                        md,
+                        "| {name} | {:.2}, {:.2}, {:.2} | {} | {:.2} | extrapolated |",
+                        three[0],
+                        three[1],
+                        three[2],
+                        fmt_order(*order),
+                        rf.values[m]
+                    );
+                }
+                RefHow::Finest { why } => {
+                    let _ = writeln!(md, "| {name} | - | - | {:.2} | {why} |", rf.values[m]);
+                }
+            }
+        }
+        md.push('\n');
+        let _ = writeln!(md, "### Formulation {n}: every run\n");
+        let _ = writeln!(
+            md,
+            "Δ: the level minus the reference; waveform: relative L2 of probe 2 u3 against \
+             the finest linearised run with the same crack setting, over the probe 2 gate.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| l0 [mm] | form | crack | particles | steps | dt [ns] | set-up [s] | stepping [s] | M updates/s | h2 p2 [dB] | h3 p2 [dB] | h2 A [dB] | h3 A [dB] | Δh2 p2 | Δh3 p2 | Δh2 A | Δh3 A | waveform p2 |"
+        );
+        let _ = writeln!(md, "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+        for form in [GeometricForm::Linearised, GeometricForm::Current] {
+            for crack in [true, false] {
+                let finest_ref = ladder_of(f, GeometricForm::Linearised, crack);
+                let fr = finest_ref.last().copied();
+                for r in ladder_of(f, form, crack) {
+                    let v = measures(r);
+                    let gate = probe2_gate(&r.spec.scene(), stop);
+                    let we = fr.map(|fr| waveform_error(&r.probe2, &fr.probe2, gate));
+                    let d = |m: usize| {
+                        if crack {
+                            format!("{:+.2}", v[m] - rf.values[m])
+                        } else {
+                            "-".into()
+                        }
+                    };
+                    let _ = writeln!(
+                        md,
+                        "| {} | {} | {} | {} | {} | {:.3} | {:.2} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {} | {} | {} |",
+                        mm(r.spec.l0),
+                        form_name(form),
+                        if crack { "yes" } else { "no" },
+                        r.particles,
+                        r.steps,
+                        r.dt * 1e9,
+                        r.setup,
+                        r.stepping,
+                        r.updates_per_second() * 1e-6,
+                        v[0],
+                        v[1],
+                        v[2],
+                        v[3],
+                        d(0),
+                        d(1),
+                        d(2),
+                        d(3),
+                        match we {
+                            Some(w) if w > 0.0 => format!("{w:.2e}"),
+                            _ => "0 (reference)".into(),
+                        }
+                    );
+                }
+            }
+        }
+        md.push('\n');
+        // observed order of the waveform differences
+        let lin = ladder_of(f, GeometricForm::Linearised, true);
+        if lin.len() >= 3 {
+            let gate = probe2_gate(&paper, stop);
+            let n = lin.len();
+            let d1 = waveform_error(&lin[n - 3].probe2, &lin[n - 2].probe2, gate);
+            let d2 = waveform_error(&lin[n - 2].probe2, &lin[n - 1].probe2, gate);
+            let _ = writeln!(
+                md,
+                "Waveform convergence (probe 2, with the crack): the difference between \
+                 successive rungs falls from {d1:.2e} ({} -> {} mm) to {d2:.2e} ({} -> {} mm): \
+                 observed order {}.\n",
+                mm(lin[n - 3].spec.l0),
+                mm(lin[n - 2].spec.l0),
+                mm(lin[n - 2].spec.l0),
+                mm(lin[n - 1].spec.l0),
+                fmt_order((d1 / d2).log2())
+            );
+        }
+        // the no-crack floor
+        let nc = ladder_of(f, GeometricForm::Linearised, false);
+        let wc = ladder_of(f, GeometricForm::Linearised, true);
+        let _ = writeln!(
+            md,
+            "No-crack harmonic floor (linearised) and the crack's margin above it:\n"
+        );
+        let _ = writeln!(md, "| l0 [mm] | floor h2 p2 | floor h3 p2 | floor h2 A | floor h3 A | margin h2 p2 | margin h3 p2 | margin h2 A | margin h3 A |");
+        let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+        for (a, b) in wc.iter().zip(&nc) {
+            let (x, y) = (measures(a), measures(b));
+            let _ = writeln!(
+                md,
+                "| {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                mm(a.spec.l0),
+                y[0],
+                y[1],
+                y[2],
+                y[3],
+                x[0] - y[0],
+                x[1] - y[1],
+                x[2] - y[2],
+                x[3] - y[3]
+            );
+        }
+        md.push('\n');
+    }
+
+    // plots of the ladder (formulation 1)
+    let rf1 = &refs[0].1;
+    let mut pareto_h = Vec::new();
+    let mut pareto_w = Vec::new();
+    let mut conv = Vec::new();
+    for (fi, form) in [GeometricForm::Linearised, GeometricForm::Current]
+        .into_iter()
+        .enumerate()
+    {
+        let tri = fi == 1;
+        let rs = ladder_of(f1, form, true);
+        let fr = ladder_of(f1, GeometricForm::Linearised, true);
+        let fr = *fr.last().expect("a finest run");
+        let gate = probe2_gate(&paper, stop);
+        for (m, col) in [(0usize, RED), (1, BLUE)] {
+            let pts_t: Vec<(f64, f64)> = rs
+                .iter()
+                .map(|r| (r.total(), (measures(r)[m] - rf1.values[m]).abs()))
+                .collect();
+            let pts_l: Vec<(f64, f64)> = rs
+                .iter()
+                .map(|r| (r.spec.l0 * 1e3, (measures(r)[m] - rf1.values[m]).abs()))
+                .collect();
+            let label = format!("|Δh{}| probe 2, {}", m + 2, form_name(form));
+            pareto_h.push(Series {
+                pts: pts_t,
+                colour: col,
+                triangle: tri,
+                label: label.clone(),
+            });
+            let order = observed_order(&pts_l);
+            conv.push(Series {
+                pts: pts_l,
+                colour: col,
+                triangle: tri,
+                label: format!("{label} (order {})", fmt_order(order)),
+            });
+        }
+        for (m, col) in [(2usize, ORANGE), (3, GREY)] {
+            let pts_l: Vec<(f64, f64)> = rs
+                .iter()
+                .map(|r| (r.spec.l0 * 1e3, (measures(r)[m] - rf1.values[m]).abs()))
+                .collect();
+            let order = observed_order(&pts_l);
+            conv.push(Series {
+                pts: pts_l,
+                colour: col,
+                triangle: tri,
+                label: format!(
+                    "|Δh{}| probe A, {} (order {})",
+                    m,
+                    form_name(form),
+                    fmt_order(order)
+                ),
+            });
+        }
+        let wt: Vec<(f64, f64)> = rs
+            .iter()
+            .map(|r| (r.total(), waveform_error(&r.probe2, &fr.probe2, gate)))
+            .collect();
+        let wl: Vec<(f64, f64)> = rs
+            .iter()
+            .map(|r| (r.spec.l0 * 1e3, waveform_error(&r.probe2, &fr.probe2, gate)))
+            .collect();
+        pareto_w.push(Series {
+            pts: wt,
+            colour: GREEN,
+            triangle: tri,
+            label: format!("probe 2 waveform, {}", form_name(form)),
+        });
+        let order = observed_order(&wl);
+        conv.push(Series {
+            pts: wl.iter().map(|&(l, e)| (l, e * 10.0)).collect(),
+            colour: GREEN,
+            triangle: tri,
+            label: format!(
+                "probe 2 waveform x 10 [1], {} (order {})",
+                form_name(form),
+                fmt_order(order)
+            ),
+        });
+    }
+    draw(
+        &fig_dir.join("pareto.png"),
+        "Paper's scene, crack: error against wall time (circles linearised, triangles current form)",
+        SeriesLabelPosition::UpperRight,
+        &[
+            (
+                "harmonic levels at probe 2 against the reference".into(),
+                "wall time per run [s]",
+                "|Δ level| [dB]",
+                pareto_h,
+                vec![(CRITERION_DB, format!("{CRITERION_DB} dB"))],
+            ),
+            (
+                "probe 2 u3 waveform against the finest run (relative L2)".into(),
+                "wall time per run [s]",
+                "relative L2 error",
+                pareto_w,
+                vec![],
+            ),
+        ],
+    )?;
+    draw(
+        &fig_dir.join("convergence.png"),
+        "Paper's scene with the crack: error against l0 (observed order: slope of the two finest points)",
+        SeriesLabelPosition::UpperLeft,
+        &[(
+            "harmonic levels [dB] and probe 2 waveform error x 10 [1]".into(),
+            "l0 [mm]",
+            "error",
+            conv,
+            vec![(CRITERION_DB, format!("{CRITERION_DB} dB"))],
+        )],
+    )?;
+    let _ = writeln!(md, "![Pareto](accuracy-speed/pareto.png)\n");
+    let _ = writeln!(md, "![convergence](accuracy-speed/convergence.png)\n");
+
+    // --- Courant study
+    let _ = writeln!(md, "## The Courant number and the penalty stiffness\n");
+    let _ = writeln!(
+        md,
+        "The contact stiffness is k = k' m / dt^2 (eq. 9), so the time step changes it. At \
+         l0 = {} mm with the crack, the Courant number C is varied with k' held at \
+         {default_penalty} (k changes as 1/C^2) and with the physical k held at the \
+         default's (k' = {default_penalty} (C / {default_courant})^2). Δ is against the \
+         smallest C with k held fixed.\n",
+        mm(courant_l0)
+    );
+    let base_ref = courant_rows
+        .iter()
+        .find_map(|r| r.fixed_k.as_ref().ok())
+        .map(|r| (r.h_2.h2_db, r.h_2.h3_db, r.spec.courant));
+    let _ = writeln!(md, "| C | dt [ns] | k' held: h2 p2 | h3 p2 | h2 A | h3 A | k held (k') | h2 p2 | h3 p2 | h2 A | h3 A | Δh2 p2 (k held) | Δh3 p2 (k held) | wall [s] |");
+    let _ = writeln!(
+        md,
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    for row in &courant_rows {
+        let cell = |r: &std::result::Result<PaperRun, String>| match r {
+            Ok(r) => format!(
+                "{:.2} | {:.2} | {:.2} | {:.2}",
+                r.h_2.h2_db, r.h_2.h3_db, r.h_a.h2_db, r.h_a.h3_db
+            ),
+            Err(e) => format!("refused: {} | | |", e.replace('|', "/")),
+        };
+        let (dh2, dh3) = match (&row.fixed_k, base_ref) {
+            (Ok(r), Some(b)) => (
+                format!("{:+.2}", r.h_2.h2_db - b.0),
+                format!("{:+.2}", r.h_2.h3_db - b.1),
+            ),
+            _ => ("-".into(), "-".into()),
+        };
+        let dt = row
+            .fixed_kp
+            .as_ref()
+            .or(row.fixed_k.as_ref())
+            .map(|r| format!("{:.3}", r.dt * 1e9))
+            .unwrap_or_else(|_| "-".into());
+        let wall = row
+            .fixed_k
+            .as_ref()
+            .or(row.fixed_kp.as_ref())
+            .map(|r| format!("{:.1}", r.total()))
+            .unwrap_or_else(|_| "-".into());
+        let _ = writeln!(
+            md,
+            "| {} | {dt} | {} | {:.4} | {} | {dh2} | {dh3} | {wall} |",
+            row.courant,
+            cell(&row.fixed_kp),
+            row.kp_scaled,
+            cell(&row.fixed_k)
+        );
+    }
+    md.push('\n');
+    draw_courant(&fig_dir.join("courant.png"), &courant_rows)?;
+    let _ = writeln!(md, "![Courant study](accuracy-speed/courant.png)\n");
+    // spreads
+    let spread = |fixed_k: bool, h: usize| {
+        let v: Vec<f64> = courant_rows
+            .iter()
+            .filter_map(|r| {
+                if fixed_k {
+                    r.fixed_k.as_ref().ok()
+                } else {
+                    r.fixed_kp.as_ref().ok()
+                }
+            })
+            .map(|r| if h == 2 { r.h_2.h2_db } else { r.h_2.h3_db })
+            .collect();
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - v.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let cmin = COURANTS[0];
+    let cmax = COURANTS[COURANTS.len() - 1];
+    let _ = writeln!(
+        md,
+        "Over C = {cmin} .. {cmax} the probe 2 levels move by {:.2} dB (h2) and {:.2} dB (h3) \
+         with k' held fixed, and by {:.2} dB and {:.2} dB with the physical stiffness k held \
+         fixed. {}\n",
+        spread(false, 2),
+        spread(false, 3),
+        spread(true, 2),
+        spread(true, 3),
+        if spread(true, 2).max(spread(true, 3)) < spread(false, 2).max(spread(false, 3)) {
+            "Hold the physical stiffness fixed: when changing `solver.courant`, scale \
+             `crack.penalty` by (C_new / C_old)^2 so k = k' m / dt^2 stays the same; with k' \
+             held instead, the contact itself changes with the time step."
+        } else {
+            "Holding k fixed does not make the levels less sensitive to C than holding k' \
+             fixed in this study: the time step's own error dominates the contact's."
+        }
+    );
+
+    // --- choosing the defaults
+    let lin1 = ladder_of(f1, GeometricForm::Linearised, true);
+    let within = |r: &PaperRun| {
+        (r.h_2.h2_db - rf1.values[0]).abs() <= CRITERION_DB
+            && (r.h_2.h3_db - rf1.values[1]).abs() <= CRITERION_DB
+    };
+    // coarsest rung such that it and every finer rung are within the criterion
+    let mut chosen: Option<&PaperRun> = None;
+    for r in lin1.iter().rev() {
+        if within(r) {
+            chosen = Some(r);
+        } else {
+            break;
+        }
+    }
+    let reference_is_finest_only = rf1.how[..2]
+        .iter()
+        .all(|h| matches!(h, RefHow::Finest { .. }));
+    let mut d = String::new();
+    let _ = writeln!(d, "## Choosing the defaults\n");
+    match chosen {
+        Some(r) if !(reference_is_finest_only && r.spec.l0 == rf1.finest_l0) => {
+            let speed = r.updates_per_second();
+            let _ = writeln!(
+                d,
+                "**Spacing:** the coarsest rung whose probe 2 levels h2 and h3 (gated) are \
+                 within {CRITERION_DB} dB of the reference, with every finer rung also within \
+                 it, is **l0 = {} mm** ({} particles): h2 {:.2} dB (reference {:.2}, Δ {:+.2}), \
+                 h3 {:.2} dB (reference {:.2}, Δ {:+.2}). One run of the paper's scene at it \
+                 takes **{:.1} s** here ({:.1} s set-up, {:.1} s for {} steps, {:.1} M \
+                 updates/s).",
+                mm(r.spec.l0),
+                r.particles,
+                r.h_2.h2_db,
+                rf1.values[0],
+                r.h_2.h2_db - rf1.values[0],
+                r.h_2.h3_db,
+                rf1.values[1],
+                r.h_2.h3_db - rf1.values[1],
+                r.total(),
+                r.setup,
+                r.stepping,
+                r.steps,
+                speed * 1e-6
+            );
+            if (r.spec.l0 - default_l0).abs() > 1e-12 {
+                let _ = writeln!(
+                    d,
+                    " The FMU's current default mesh.spacing = {} mm {}.",
+                    mm(default_l0),
+                    if default_l0 > r.spec.l0 {
+                        "is coarser than that: it does not meet the criterion"
+                    } else {
+                        "is finer than needed"
+                    }
+                );
+            } else {
+                let _ = writeln!(d, " That is the FMU's current default mesh.spacing.");
+            }
+            // before: the reference path at that rung
+            let steps = if opts.quick {
+                QUICK_REFERENCE_STEPS
+            } else {
+                REFERENCE_STEPS
+            };
+            match time_reference_path(&r.spec, steps) {
+                Ok((per_step, setup)) => {
+                    let before = setup + per_step * r.steps as f64;
+                    let _ = writeln!(
+                        d,
+                        "\n**Before and after the optimisations:** the same run on the \
+                         reference path (`Simulation::step_reference`: per-interaction lists \
+                         for every particle, one thread, as the first version stepped; timed \
+                         over {steps} steps and scaled to {} steps, plus today's set-up of \
+                         {setup:.1} s) would take **{before:.0} s**, against **{:.1} s** with \
+                         the fixed stencil and threads: {:.1} times faster. (The first \
+                         version's set-up was slower too; it is not reproduced here.)",
+                        r.steps,
+                        r.total(),
+                        before / r.total()
+                    );
+                }
+                Err(e) => {
+                    let _ = writeln!(d, "\n(The reference path could not be timed: {e}.)");
+                }
+            }
+        }
+        Some(r) => {
+            let _ = writeln!(
+                d,
+                "Only the finest rung (l0 = {} mm) is within {CRITERION_DB} dB, and it is its \
+                 own reference: the ladder does not resolve the criterion. Run with a finer \
+                 `--finest`.",
+                mm(r.spec.l0)
+            );
+        }
+        None => {
+            let _ = writeln!(
+                d,
+                "No rung is within {CRITERION_DB} dB of the reference on both h2 and h3 at \
+                 probe 2: the ladder does not resolve the criterion."
+            );
+        }
+    }
+    // Courant choice: the largest C (k held fixed) within the criterion of the smallest.
+    if let Some(b) = base_ref {
+        let ok: Vec<f64> = courant_rows
+            .iter()
+            .filter_map(|r| r.fixed_k.as_ref().ok())
+            .filter(|r| {
+                (r.h_2.h2_db - b.0).abs() <= CRITERION_DB
+                    && (r.h_2.h3_db - b.1).abs() <= CRITERION_DB
+            })
+            .map(|r| r.spec.courant)
+            .collect();
+        let mut largest = b.2;
+        for &c in &COURANTS {
+            if ok.contains(&c) {
+                largest = c;
+            } else if c > b.2 {
+                break;
+            }
+        }
+        let _ = writeln!(
+            d,
+            "\n**Courant number:** at l0 = {} mm with the physical stiffness k held fixed, \
+             every C up to **{largest}** keeps h2 and h3 at probe 2 within {CRITERION_DB} dB \
+             of C = {}. A larger C shortens the run in proportion (the default C = \
+             {default_courant} takes {} steps at that spacing). When changing C, hold k fixed \
+             (scale crack.penalty by (C / {default_courant})^2); the default k' = \
+             {default_penalty} is the paper's at C = {default_courant}.",
+            mm(courant_l0),
+            b.2,
+            courant_rows
+                .iter()
+                .find(|r| r.courant == default_courant)
+                .and_then(|r| r.fixed_k.as_ref().ok())
+                .map(|r| r.steps.to_string())
+                .unwrap_or_else(|| "-".into())
+        );
+    }
+    d.push('\n');
+
+    let md = md.replace("@DEFAULTS@\n", &d).replace(
+        "@TOTAL@",
+        &format!("{:.0}", started.elapsed().as_secs_f64()),
+    );
+    let path = opts.out.join("accuracy-speed.md");
+    std::fs::write(&path, &md).with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {} and {}/*.png", path.display(), fig_dir.display());
+    Ok(())
+}
+
+/// The slope of log(error) against log(l0) between the two finest points
+/// with a positive error.
+fn observed_order(pts: &[(f64, f64)]) -> f64 {
+    let p: Vec<&(f64, f64)> = pts.iter().filter(|p| p.1 > 0.0).collect();
+    if p.len() < 2 {
+        return f64::NAN;
+    }
+    let (a, b) = (p[p.len() - 2], p[p.len() - 1]);
+    (a.1 / b.1).ln() / (a.0 / b.0).ln()
+}
+
+/// Wall time per step of the reference path at `spec` over `steps` steps,
+/// and the set-up time.
+fn time_reference_path(spec: &Spec, steps: u64) -> std::result::Result<(f64, f64), String> {
+    let t = Instant::now();
+    let mut sim = Simulation::new(&spec.scene(), 0.0).map_err(|e| e.to_string())?;
+    let setup = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    for _ in 0..steps {
+        sim.step_reference();
+    }
+    Ok((t.elapsed().as_secs_f64() / steps as f64, setup))
+}
+
+fn wave_series(
+    waves: &[WaveRow],
+    formulations: &[(i32, Formulation)],
+    y: impl Fn(&WaveRow) -> f64,
+) -> Vec<Series> {
+    let mut out = Vec::new();
+    for (fi, &(n, _)) in formulations.iter().enumerate() {
+        for (wi, wave) in Wave::ALL.into_iter().enumerate() {
+            let pts: Vec<(f64, f64)> = waves
+                .iter()
+                .filter(|w| {
+                    w.formulation == n && w.form == GeometricForm::Linearised && w.wave == wave
+                })
+                .map(|w| (w.ppw as f64, y(w)))
+                .collect();
+            out.push(Series {
+                pts,
+                colour: PALETTE[wi % PALETTE.len()],
+                triangle: fi % 2 == 1,
+                label: format!("{}, formulation {n}", wave.label()),
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn richardson_extrapolates_second_order_and_refuses_non_monotone() {
+        // q(h) = 1 + h^2 at h = 4, 2, 1.
+        let (ext, p) = richardson([17.0, 5.0, 2.0]).unwrap();
+        assert!((ext - 1.0).abs() < 1e-12 && (p - 2.0).abs() < 1e-12);
+        assert!(richardson([1.0, 2.0, 1.5]).is_none());
+        assert!(richardson([1.0, 2.0, 4.0]).is_none());
+    }
+
+    #[test]
+    fn observed_order_of_a_power_law() {
+        let pts: Vec<(f64, f64)> = [0.5, 0.25, 0.125]
+            .iter()
+            .map(|&h| (h, 3.0 * h * h))
+            .collect();
+        assert!((observed_order(&pts) - 2.0).abs() < 1e-12);
+    }
+}
