@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{1b5e62a7-60ce-7a6b-214d-dac742da7ae2}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{063f20f0-163e-e28c-75c2-ec9aa3d9a001}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -145,11 +145,17 @@
     <ScalarVariable name="probe2.x3" valueReference="243" description="Position x3 [m] of the second probe point above the bottom face; by default 10 mm below the crack centre." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="10" start="0.0275"/>
     </ScalarVariable>
-    <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="1e-6" max="0.01" start="2.5e-4"/>
+    <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice; 0 = automatic: the largest l0 at which every plane wave (P along x1 and x3, S) at mesh.harmonics times drive.frequency has a measured phase-speed error of at most mesh.accuracy (logged at initialization)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="0.01" start="2.5e-4"/>
     </ScalarVariable>
     <ScalarVariable name="mesh.radius" valueReference="251" description="Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]; above 1 so the nearest neighbours interact. 2.1 gives the 12 neighbours of the fast stencil." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1.01" max="4" start="2.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="mesh.harmonics" valueReference="252" description="Automatic spacing (mesh.spacing = 0): the highest harmonic of drive.frequency the lattice must carry." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="10" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="mesh.accuracy" valueReference="253" description="Automatic spacing (mesh.spacing = 0): the largest relative phase-speed error [1] allowed at that harmonic for every wave type (0.01: about 0.0645 mm for the paper's scene and 3 harmonics)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1e-3" max="0.2" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration, eq. (1)-(3) evaluated on the deformed positions." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
@@ -199,9 +205,9 @@
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
       <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -547,7 +547,7 @@ fn bad_parameter_values() {
     assert_error_logged(
         &inst,
         s,
-        &["'mesh.spacing' = inf", "allowed range [0.000001, 0.01] m"],
+        &["'mesh.spacing' = inf", "allowed range [0, 0.01] m"],
     );
     let s = inst.set_reals(&[vr::SOLVER_COURANT], &[3.0]);
     assert_error_logged(
@@ -1470,4 +1470,51 @@ fn friction_energy_and_its_state_through_the_fmu() {
         again.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
         tail.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
     );
+}
+
+/// Goal: mesh.spacing = 0 through the FMU: the spacing is chosen from the
+/// measured dispersion, the calculated parameters know it before exitInit,
+/// and the choice is logged.
+/// Setup: the small scene with mesh.spacing = 0, mesh.harmonics = 1,
+/// mesh.accuracy = 0.2 (a coarse lattice, so the test is fast); logging on.
+/// Reference: the engine's own choice (verify::auto_spacing).
+/// Tolerance: exact particle counts.
+#[test]
+fn automatic_spacing_through_the_fmu() {
+    let setup = Setup::small(1e-6)
+        .real(vr::MESH_SPACING, 0.0)
+        .real(vr::MESH_ACCURACY, 0.2)
+        .integer(vr::MESH_HARMONICS, 1);
+    let mut scene = mpscrack::engine::Scene::paper();
+    scene.mesh.spacing = 0.0;
+    scene.mesh.accuracy = 0.2;
+    scene.mesh.harmonics = 1;
+    scene.probe.x3 = 0.09;
+    let auto = mpscrack::engine::verify::auto_spacing(&scene).unwrap();
+    let sim = mpscrack::engine::Simulation::new(&scene, 0.0).unwrap();
+    let want = sim.particles() as i32;
+
+    let inst = instantiate_with(InstantiateArgs {
+        logging_on: true,
+        ..Default::default()
+    });
+    assert_eq!(inst.setup_experiment(0.0, Some(setup.stop)), fmi2OK);
+    assert_eq!(inst.enter_init(), fmi2OK);
+    inst.set_parameters(&setup);
+    assert_eq!(
+        inst.get_integers(&[vr::MESH_PARTICLES]),
+        (fmi2OK, vec![want])
+    );
+    let s = inst.exit_init();
+    assert!(ok_or_warning(s), "{:?}", inst.records());
+    assert_eq!(
+        inst.get_integers(&[vr::MESH_PARTICLES]),
+        (fmi2OK, vec![want])
+    );
+    assert!(
+        inst.logged(&["mesh.spacing = 0 (automatic)", &format!("{:.4e}", auto.l0)]),
+        "{:?}",
+        inst.records()
+    );
+    println!("{}", auto.note);
 }

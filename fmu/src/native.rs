@@ -62,6 +62,9 @@ pub fn native(scene_file: Option<&Path>, exp: &Experiment, out: &Path) -> Result
         mpscrack::engine::run::run(&scene, stop, h, |f| bar.set_position((f * 1000.0) as u64))
             .map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();
+    for n in &rec.notes {
+        eprintln!("note: {n}");
+    }
     for w in &rec.warnings {
         eprintln!("warning: {w}");
     }

@@ -248,6 +248,8 @@ pub mod vr {
     // parameters: mesh
     pub const MESH_SPACING: u32 = 250;
     pub const MESH_RADIUS: u32 = 251;
+    pub const MESH_HARMONICS: u32 = 252;
+    pub const MESH_ACCURACY: u32 = 253;
     // parameters: solver
     pub const SOLVER_GEOMETRY: u32 = 260;
     pub const SOLVER_FORMULATION: u32 = 261;
@@ -731,9 +733,12 @@ pub const VARIABLES: &[Variable] = &[
         vr::MESH_SPACING,
         "m",
         0.25e-3,
-        1e-6,
+        0.0,
         0.01,
-        "Initial particle spacing l0 [m] of the square lattice.",
+        "Initial particle spacing l0 [m] of the square lattice; 0 = automatic: the largest l0 \
+         at which every plane wave (P along x1 and x3, S) at mesh.harmonics times \
+         drive.frequency has a measured phase-speed error of at most mesh.accuracy (logged at \
+         initialization).",
     ),
     param_real(
         "mesh.radius",
@@ -744,6 +749,26 @@ pub const VARIABLES: &[Variable] = &[
         4.0,
         "Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]; above 1 \
          so the nearest neighbours interact. 2.1 gives the 12 neighbours of the fast stencil.",
+    ),
+    param_int(
+        "mesh.harmonics",
+        vr::MESH_HARMONICS,
+        3,
+        1,
+        10,
+        "Automatic spacing (mesh.spacing = 0): the highest harmonic of drive.frequency the \
+         lattice must carry.",
+    ),
+    param_real(
+        "mesh.accuracy",
+        vr::MESH_ACCURACY,
+        "1",
+        0.01,
+        1e-3,
+        0.2,
+        "Automatic spacing (mesh.spacing = 0): the largest relative phase-speed error [1] \
+         allowed at that harmonic for every wave type (0.01: about 0.0645 mm for the paper's \
+         scene and 3 harmonics).",
     ),
     // ---- parameters: solver ----
     param_int(

@@ -18,6 +18,8 @@ pub struct Record {
     pub stability_limit: f64,
     pub wall_seconds: f64,
     pub warnings: Vec<String>,
+    /// What the build chose on its own (the automatic spacing).
+    pub notes: Vec<String>,
 }
 
 impl Record {
@@ -73,5 +75,6 @@ pub fn run(
         stability_limit: sim.stability_limit(),
         wall_seconds: start.elapsed().as_secs_f64(),
         warnings: sim.warnings().to_vec(),
+        notes: sim.notes().to_vec(),
     })
 }

@@ -202,10 +202,17 @@ impl Default for Probe {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Mesh {
-    /// Particle spacing l0 [m].
+    /// Particle spacing l0 [m]; 0 = chosen from the measured dispersion
+    /// for `harmonics` and `accuracy` (`verify::auto_spacing`).
     pub spacing: f64,
     /// Influence radius r_e as a multiple of l0 [1].
     pub radius: f64,
+    /// Automatic spacing: the highest harmonic of the drive frequency the
+    /// lattice must carry [1].
+    pub harmonics: u32,
+    /// Automatic spacing: the largest relative phase-speed error allowed
+    /// at that harmonic, for every wave type [1].
+    pub accuracy: f64,
 }
 
 impl Default for Mesh {
@@ -213,6 +220,8 @@ impl Default for Mesh {
         Mesh {
             spacing: 0.25e-3,
             radius: 2.1,
+            harmonics: 3,
+            accuracy: 0.01,
         }
     }
 }
@@ -419,6 +428,8 @@ params! {
     "probe2.x3" => real probe2.x3,
     "mesh.spacing" => real mesh.spacing,
     "mesh.radius" => real mesh.radius,
+    "mesh.harmonics" => int mesh.harmonics,
+    "mesh.accuracy" => real mesh.accuracy,
     "solver.courant" => real solver.courant,
     "solver.geometry" => geom solver.geometry,
     "solver.formulation" => form solver.formulation,
@@ -428,6 +439,13 @@ params! {
 /// Fewer particles per wavelength than this at the drive frequency (slowest
 /// longitudinal wave) gives a warning.
 pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
+
+/// Automatic spacing: the highest harmonic accepted in `mesh.harmonics`.
+pub const MAX_HARMONICS: u32 = 10;
+/// Automatic spacing: the range of `mesh.accuracy` (relative phase-speed
+/// error).
+pub const MIN_ACCURACY: f64 = 1e-3;
+pub const MAX_ACCURACY: f64 = 0.2;
 
 /// The largest friction coefficient accepted.
 pub const MAX_FRICTION: f64 = 10.0;
@@ -627,7 +645,30 @@ impl Scene {
             }
         }
         if l0 <= 0.0 {
-            err!("mesh.spacing", format!("{l0} m: must be > 0"));
+            err!(
+                "mesh.spacing",
+                format!(
+                    "{l0} m: must be > 0 (0 = automatic, resolved when the simulation is built)"
+                )
+            );
+        }
+        if !(1..=MAX_HARMONICS).contains(&self.mesh.harmonics) {
+            err!(
+                "mesh.harmonics",
+                format!(
+                    "{}: allowed range is [1, {MAX_HARMONICS}]",
+                    self.mesh.harmonics
+                )
+            );
+        }
+        if !(self.mesh.accuracy >= MIN_ACCURACY && self.mesh.accuracy <= MAX_ACCURACY) {
+            err!(
+                "mesh.accuracy",
+                format!(
+                    "{}: allowed range is [{MIN_ACCURACY}, {MAX_ACCURACY}]",
+                    self.mesh.accuracy
+                )
+            );
         }
         // r_e = l0 reaches no neighbour (w(l0) = 0 and the lattice offsets
         // are strictly inside r_e): the particles would not interact.

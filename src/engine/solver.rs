@@ -440,6 +440,9 @@ pub struct Simulation {
     prev: Outputs,
     cur: Outputs,
     warnings: Vec<String>,
+    /// What the build chose on its own (the automatic spacing), for the
+    /// log.
+    notes: Vec<String>,
     /// Scratch of the contact: the pairs that changed sides in the last
     /// step.
     transitions: Vec<Transition>,
@@ -510,6 +513,19 @@ impl Simulation {
     }
 
     fn build(scene: &Scene, t_start: f64, check_stability: bool) -> Result<Self, EngineError> {
+        // mesh.spacing = 0: chosen from the measured dispersion first.
+        let mut notes = Vec::new();
+        let resolved;
+        let scene = if scene.mesh.spacing == 0.0 {
+            let auto = super::verify::auto_spacing(scene)?;
+            notes.push(auto.note);
+            let mut s = scene.clone();
+            s.mesh.spacing = auto.l0;
+            resolved = s;
+            &resolved
+        } else {
+            scene
+        };
         let warnings = scene.validate()?;
         let s = scene.clone();
         let l0 = s.mesh.spacing;
@@ -703,6 +719,7 @@ impl Simulation {
             prev: Outputs::default(),
             cur: Outputs::default(),
             warnings,
+            notes,
             transitions: Vec::with_capacity(faces_pairs),
             slip: vec![0.0; faces_pairs],
             dissipated: 0.0,
@@ -794,6 +811,10 @@ impl Simulation {
     /// Time of the current state t_k [s].
     pub fn time(&self) -> f64 {
         self.t_start + self.step as f64 * self.dt
+    }
+    /// What the build chose on its own (the automatic spacing).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
     pub fn warnings(&self) -> &[String] {
         &self.warnings

@@ -299,3 +299,76 @@ mod tests {
         assert!((measured - derived).abs() < 1e-6, "{measured} vs {derived}");
     }
 }
+
+/// What [`auto_spacing`] chose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutoSpacing {
+    /// The spacing [m].
+    pub l0: f64,
+    /// The wave that set it, its particles per wavelength at the harmonic
+    /// and its measured phase-speed error there.
+    pub wave: Wave,
+    pub ppw: usize,
+    pub error: f64,
+    /// The line for the log.
+    pub note: String,
+}
+
+/// The spacing a scene with `mesh.spacing = 0` gets: the largest l0 at
+/// which every plane wave of the scene's formulation (P along x3 and x1, S
+/// along x3) at `mesh.harmonics` times the drive frequency has a phase
+/// speed error (space and time discretisation together, at the scene's
+/// Courant number) of at most `mesh.accuracy`, rounded down to three
+/// significant digits.
+///
+/// The errors are measured, not assumed: for each wave, standing modes on
+/// periodic strips ([`measure`], a few milliseconds each) at whole numbers
+/// of particles per wavelength, from the second-order estimate
+/// 20 sqrt(e_20 / accuracy) up to the first that meets the accuracy (the
+/// error falls monotonically with ppw; second order holds only
+/// asymptotically).
+pub fn auto_spacing(scene: &Scene) -> Result<AutoSpacing, EngineError> {
+    const REFERENCE_PPW: usize = 20;
+    let mut base = scene.clone();
+    base.solver.threads = 1;
+    base.cracks.clear();
+    let f = f64::from(scene.mesh.harmonics) * scene.drive.frequency;
+    let target = scene.mesh.accuracy;
+    let error_at = |wave: Wave, ppw: usize| -> Result<f64, EngineError> {
+        let s = strip(&base, wave, ppw, 1e-3);
+        let m = measure(&s, wave, ppw)?;
+        Ok((m.full / continuum_speed(&base, wave) - 1.0).abs())
+    };
+    let mut best: Option<(f64, Wave, usize, f64, f64)> = None;
+    for wave in Wave::ALL {
+        let e20 = error_at(wave, REFERENCE_PPW)?;
+        let mut ppw = ((REFERENCE_PPW as f64 * (e20 / target).sqrt()).floor() as usize).max(4);
+        let mut e = error_at(wave, ppw)?;
+        while e > target {
+            ppw += 1;
+            e = error_at(wave, ppw)?;
+        }
+        let l0 = continuum_speed(&base, wave) / f / ppw as f64;
+        if best.is_none_or(|b| l0 < b.0) {
+            best = Some((l0, wave, ppw, e, e20));
+        }
+    }
+    let (l0, wave, ppw, error, e20) = best.expect("three waves");
+    let digits = 10f64.powf(l0.log10().floor() - 2.0);
+    let l0 = (l0 / digits).floor() * digits;
+    let note = format!(
+        "mesh.spacing = 0 (automatic): l0 = {l0:.4e} m, set by the {} wave at {} x {} Hz: {ppw} particles per wavelength give a phase speed error of {:.3} % within mesh.accuracy = {target} ({:.3} % at {REFERENCE_PPW})",
+        wave.label(),
+        scene.mesh.harmonics,
+        scene.drive.frequency,
+        error * 100.0,
+        e20 * 100.0
+    );
+    Ok(AutoSpacing {
+        l0,
+        wave,
+        ppw,
+        error,
+        note,
+    })
+}

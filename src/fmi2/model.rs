@@ -110,6 +110,24 @@ fn engine_error(e: EngineError) -> ModelError {
 }
 
 impl MpsCrack {
+    /// The scene with an automatic mesh.spacing (0) resolved, for the
+    /// calculated parameters before exitInit (the simulation resolves it
+    /// the same way when it is built).
+    fn resolved_scene(&self) -> Result<std::borrow::Cow<'_, Scene>, ModelError> {
+        if self.scene.mesh.spacing != 0.0 {
+            return Ok(std::borrow::Cow::Borrowed(&self.scene));
+        }
+        let auto = crate::engine::verify::auto_spacing(&self.scene).map_err(|e| {
+            ModelError::error(
+                ERR,
+                format!("mesh.spacing = 0 (automatic) cannot be resolved: {e}"),
+            )
+        })?;
+        let mut s = self.scene.clone();
+        s.mesh.spacing = auto.l0;
+        Ok(std::borrow::Cow::Owned(s))
+    }
+
     fn variable(kind: Kind, r: ValueRef) -> Result<&'static Variable, ModelError> {
         by_vr(kind, r).ok_or_else(|| {
             ModelError::error(
@@ -313,6 +331,9 @@ impl Fmi2Model for MpsCrack {
         for w in sim.warnings() {
             log.log(Status::Warning, WARN, w);
         }
+        for n in sim.notes() {
+            log.log(Status::Ok, SCENE, n);
+        }
         if log.enabled(SCENE) {
             let faces = sim.faces().map_or(0, |f| f.pairs.len());
             log.log(
@@ -436,7 +457,7 @@ impl Fmi2Model for MpsCrack {
             vr::DRIVE_U3 => o.drive_u3,
             vr::SOLVER_TIME_STEP => match &self.sim {
                 Some(s) => s.dt(),
-                None => self.scene.time_step(),
+                None => self.resolved_scene()?.time_step(),
             },
             vr::SOLVER_STABILITY_LIMIT => match &self.sim {
                 Some(s) => s.stability_limit(),
@@ -460,11 +481,12 @@ impl Fmi2Model for MpsCrack {
             let n = match &self.sim {
                 Some(s) => s.particles(),
                 None => {
-                    let g = &self.scene.geometry;
+                    let scene = self.resolved_scene()?;
+                    let g = &scene.geometry;
                     crate::engine::lattice::Lattice::with_periodicity(
                         g.width,
                         g.height,
-                        self.scene.mesh.spacing,
+                        scene.mesh.spacing,
                         [g.periodic_x1, g.periodic_x3],
                     )
                     .len()
