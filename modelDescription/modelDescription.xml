@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{063f20f0-163e-e28c-75c2-ec9aa3d9a001}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{6ed24deb-b38e-924f-89f2-0ef9b6a8cca6}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -146,7 +146,7 @@
       <Real unit="m" min="0" max="10" start="0.0275"/>
     </ScalarVariable>
     <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice; 0 = automatic: the largest l0 at which every plane wave (P along x1 and x3, S) at mesh.harmonics times drive.frequency has a measured phase-speed error of at most mesh.accuracy (logged at initialization)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" max="0.01" start="2.5e-4"/>
+      <Real unit="m" min="0" max="0.01" start="1.25e-4"/>
     </ScalarVariable>
     <ScalarVariable name="mesh.radius" valueReference="251" description="Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]; above 1 so the nearest neighbours interact. 2.1 gives the 12 neighbours of the fast stencil." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1.01" max="4" start="2.1"/>

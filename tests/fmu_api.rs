@@ -836,7 +836,7 @@ fn reset_restores_start_values() {
         assert_eq!(inst.setup_experiment(0.0, Some(5e-6)), fmi2OK);
         assert_eq!(inst.enter_init(), fmi2OK);
         let starts = [
-            (vr::MESH_SPACING, 0.25e-3),
+            (vr::MESH_SPACING, 0.125e-3),
             (vr::SOLVER_COURANT, 0.3),
             (vr::PROBE_X3, 0.0),
             (vr::DRIVE_AMPLITUDE, 1e-8),
@@ -856,7 +856,7 @@ fn reset_restores_start_values() {
         );
         assert_eq!(
             inst.get_integers(&[vr::MESH_PARTICLES]),
-            (fmi2OK, vec![201 * 401])
+            (fmi2OK, vec![401 * 801])
         );
         // Rerun.
         inst.set_parameters(&setup);

@@ -1450,7 +1450,7 @@ pub fn report(opts: &Options) -> Result<()> {
             if (r.spec.l0 - default_l0).abs() > 1e-12 {
                 let _ = writeln!(
                     d,
-                    " The FMU's current default mesh.spacing = {} mm {}.",
+                    " The FMU's default mesh.spacing = {} mm {}.",
                     mm(default_l0),
                     if default_l0 > r.spec.l0 {
                         "is coarser than that: it does not meet the criterion"
@@ -1458,6 +1458,17 @@ pub fn report(opts: &Options) -> Result<()> {
                         "is finer than needed"
                     }
                 );
+                if let Some(dr) = lin1.iter().find(|x| (x.spec.l0 - default_l0).abs() < 1e-12) {
+                    let _ = writeln!(
+                        d,
+                        " At the default: h2 Δ {:+.2} dB, h3 Δ {:+.2} dB, {:.1} s per run ({:.2} of the time at {} mm).",
+                        dr.h_2.h2_db - rf1.values[0],
+                        dr.h_2.h3_db - rf1.values[1],
+                        dr.total(),
+                        dr.total() / r.total(),
+                        mm(r.spec.l0)
+                    );
+                }
             } else {
                 let _ = writeln!(d, " That is the FMU's current default mesh.spacing.");
             }

@@ -732,7 +732,7 @@ pub const VARIABLES: &[Variable] = &[
         "mesh.spacing",
         vr::MESH_SPACING,
         "m",
-        0.25e-3,
+        0.125e-3,
         0.0,
         0.01,
         "Initial particle spacing l0 [m] of the square lattice; 0 = automatic: the largest l0 \

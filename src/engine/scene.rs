@@ -218,7 +218,7 @@ pub struct Mesh {
 impl Default for Mesh {
     fn default() -> Self {
         Mesh {
-            spacing: 0.25e-3,
+            spacing: 0.125e-3,
             radius: 2.1,
             harmonics: 3,
             accuracy: 0.01,
@@ -777,6 +777,7 @@ impl Scene {
         }
         // The scene-file list of further cracks is checked like the first;
         // its errors name the list and the entry.
+        let before_list = errs.len();
         for (k, c) in self.cracks.iter().enumerate() {
             for (name, x) in [
                 ("x1", c.x1),
@@ -797,7 +798,7 @@ impl Scene {
                 }
             }
         }
-        if !errs.is_empty() {
+        if errs.len() > before_list {
             return Err(SceneError(errs));
         }
         let cracks = std::iter::once((None, &self.crack))
@@ -966,14 +967,14 @@ mod tests {
         s.material.density = -1.0;
         s.material.C13 = 50e9;
         s.probe.x3 = -0.01;
-        s.crack.length = 1e-4;
+        s.crack.length = 1e-5;
         let e = s.validate().unwrap_err();
         let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
         assert!(fields.contains(&"material.density"), "{e}");
         assert!(fields.contains(&"material.C13"), "{e}");
         let mut s = Scene::paper();
         s.probe.x3 = -0.01;
-        s.crack.length = 1e-4;
+        s.crack.length = 1e-5;
         let e = s.validate().unwrap_err();
         let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
         assert_eq!(fields, vec!["probe.x1", "crack.length"], "{e}");
