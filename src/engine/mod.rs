@@ -8,6 +8,7 @@
 pub mod analysis;
 pub mod crack;
 pub mod exact;
+pub mod hyper;
 pub mod irregular;
 pub mod kernel;
 pub mod lattice;

@@ -633,12 +633,6 @@ impl Scene {
                 err!("material.C55", format!("{} Pa: formulation 2: {e}", m.C55));
             }
         }
-        if !paper && self.solver.geometry == GeometricForm::Current {
-            err!(
-                "solver.geometry",
-                "2 (current configuration) is not available with solver.formulation = 2 (exact, linearised only); use 1".to_string(),
-            );
-        }
         for (name, v) in [("geometry.width", g.width), ("geometry.height", g.height)] {
             if v <= 0.0 {
                 err!(name, format!("{v} m: must be > 0"));

@@ -30,6 +30,7 @@
 
 use super::crack::{ContactPair, CrackFaces, CrackLine};
 use super::exact::ExactOperator;
+use super::hyper;
 use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
@@ -451,6 +452,9 @@ pub struct Simulation {
     slip: Vec<f64>,
     /// Energy dissipated by friction since the start [J/m].
     dissipated: f64,
+    /// Formulation 2 in the current configuration (src/engine/hyper.rs):
+    /// the first Piola stresses of pass 1 (empty otherwise).
+    piola: Vec<[f64; 4]>,
 }
 
 /// How [`Simulation::add_contact`] is called.
@@ -723,6 +727,7 @@ impl Simulation {
             transitions: Vec::with_capacity(faces_pairs),
             slip: vec![0.0; faces_pairs],
             dissipated: 0.0,
+            piola: Vec::new(),
             scene: s,
         };
         sim.stability_limit = sim.compute_stability_limit();
@@ -880,7 +885,7 @@ impl Simulation {
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
-        if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
+        if !self.op.current && self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
             self.step_exact();
         } else if self.op.stencil.is_some() {
             self.step_stencil();
@@ -1044,7 +1049,28 @@ impl Simulation {
     /// a1, a3 at the current state by the interaction lists: eq. (6) in
     /// the scene's geometric form plus the contact of eq. (9).
     fn reference_acceleration(&mut self, mode: Contact) {
-        if self.scene.solver.geometry == GeometricForm::Current {
+        self.elastic_acceleration();
+        self.add_contact(mode);
+    }
+
+    /// a1, a3 of the elastic operator at the current state in the scene's
+    /// formulation and geometric form (no contact).
+    fn elastic_acceleration(&mut self) {
+        if self.op.current {
+            if let Some(x) = &self.op.exact {
+                self.piola.resize(self.u1.len(), [0.0; 4]);
+                hyper::apply(
+                    x,
+                    &self.op.nb,
+                    &self.op.r0,
+                    &self.u1,
+                    &self.u3,
+                    &mut self.piola,
+                    &mut self.a1,
+                    &mut self.a3,
+                );
+                return;
+            }
             self.op.refresh(&self.u1, &self.u3);
         }
         self.op.apply(
@@ -1055,7 +1081,6 @@ impl Simulation {
             &mut self.a1,
             &mut self.a3,
         );
-        self.add_contact(mode);
     }
 
     /// Eq. (9): contact accelerations added to a1, a3. With `all` every
@@ -1309,26 +1334,32 @@ impl Simulation {
     /// touching faces; `contact_law`).
     pub fn energy(&mut self) -> Energy {
         let m = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
-        if self.scene.solver.geometry == GeometricForm::Current {
-            self.op.refresh(&self.u1, &self.u3);
-        }
-        self.op.apply(
-            &self.u1,
-            &self.u3,
-            &mut self.s1,
-            &mut self.s3,
-            &mut self.a1,
-            &mut self.a3,
-        );
+        self.elastic_acceleration();
         let mut strain = 0.0;
-        for i in 0..self.u1.len() {
-            strain -= 0.5 * m * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
+        match self.op.exact.as_ref().filter(|_| self.op.current) {
+            // Formulation 2, current configuration: the nonlinear strain
+            // energy itself (src/engine/hyper.rs).
+            Some(x) => {
+                strain = hyper::strain_energy(x, &self.op.nb, &self.op.r0, &self.u1, &self.u3, m)
+            }
+            None => {
+                for i in 0..self.u1.len() {
+                    strain -= 0.5 * m * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
+                }
+            }
         }
         let mut contact = 0.0;
+        let current = self.op.current;
         if let Some(f) = &self.faces {
             for p in &f.pairs {
                 let (i, j) = (p.i as usize, p.j as usize);
-                let d = p.n[0] * (self.u1[j] - self.u1[i]) + p.n[1] * (self.u3[j] - self.u3[i]);
+                let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+                // The stretch the contact force uses (`add_contact`).
+                let d = if current {
+                    pair_stretch(p.n, p.rest, du).0
+                } else {
+                    p.n[0] * du[0] + p.n[1] * du[1]
+                };
                 contact += m * contact_law(p.gain, d, p.offset).0;
             }
             // The tangential springs of friction, stretched from their
