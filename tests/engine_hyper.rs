@@ -218,3 +218,131 @@ fn the_current_form_reduces_to_the_linearised_in_proportion_to_the_amplitude() {
     assert!(d100 > 0.0 && d100 < 1e-3, "{d100}");
     assert!((d100 / d10 / 10.0 - 1.0).abs() < 0.01, "{d100} {d10}");
 }
+
+/// dt^2 / 12 (v . W'' v + |grad W|^2_{M^-1}) at the current state [J/m]:
+/// the O(dt^2) term by which the Stormer-Verlet modified energy exceeds
+/// the leapfrog energy of `Simulation::energy` (v the synchronous velocity
+/// v_{k-1/2} + dt a / 2; the held top face excluded; W'' v by a central
+/// difference of the acceleration).
+fn modified_energy_term(sim: &Simulation) -> f64 {
+    let mut p = sim.clone();
+    let h = sim.dt();
+    let s = sim.scene();
+    let l0 = sim.lattice().l0;
+    let m = s.material.density * l0 * l0;
+    let (u1, u3) = sim.displacements();
+    let (w1, w3) = sim.velocities();
+    let n = u1.len();
+    let held: Vec<bool> = sim
+        .lattice()
+        .positions()
+        .iter()
+        .map(|q| {
+            s.drive.width > 0.0
+                && (q[1] - s.geometry.height).abs() < 1e-9 * l0
+                && (q[0] - s.drive.x1).abs() <= s.drive.width / 2.0 + 1e-9 * l0
+        })
+        .collect();
+    let (a1, a3) = p.acceleration();
+    let v1: Vec<f64> = (0..n).map(|i| w1[i] + 0.5 * h * a1[i]).collect();
+    let v3: Vec<f64> = (0..n)
+        .map(|i| {
+            if held[i] {
+                0.0
+            } else {
+                w3[i] + 0.5 * h * a3[i]
+            }
+        })
+        .collect();
+    let vmax = v1.iter().chain(&v3).fold(0.0f64, |a, b| a.max(b.abs()));
+    let eps = 1e-6 * l0 / vmax;
+    let z = vec![0.0; n];
+    let mut at = |sign: f64| {
+        let x1: Vec<f64> = (0..n).map(|i| u1[i] + sign * eps * v1[i]).collect();
+        let x3: Vec<f64> = (0..n).map(|i| u3[i] + sign * eps * v3[i]).collect();
+        p.set_fields(&x1, &x3, &z, &z);
+        p.acceleration()
+    };
+    let (b1, b3) = at(1.0);
+    let (c1, c3) = at(-1.0);
+    let mut sum = 0.0;
+    for i in 0..n {
+        sum -= m * (v1[i] * (b1[i] - c1[i]) + v3[i] * (b3[i] - c3[i])) / (2.0 * eps);
+        sum += m * (a1[i] * a1[i] + if held[i] { 0.0 } else { a3[i] * a3[i] });
+    }
+    h * h / 12.0 * sum
+}
+
+/// The 12 mm box of tests/hard_cases.rs (`box_quarter_mm`, l0 = 0.25 mm)
+/// without the crack, formulation 2, current configuration.
+fn box_without_crack(amplitude: f64, courant: f64) -> Scene {
+    let mut s = Scene::paper();
+    s.geometry.width = 0.012;
+    s.geometry.height = 0.012;
+    s.mesh.spacing = 0.25e-3;
+    s.crack.enabled = false;
+    s.drive.x1 = 0.006;
+    s.drive.width = 0.008;
+    s.probe = Probe { x1: 0.006, x3: 0.0 };
+    s.probe2 = Probe {
+        x1: 0.006,
+        x3: 0.006,
+    };
+    s.solver.threads = 1;
+    s.solver.formulation = Formulation::Exact;
+    s.solver.geometry = GeometricForm::Current;
+    s.solver.courant = courant;
+    s.drive.amplitude = amplitude;
+    s
+}
+
+/// Largest |E / E0 - 1| of the leapfrog energy and of the modified energy
+/// (leapfrog plus [`modified_energy_term`]) every microsecond after the
+/// burst to `stop`.
+fn drifts(s: &Scene, stop: f64) -> (f64, f64) {
+    let mut sim = Simulation::new(s, 0.0).unwrap();
+    let quiet = (s.drive.cycles + 1.0) / s.drive.frequency;
+    let (mut e0, mut c0) = (f64::NAN, f64::NAN);
+    let (mut de, mut dc) = (0.0f64, 0.0f64);
+    for k in 1..=(stop / 1e-6).round() as usize {
+        let t = k as f64 * 1e-6;
+        sim.advance_to(t, |_| {}).unwrap();
+        if t >= quiet {
+            let e = sim.energy().total();
+            let c = e + modified_energy_term(&sim);
+            if e0.is_nan() {
+                (e0, c0) = (e, c);
+            }
+            de = de.max((e / e0 - 1.0).abs());
+            dc = dc.max((c / c0 - 1.0).abs());
+        }
+    }
+    (de, dc)
+}
+
+/// Goal: symplectic Euler on the conservative nonlinear force conserves a
+/// modified energy: no drift at large drive. Setup: the 12 mm box at
+/// l0 = 0.25 mm without the crack, 10 um drive (strains ~2 %), 30 us
+/// after the burst, at Courant 0.3 and 0.15. Reference: backward error
+/// analysis: the scheme conserves H~ = H + dt^2 (v . W'' v / 12 -
+/// |grad W|^2 / 24) + O(dt^4) (v synchronous), which exceeds the leapfrog
+/// energy E_k = 1/2 m v_{k-1/2} . v_{k+1/2} + W by dt^2 / 12 (v . W'' v +
+/// |grad W|^2) (exactly conserved for a quadratic W). Tolerance, from the
+/// measurement: the corrected energy constant to 1e-6 (measured 1.3e-7 at
+/// Courant 0.3, 7.6e-9 at 0.15: O(dt^4)); E_k itself moves by up to 3e-4
+/// (measured 9.6e-5) and by 4 times less at half the step (dt^2, within
+/// 20 %; measured 4.07): the
+/// O(dt^2) term grows as the nonlinearity moves energy to higher
+/// frequencies; formulation 1's current form gains +3.1e-2 here
+/// (tests/hard_cases.rs).
+#[test]
+fn the_modified_energy_is_conserved_at_large_drive() {
+    let (e1, c1) = drifts(&box_without_crack(10e-6, 0.3), 30e-6);
+    let (e2, c2) = drifts(&box_without_crack(10e-6, 0.15), 30e-6);
+    println!(
+        "10 um, no crack, 30 us: leapfrog energy within {e1:.2e} (Courant 0.3), {e2:.2e} (0.15); modified energy within {c1:.2e}, {c2:.2e}"
+    );
+    assert!(c1 < 1e-6 && c2 < 1e-6, "{c1} {c2}");
+    assert!(e1 < 3e-4, "{e1}");
+    assert!((e1 / e2 / 4.0 - 1.0).abs() < 0.2, "{e1} {e2}");
+}

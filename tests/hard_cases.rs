@@ -10,7 +10,7 @@
 
 use mpscrack::engine::analysis::{Gate, Harmonics};
 use mpscrack::engine::run::run;
-use mpscrack::engine::scene::GeometricForm;
+use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{EngineError, Scene, Simulation};
 use proptest::prelude::*;
 
@@ -407,8 +407,10 @@ fn anisotropic_materials() {
 /// 3.3-3.4 A). The
 /// current-configuration form is not energy conserving at large strain
 /// (its forces are no gradient of a potential): after the burst its energy
-/// changes by [-1.8e-3, +8.4e-5] (1 um) and [-6.0e-4, +1.0e-2] (10 um,
-/// strain ~2 %) within 30 us, and keeps growing without the crack (+4.2e-2
+/// changes by [-2.9e-4, +3.0e-4] (1 um) and [-4.5e-4, +1.0e-2] (10 um,
+/// strain ~2 %) within 30 us (the contact energy taken, as the force, from
+/// the current stretch |r| - rest; with the linearised stretch the 1 um
+/// range read [-1.8e-3, +8.4e-5]), and keeps growing without the crack (+4.2e-2
 /// at 10 um in 60 us, +9 % in 200 us). Asserted: drift within [-3e-3,
 /// +3e-3] at 1 um and [-3e-3, +3e-2] at 10 um; 13 um refused naming
 /// drive.amplitude.
@@ -443,6 +445,57 @@ fn large_drive_in_the_current_configuration() {
     s.solver.geometry = GeometricForm::Current;
     s.drive.amplitude = 13e-6;
     assert_refused(&s, "drive.amplitude", &["allowed |A| <= 0.05 l0"]);
+}
+
+/// Goal: issue #6 with formulation 2 in the current configuration (the
+/// Green-Lagrange energy of src/engine/hyper.rs): with a large drive the
+/// crack opens wide, the contact re-engages, and the energy does not grow.
+/// Setup: [`box_quarter_mm`], formulation 2, current form, 1 um and 10 um,
+/// 30 us, with and without the crack. Reference: formulation 1's current
+/// form in [`large_drive_in_the_current_configuration`] (+1.0e-2 at 10 um
+/// with the crack and +3.1e-2 without, in 30 us) and formulation 2
+/// linearised with the crack ([-1.2e-4, +4.3e-5] at any amplitude).
+/// Tolerance, from the measurement: opening > 1.5 A (measured 3.08-3.10 A),
+/// contact ratio after the first opening > 0.3 (measured 0.33 at 1 um, 0.41
+/// at 10 um), max |u| < 4.5 A; the leapfrog energy after the burst within
+/// [-5e-4, +5e-4] with the crack (measured [-9.8e-5, +3.5e-5] at 1 um and
+/// [-2.0e-4, +1.1e-4] at 10 um: the contact transitions, as linearised) and
+/// within 2e-5 (1 um; measured -1.5e-6) and 3e-4 (10 um; measured -9.7e-5)
+/// without it. Without the crack what remains is the O(dt^2) difference
+/// between the leapfrog energy and the scheme's conserved modified energy,
+/// which moves as the nonlinearity shifts energy to higher frequencies (it
+/// has one sign and scales with dt^2 and A^2); the corrected energy is
+/// constant to 1.5e-7, see tests/engine_hyper.rs.
+#[test]
+fn large_drive_formulation_2_in_the_current_configuration() {
+    for crack in [true, false] {
+        for (amp, bound) in [(1e-6, 2e-5), (10e-6, 3e-4)] {
+            let mut s = box_quarter_mm();
+            s.solver.formulation = Formulation::Exact;
+            s.solver.geometry = GeometricForm::Current;
+            s.crack.enabled = crack;
+            s.drive.amplitude = amp;
+            let st = measure(&s, 30e-6, 0.25e-6).unwrap_or_else(|e| panic!("{amp}: {e}"));
+            println!(
+                "formulation 2 current, crack {crack}, {:.0} um: max |u| {:.2} A, opening [{:.2}, {:.2}] A, contact after opening {:.2}, drift [{:+.2e}, {:+.2e}]",
+                amp * 1e6,
+                st.max_u / amp,
+                st.opening.0 / amp,
+                st.opening.1 / amp,
+                st.contact_after_opening,
+                st.drift.0,
+                st.drift.1
+            );
+            assert!(st.max_u < 4.5 * amp, "{st:?}");
+            if crack {
+                assert!(st.opening.1 > 1.5 * amp, "{st:?}");
+                assert!(st.contact_after_opening > 0.3, "{st:?}");
+                assert!(st.drift.0 > -5e-4 && st.drift.1 < 5e-4, "{amp}: {st:?}");
+            } else {
+                assert!(st.drift.0 > -bound && st.drift.1 < bound, "{amp}: {st:?}");
+            }
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------
