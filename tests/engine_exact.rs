@@ -707,7 +707,7 @@ fn the_fixed_stencil_sweep_is_the_reference_to_round_off() {
 
 /// Goal: the scene validation names what formulation 2 cannot do.
 /// Reference: the conditions of src/engine/exact.rs (radius beyond sqrt 2,
-/// a positive split, the linearised geometry); a material formulation 1
+/// a positive split; either geometric form); a material formulation 1
 /// refuses (C55 above min(C11, C33) / 2) runs with formulation 2.
 #[test]
 fn formulation_2_validation_names_its_fields() {
@@ -720,8 +720,9 @@ fn formulation_2_validation_names_its_fields() {
     assert!(s.validate().unwrap().is_empty());
     let field = |s: &Scene| s.validate().unwrap_err().0[0].field;
     let mut t = s.clone();
+    // The current configuration is allowed (src/engine/hyper.rs).
     t.solver.geometry = GeometricForm::Current;
-    assert_eq!(field(&t), "solver.geometry");
+    assert!(t.validate().unwrap().is_empty());
     let mut t = s.clone();
     t.mesh.radius = 1.4;
     assert_eq!(field(&t), "mesh.radius");

@@ -346,3 +346,44 @@ fn the_modified_energy_is_conserved_at_large_drive() {
     assert!(e1 < 3e-4, "{e1}");
     assert!((e1 / e2 / 4.0 - 1.0).abs() < 0.2, "{e1} {e2}");
 }
+
+/// Goal: the fixed-stencil sweep of formulation 2 in the current
+/// configuration (regular particles, row bands over threads) is the
+/// reference path. Setup: the paper's scene at l0 = 1 mm with the crack and
+/// a large drive (5 um, 0.005 l0: the nonlinear terms matter; the contact
+/// engages), 1,200 steps, one and two threads. Reference: the same scene
+/// stepped by `step_reference` (the interaction lists of every particle).
+/// Tolerance: bit-identical (the same arithmetic per particle); measured 0.
+#[test]
+fn the_fixed_stencil_sweep_is_the_reference() {
+    for threads in [1u32, 2] {
+        let mut s = Scene::paper();
+        s.mesh.spacing = 1e-3;
+        s.solver.formulation = Formulation::Exact;
+        s.solver.geometry = GeometricForm::Current;
+        s.solver.threads = threads;
+        s.drive.amplitude = 5e-6;
+        let mut fast = Simulation::new(&s, 0.0).unwrap();
+        let mut refr = Simulation::new(&s, 0.0).unwrap();
+        let mut contact = 0.0f64;
+        for _ in 0..1200 {
+            fast.step();
+            refr.step_reference();
+            contact = contact.max(fast.outputs().contact_ratio);
+        }
+        let (a1, a3) = fast.displacements();
+        let (b1, b3) = refr.displacements();
+        let scale = b1.iter().chain(b3).fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = a1
+            .iter()
+            .zip(b1)
+            .chain(a3.iter().zip(b3))
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "threads {threads}: max difference {:.2e} of max |u| ({scale:.2e} m), contact ratio reached {contact}",
+            diff / scale
+        );
+        assert!(contact > 0.0);
+        assert_eq!(diff, 0.0, "{diff} vs {scale}");
+    }
+}

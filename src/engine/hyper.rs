@@ -32,36 +32,21 @@
 //! corrections of relative size |grad u|. Costs per interaction: pass 1
 //! four products (the linearised form: two), pass 2 the bond along the
 //! current direction and four stress products (the linearised: a 2 x 2
-//! matrix and two); run through the interaction lists, without the fixed
-//! stencil.
+//! matrix and two). The regular particles of formulation 2's fixed-stencil
+//! sweep ([`Sweep`]) go through [`stress_run`] and [`accelerate_run`] (per
+//! particle the same arithmetic as [`stress_at`] and [`accel_at`], so the
+//! two paths agree to the last bit), the rest through their lists.
 
-use super::exact::ExactOperator;
+use super::exact::{ExactOperator, ExactPair, Sweep};
 use super::operators::Neighbours;
 
-/// The first Piola stress / rho [m^2/s^2] of the remainder at particle i:
-/// [P11, P13, P31, P33].
-#[inline]
-pub fn stress_at(x: &ExactOperator, nb: &Neighbours, i: usize, u1: &[f64], u3: &[f64]) -> [f64; 4] {
-    let (e11, e33, h) = green_strain_at(x, nb, i, u1, u3);
-    let s11 = x.r11 * e11 + x.r13 * e33;
-    let s33 = x.r13 * e11 + x.r33 * e33;
-    [
-        (1.0 + h[0]) * s11,
-        h[1] * s33,
-        h[2] * s11,
-        (1.0 + h[3]) * s33,
-    ]
-}
+/// The four first Piola stress components / rho [m^2/s^2] of the
+/// remainder per particle: P11, P13, P31, P33, each of the particle count.
+pub type Piola<'a> = [&'a [f64]; 4];
 
-/// E11, E33 and H = grad u [H11, H13, H31, H33] at particle i.
+/// H = grad u [H11, H13, H31, H33] at particle i.
 #[inline]
-fn green_strain_at(
-    x: &ExactOperator,
-    nb: &Neighbours,
-    i: usize,
-    u1: &[f64],
-    u3: &[f64],
-) -> (f64, f64, [f64; 4]) {
+fn gradient_at(x: &ExactOperator, nb: &Neighbours, i: usize, u1: &[f64], u3: &[f64]) -> [f64; 4] {
     let (s, e) = (nb.start[i] as usize, nb.start[i + 1] as usize);
     let (ui1, ui3) = (u1[i], u3[i]);
     let mut h = [0.0; 4];
@@ -73,22 +58,72 @@ fn green_strain_at(
         h[2] += d3 * c.gx;
         h[3] += d3 * c.gz;
     }
-    let e11 = h[0] + 0.5 * (h[0] * h[0] + h[2] * h[2]);
-    let e33 = h[3] + 0.5 * (h[1] * h[1] + h[3] * h[3]);
-    (e11, e33, h)
+    h
+}
+
+/// The Green-Lagrange strains (E11, E33) of H = grad u.
+#[inline(always)]
+fn green(h: [f64; 4]) -> (f64, f64) {
+    (
+        h[0] + 0.5 * (h[0] * h[0] + h[2] * h[2]),
+        h[3] + 0.5 * (h[1] * h[1] + h[3] * h[3]),
+    )
+}
+
+/// P = F S / rho [P11, P13, P31, P33] from H = grad u.
+#[inline(always)]
+fn piola(x: &ExactOperator, h: [f64; 4]) -> [f64; 4] {
+    let (e11, e33) = green(h);
+    let s11 = x.r11 * e11 + x.r13 * e33;
+    let s33 = x.r13 * e11 + x.r33 * e33;
+    [
+        (1.0 + h[0]) * s11,
+        h[1] * s33,
+        h[2] * s11,
+        (1.0 + h[3]) * s33,
+    ]
+}
+
+/// The first Piola stress / rho of the remainder at particle i.
+#[inline]
+pub fn stress_at(x: &ExactOperator, nb: &Neighbours, i: usize, u1: &[f64], u3: &[f64]) -> [f64; 4] {
+    piola(x, gradient_at(x, nb, i, u1, u3))
 }
 
 /// The bond term of interaction i -> j: q = r0 . du + |du|^2 / 2 (= s |r0|).
-#[inline]
+#[inline(always)]
 fn bond_q(r0: [f64; 2], d1: f64, d3: f64) -> f64 {
     r0[0] * d1 + r0[1] * d3 + 0.5 * (d1 * d1 + d3 * d3)
 }
 
+/// (kappa / m) / |r0|^2 of an interaction (kappa / m = k11 + k33).
+#[inline(always)]
+fn bond_factor(c: &ExactPair, r0: [f64; 2]) -> f64 {
+    (c.k11 + c.k33) / (r0[0] * r0[0] + r0[1] * r0[1])
+}
+
+/// The acceleration of one interaction i -> j: the bond, kappa s / |r0|
+/// along r0 + du, and the remainder's P_i g_ij - P_j g_ji (the same
+/// expression on both paths).
+#[inline(always)]
+fn pair_accel(
+    kb: f64,
+    r0: [f64; 2],
+    d: [f64; 2],
+    c: &ExactPair,
+    pi: [f64; 4],
+    pj: [f64; 4],
+) -> (f64, f64) {
+    let f = kb * bond_q(r0, d[0], d[1]);
+    (
+        f * (r0[0] + d[0]) + (pi[0] * c.gx + pi[1] * c.gz) - (pj[0] * c.hx + pj[1] * c.hz),
+        f * (r0[1] + d[1]) + (pi[2] * c.gx + pi[3] * c.gz) - (pj[2] * c.hx + pj[3] * c.hz),
+    )
+}
+
 /// The acceleration (a1, a3) at particle i from the stresses `p` of
-/// [`stress_at`] (every particle), `r0` the initial offsets per directed
-/// interaction.
+/// [`stress_at`], `r0` the initial offsets per directed interaction.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 pub fn accel_at(
     x: &ExactOperator,
     nb: &Neighbours,
@@ -96,26 +131,24 @@ pub fn accel_at(
     i: usize,
     u1: &[f64],
     u3: &[f64],
-    p: &[[f64; 4]],
+    p: Piola,
 ) -> (f64, f64) {
     let (s, e) = (nb.start[i] as usize, nb.start[i + 1] as usize);
     let (ui1, ui3) = (u1[i], u3[i]);
-    let pi = p[i];
+    let pi = [p[0][i], p[1][i], p[2][i], p[3][i]];
     let (mut a1, mut a3) = (0.0, 0.0);
     for ((&j, c), &r) in nb.index[s..e].iter().zip(&x.pairs[s..e]).zip(&r0[s..e]) {
         let j = j as usize;
-        let (d1, d3) = (u1[j] - ui1, u3[j] - ui3);
-        // kappa s / |r0| along r0 + du, with kappa / m = k11 + k33.
-        let f = (c.k11 + c.k33) * bond_q(r, d1, d3) / (r[0] * r[0] + r[1] * r[1]);
-        let pj = p[j];
-        a1 += f * (r[0] + d1) + (pi[0] * c.gx + pi[1] * c.gz) - (pj[0] * c.hx + pj[1] * c.hz);
-        a3 += f * (r[1] + d3) + (pi[2] * c.gx + pi[3] * c.gz) - (pj[2] * c.hx + pj[3] * c.hz);
+        let pj = [p[0][j], p[1][j], p[2][j], p[3][j]];
+        let (b1, b3) = pair_accel(bond_factor(c, r), r, [u1[j] - ui1, u3[j] - ui3], c, pi, pj);
+        a1 += b1;
+        a3 += b3;
     }
     (a1, a3)
 }
 
 /// a = -(dW / du) / m for the field (u1, u3) by the interaction lists; `p`
-/// scratch of the particle count.
+/// scratch (four arrays of the particle count).
 #[allow(clippy::too_many_arguments)]
 pub fn apply(
     x: &ExactOperator,
@@ -123,16 +156,105 @@ pub fn apply(
     r0: &[[f64; 2]],
     u1: &[f64],
     u3: &[f64],
-    p: &mut [[f64; 4]],
+    p: &mut [Vec<f64>; 4],
     a1: &mut [f64],
     a3: &mut [f64],
 ) {
     let n = nb.len();
-    for (i, pi) in p.iter_mut().enumerate().take(n) {
-        *pi = stress_at(x, nb, i, u1, u3);
+    for i in 0..n {
+        let q = stress_at(x, nb, i, u1, u3);
+        for (pk, qk) in p.iter_mut().zip(q) {
+            pk[i] = qk;
+        }
     }
+    let p = [&p[0][..], &p[1][..], &p[2][..], &p[3][..]];
     for i in 0..n {
         (a1[i], a3[i]) = accel_at(x, nb, r0, i, u1, u3, p);
+    }
+}
+
+/// Pass 1 over the regular run [a, a + n) of the sweep: P into the four
+/// slices `p` of the run's length (P11, P13, P31, P33).
+pub fn stress_run(
+    x: &ExactOperator,
+    sw: &Sweep,
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    p: [&mut [f64]; 4],
+) {
+    let [p11, p13, p31, p33] = p;
+    let n = p11.len();
+    let (p13, p31, p33) = (&mut p13[..n], &mut p31[..n], &mut p33[..n]);
+    // H accumulates in the slices first, in list order as in gradient_at.
+    p11.fill(0.0);
+    p13.fill(0.0);
+    p31.fill(0.0);
+    p33.fill(0.0);
+    let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
+    for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
+        let lo = (a as isize + off) as usize;
+        let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
+        for k in 0..n {
+            let (d1, d3) = (x1[k] - c1[k], x3[k] - c3[k]);
+            p11[k] += d1 * c.gx;
+            p13[k] += d1 * c.gz;
+            p31[k] += d3 * c.gx;
+            p33[k] += d3 * c.gz;
+        }
+    }
+    for k in 0..n {
+        [p11[k], p13[k], p31[k], p33[k]] = piola(x, [p11[k], p13[k], p31[k], p33[k]]);
+    }
+}
+
+/// Pass 2 and the update over the regular run [a, a + n): the
+/// acceleration, then v += dt a and u_next = u + dt v (`un1`, `un3` hold
+/// the acceleration first); `r0` the initial offsets of the sweep's
+/// stencil, in its order.
+#[allow(clippy::too_many_arguments)]
+pub fn accelerate_run(
+    sw: &Sweep,
+    r0: &[[f64; 2]],
+    dt: f64,
+    u1: &[f64],
+    u3: &[f64],
+    p: Piola,
+    a: usize,
+    v1: &mut [f64],
+    v3: &mut [f64],
+    un1: &mut [f64],
+    un3: &mut [f64],
+) {
+    let n = v1.len();
+    let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
+    un1.fill(0.0);
+    un3.fill(0.0);
+    let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
+    let pi = p.map(|q| &q[a..a + n]);
+    for ((&off, c), &r) in sw.offsets.iter().zip(&sw.coef).zip(r0) {
+        let lo = (a as isize + off) as usize;
+        let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
+        let pj = p.map(|q| &q[lo..lo + n]);
+        let kb = bond_factor(c, r);
+        for k in 0..n {
+            let (b1, b3) = pair_accel(
+                kb,
+                r,
+                [x1[k] - c1[k], x3[k] - c3[k]],
+                c,
+                [pi[0][k], pi[1][k], pi[2][k], pi[3][k]],
+                [pj[0][k], pj[1][k], pj[2][k], pj[3][k]],
+            );
+            un1[k] += b1;
+            un3[k] += b3;
+        }
+    }
+    for k in 0..n {
+        v1[k] += dt * un1[k];
+        v3[k] += dt * un3[k];
+        un1[k] = c1[k] + dt * v1[k];
+        un3[k] = c3[k] + dt * v3[k];
     }
 }
 
@@ -157,7 +279,7 @@ pub fn strain_energy(
             let q = bond_q(r, u1[j] - u1[i], u3[j] - u3[i]);
             wb += 0.25 * (c.k11 + c.k33) * q * q / (r[0] * r[0] + r[1] * r[1]);
         }
-        let (e11, e33, _) = green_strain_at(x, nb, i, u1, u3);
+        let (e11, e33) = green(gradient_at(x, nb, i, u1, u3));
         let wr = 0.5 * (x.r11 * e11 * e11 + 2.0 * x.r13 * e11 * e33 + x.r33 * e33 * e33);
         w += mass * (wb + wr);
     }

@@ -46,6 +46,7 @@ use std::fmt;
 use std::sync::Arc;
 
 mod exact_step;
+mod hyper_step;
 
 /// Steps between two checks for a numerical blow-up.
 const BLOWUP_CHECK_INTERVAL: u64 = 32;
@@ -453,8 +454,9 @@ pub struct Simulation {
     /// Energy dissipated by friction since the start [J/m].
     dissipated: f64,
     /// Formulation 2 in the current configuration (src/engine/hyper.rs):
-    /// the first Piola stresses of pass 1 (empty otherwise).
-    piola: Vec<[f64; 4]>,
+    /// the first Piola stresses P11, P13, P31, P33 of pass 1 (empty
+    /// otherwise).
+    piola: [Vec<f64>; 4],
 }
 
 /// How [`Simulation::add_contact`] is called.
@@ -727,7 +729,7 @@ impl Simulation {
             transitions: Vec::with_capacity(faces_pairs),
             slip: vec![0.0; faces_pairs],
             dissipated: 0.0,
-            piola: Vec::new(),
+            piola: Default::default(),
             scene: s,
         };
         sim.stability_limit = sim.compute_stability_limit();
@@ -885,8 +887,12 @@ impl Simulation {
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
-        if !self.op.current && self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
-            self.step_exact();
+        if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
+            if self.op.current {
+                self.step_hyper();
+            } else {
+                self.step_exact();
+            }
         } else if self.op.stencil.is_some() {
             self.step_stencil();
         } else {
@@ -1058,7 +1064,9 @@ impl Simulation {
     fn elastic_acceleration(&mut self) {
         if self.op.current {
             if let Some(x) = &self.op.exact {
-                self.piola.resize(self.u1.len(), [0.0; 4]);
+                for p in &mut self.piola {
+                    p.resize(self.u1.len(), 0.0);
+                }
                 hyper::apply(
                     x,
                     &self.op.nb,

@@ -1,0 +1,123 @@
+//! One time step of formulation 2 in the current configuration
+//! (src/engine/hyper.rs): the fixed stencil on the regular runs of
+//! formulation 2's sweep (in row bands over the worker threads) and the
+//! interaction lists elsewhere; the same arithmetic per particle as
+//! [`Simulation::step_reference`] (tests/engine_hyper.rs).
+
+use super::{par_bands, Simulation};
+use crate::engine::hyper;
+
+impl Simulation {
+    pub(super) fn step_hyper(&mut self) {
+        let op = &self.op;
+        let x = op.exact.as_ref().expect("formulation 2");
+        let sw = x.sweep.as_ref().expect("sweep");
+        let n = self.u1.len();
+        for p in &mut self.piola {
+            p.resize(n, 0.0);
+        }
+        // The stencil's initial offsets, in the sweep's order: those of any
+        // regular particle.
+        let r0: &[[f64; 2]] = match sw.runs.iter().find(|r| r.2) {
+            Some(&(a, _, _)) => {
+                let s = op.nb.start[a] as usize;
+                &op.r0[s..s + sw.offsets.len()]
+            }
+            None => &[],
+        };
+        let (u1, u3) = (&self.u1[..], &self.u3[..]);
+        let bands = &self.bands[..];
+        let runs_in = |b0: usize, b1: usize| {
+            let first = sw.runs.partition_point(|r| r.1 <= b0);
+            sw.runs[first..].iter().take_while(move |r| r.0 < b1)
+        };
+        // Pass 1: the first Piola stresses.
+        let pass1 = |b0: usize, b1: usize, [p11, p13, p31, p33]: [&mut [f64]; 4]| {
+            for &(a, b, regular) in runs_in(b0, b1) {
+                if regular {
+                    let (lo, hi) = (a - b0, b - b0);
+                    hyper::stress_run(
+                        x,
+                        sw,
+                        u1,
+                        u3,
+                        a,
+                        [
+                            &mut p11[lo..hi],
+                            &mut p13[lo..hi],
+                            &mut p31[lo..hi],
+                            &mut p33[lo..hi],
+                        ],
+                    );
+                }
+            }
+        };
+        let [q11, q13, q31, q33] = &mut self.piola;
+        let arrays = [&mut q11[..], &mut q13[..], &mut q31[..], &mut q33[..]];
+        match &self.pool {
+            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
+            None => pass1(0, n, arrays),
+        }
+        for &i in &sw.irregular {
+            let i = i as usize;
+            let q = hyper::stress_at(x, &op.nb, i, u1, u3);
+            for (pk, qk) in self.piola.iter_mut().zip(q) {
+                pk[i] = qk;
+            }
+        }
+        // Pass 2 and the update on the regular runs.
+        let p = [
+            &self.piola[0][..],
+            &self.piola[1][..],
+            &self.piola[2][..],
+            &self.piola[3][..],
+        ];
+        let dt = self.dt;
+        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]| {
+            for &(a, b, regular) in runs_in(b0, b1) {
+                if regular {
+                    let (lo, hi) = (a - b0, b - b0);
+                    hyper::accelerate_run(
+                        sw,
+                        r0,
+                        dt,
+                        u1,
+                        u3,
+                        p,
+                        a,
+                        &mut v1[lo..hi],
+                        &mut v3[lo..hi],
+                        &mut un1[lo..hi],
+                        &mut un3[lo..hi],
+                    );
+                }
+            }
+        };
+        let arrays = [
+            &mut self.v1[..],
+            &mut self.v3[..],
+            &mut self.un1[..],
+            &mut self.un3[..],
+        ];
+        match &self.pool {
+            Some(pool) => pool.install(|| par_bands(bands, 0, arrays, &pass2)),
+            None => pass2(0, n, arrays),
+        }
+        for &i in &sw.irregular {
+            let i = i as usize;
+            (self.a1[i], self.a3[i]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
+        }
+        // Contact (eq. 9) acts on face particles, which are never regular.
+        self.add_contact(super::Contact::Step);
+        // Eq. (7)-(8) off the regular runs (as Simulation::update).
+        let sw = self.op.exact.as_ref().and_then(|x| x.sweep.as_ref());
+        for &i in &sw.expect("sweep").irregular {
+            let i = i as usize;
+            self.v1[i] += dt * self.a1[i];
+            self.v3[i] += dt * self.a3[i];
+            self.un1[i] = self.u1[i] + dt * self.v1[i];
+            self.un3[i] = self.u3[i] + dt * self.v3[i];
+        }
+        self.finish_step();
+    }
+}
