@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{6ed24deb-b38e-924f-89f2-0ef9b6a8cca6}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{bb8a6225-3d1d-e4df-38b4-af8d1f4740c6}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -157,10 +157,10 @@
     <ScalarVariable name="mesh.accuracy" valueReference="253" description="Automatic spacing (mesh.spacing = 0): the largest relative phase-speed error [1] allowed at that harmonic for every wave type (0.01: about 0.0645 mm for the paper's scene and 3 harmonics)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1e-3" max="0.2" start="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration, eq. (1)-(3) evaluated on the deformed positions." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration: with solver.formulation = 1 eq. (1)-(3) evaluated on the deformed positions (not energy conserving at large drive), with solver.formulation = 2 the Green-Lagrange strain energy (geometrically nonlinear, energy conserving; about 2.5 times the run time of its linearised form)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho); linearised geometry only)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho))." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">

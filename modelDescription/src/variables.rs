@@ -778,7 +778,10 @@ pub const VARIABLES: &[Variable] = &[
         1,
         2,
         "Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; \
-         2 = current configuration, eq. (1)-(3) evaluated on the deformed positions.",
+         2 = current configuration: with solver.formulation = 1 eq. (1)-(3) evaluated on \
+         the deformed positions (not energy conserving at large drive), with \
+         solver.formulation = 2 the Green-Lagrange strain energy (geometrically nonlinear, \
+         energy conserving; about 2.5 times the run time of its linearised form).",
     ),
     param_int(
         "solver.formulation",
@@ -787,8 +790,7 @@ pub const VARIABLES: &[Variable] = &[
         1,
         2,
         "Equations of motion: 1 = the paper's eq. (6) (its shear waves run at \
-         sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho); \
-         linearised geometry only).",
+         sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)).",
     ),
     param_int(
         "solver.threads",
