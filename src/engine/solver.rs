@@ -21,7 +21,10 @@
 //! Formulation 2 (`solver.formulation = 2`, the exact orthotropic
 //! equations of src/engine/exact.rs) replaces steps 2-3 by its own two
 //! passes (bonds plus remainder stresses); steps 4-5 are the same. Its
-//! fixed-stencil sweep is in `solver/exact_step.rs`.
+//! fixed-stencil sweep is in `solver/exact_step.rs`. In the current
+//! configuration formulation 2 is the Green-Lagrange energy of
+//! src/engine/hyper.rs (sweep in `solver/hyper_step.rs`; step 1 does not
+//! apply: its coefficients stay those of the initial lattice).
 //!
 //! The top face inside the transducer aperture has its u3 prescribed at
 //! every step: the burst of eq. (10) while it lasts, then 0 (the transducer
