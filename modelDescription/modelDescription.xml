@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{eee56955-4b54-ad96-1b7b-be28a8202c53}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{bb8a6225-3d1d-e4df-38b4-af8d1f4740c6}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -22,6 +22,9 @@
     </Unit>
     <Unit name="1">
       <BaseUnit/>
+    </Unit>
+    <Unit name="J/m">
+      <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -60,6 +63,9 @@
     </ScalarVariable>
     <ScalarVariable name="drive.u3" valueReference="106" description="Top-face displacement u3 [m] applied by the drive in this step, at the current communication point." causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.frictionEnergy" valueReference="107" description="Energy [J/m] (per unit thickness) dissipated by friction on the crack faces since the start; 0 without friction (crack.friction = 0)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="J/m"/>
     </ScalarVariable>
     <ScalarVariable name="drive.mode" valueReference="200" description="Drive mode: 1 = burst, the internal tone burst of eq. (10) with amplitude drive.amplitude; 2 = direct, the input drive.amplitude is the top-face displacement." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
@@ -139,16 +145,22 @@
     <ScalarVariable name="probe2.x3" valueReference="243" description="Position x3 [m] of the second probe point above the bottom face; by default 10 mm below the crack centre." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="10" start="0.0275"/>
     </ScalarVariable>
-    <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="1e-6" max="0.01" start="2.5e-4"/>
+    <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice; 0 = automatic: the largest l0 at which every plane wave (P along x1 and x3, S) at mesh.harmonics times drive.frequency has a measured phase-speed error of at most mesh.accuracy (logged at initialization)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="0.01" start="1.25e-4"/>
     </ScalarVariable>
     <ScalarVariable name="mesh.radius" valueReference="251" description="Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]; above 1 so the nearest neighbours interact. 2.1 gives the 12 neighbours of the fast stencil." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1.01" max="4" start="2.1"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration, eq. (1)-(3) evaluated on the deformed positions." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="mesh.harmonics" valueReference="252" description="Automatic spacing (mesh.spacing = 0): the highest harmonic of drive.frequency the lattice must carry." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="10" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="mesh.accuracy" valueReference="253" description="Automatic spacing (mesh.spacing = 0): the largest relative phase-speed error [1] allowed at that harmonic for every wave type (0.01: about 0.0645 mm for the paper's scene and 3 harmonics)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1e-3" max="0.2" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration: with solver.formulation = 1 eq. (1)-(3) evaluated on the deformed positions (not energy conserving at large drive), with solver.formulation = 2 the Green-Lagrange strain energy (geometrically nonlinear, energy conserving; about 2.5 times the run time of its linearised form)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho); linearised geometry only)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho))." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">
@@ -159,6 +171,9 @@
     </ScalarVariable>
     <ScalarVariable name="scene.file" valueReference="270" description="Path of a TOML or JSON scene file, relative to the FMU resources directory or absolute; empty = none." causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="crack.friction" valueReference="280" description="Coulomb friction coefficient mu [1] of the crack faces (0 = frictionless, the paper's): pairs in contact carry a tangential penalty spring of the normal stiffness up to mu times their normal force (closure pressure included), then slip; the dissipated energy is the output crack.frictionEnergy." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="solver.timeStep" valueReference="300" description="Internal time step dt [s] of the symplectic Euler scheme (eq. 7-8), from solver.courant." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s"/>
@@ -179,6 +194,7 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
+      <Unknown index="9"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -188,9 +204,10 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
+      <Unknown index="9"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -547,7 +547,7 @@ fn bad_parameter_values() {
     assert_error_logged(
         &inst,
         s,
-        &["'mesh.spacing' = inf", "allowed range [0.000001, 0.01] m"],
+        &["'mesh.spacing' = inf", "allowed range [0, 0.01] m"],
     );
     let s = inst.set_reals(&[vr::SOLVER_COURANT], &[3.0]);
     assert_error_logged(
@@ -836,7 +836,7 @@ fn reset_restores_start_values() {
         assert_eq!(inst.setup_experiment(0.0, Some(5e-6)), fmi2OK);
         assert_eq!(inst.enter_init(), fmi2OK);
         let starts = [
-            (vr::MESH_SPACING, 0.25e-3),
+            (vr::MESH_SPACING, 0.125e-3),
             (vr::SOLVER_COURANT, 0.3),
             (vr::PROBE_X3, 0.0),
             (vr::DRIVE_AMPLITUDE, 1e-8),
@@ -856,7 +856,7 @@ fn reset_restores_start_values() {
         );
         assert_eq!(
             inst.get_integers(&[vr::MESH_PARTICLES]),
-            (fmi2OK, vec![201 * 401])
+            (fmi2OK, vec![401 * 801])
         );
         // Rerun.
         inst.set_parameters(&setup);
@@ -1410,4 +1410,111 @@ fn scene_file_from_resources() {
     let s = inst.exit_init();
     assert_error_logged(&inst, s, &["'scene.file'", "no fmuResourceLocation"]);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Goal: the crack-face parameters beyond the paper reach the engine
+/// through the FMU, and friction's slip state survives a serialized state.
+/// Setup: the small scene with crack.friction = 0.5 and
+/// crack.closurePressure = 20 kPa (of the order of the wave's stress at 10
+/// nm); 600 steps of 50 ns; the state serialized after 200 and restored in
+/// a new instance.
+/// Reference: frictionless, crack.frictionEnergy stays exactly 0; with
+/// friction it grows (never decreases); the restored run equals the
+/// original bit for bit, the dissipated energy included.
+/// Tolerance: exact.
+#[test]
+fn friction_energy_and_its_state_through_the_fmu() {
+    let h = 5e-8;
+    let energy = |inst: &Inst, t0: f64, n: usize| -> Vec<f64> {
+        let mut t = t0;
+        (0..n)
+            .map(|_| {
+                assert_eq!(inst.step(t, h), fmi2OK, "{:?}", inst.records());
+                t += h;
+                inst.real(vr::CRACK_FRICTION_ENERGY)
+            })
+            .collect()
+    };
+    let plain = instantiate("frictionless");
+    plain.init(&Setup::small(4e-5));
+    assert!(energy(&plain, 0.0, 600).iter().all(|&e| e == 0.0));
+
+    let setup = Setup::small(4e-5)
+        .real(vr::CRACK_FRICTION, 0.5)
+        .real(vr::CRACK_CLOSURE_PRESSURE, 2e4);
+    let a = instantiate("friction");
+    a.init(&setup);
+    let head = energy(&a, 0.0, 200);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(a.get_state(&mut state), fmi2OK);
+    let (s, blob) = a.serialize(state);
+    assert_eq!(s, fmi2OK);
+    let tail = energy(&a, 200.0 * h, 400);
+    let all: Vec<f64> = head.iter().chain(&tail).copied().collect();
+    assert!(all.windows(2).all(|w| w[1] >= w[0]), "never decreases");
+    let last = *all.last().unwrap();
+    println!("dissipated by friction: {last:.3e} J/m");
+    assert!(last > 0.0);
+
+    let b = instantiate("restored");
+    let mut restored: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        b.deserialize(&blob, &mut restored),
+        fmi2OK,
+        "{:?}",
+        b.records()
+    );
+    assert_eq!(b.set_state(restored), fmi2OK, "{:?}", b.records());
+    let again = energy(&b, 200.0 * h, 400);
+    assert_eq!(
+        again.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        tail.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    );
+}
+
+/// Goal: mesh.spacing = 0 through the FMU: the spacing is chosen from the
+/// measured dispersion, the calculated parameters know it before exitInit,
+/// and the choice is logged.
+/// Setup: the small scene with mesh.spacing = 0, mesh.harmonics = 1,
+/// mesh.accuracy = 0.2 (a coarse lattice, so the test is fast); logging on.
+/// Reference: the engine's own choice (verify::auto_spacing).
+/// Tolerance: exact particle counts.
+#[test]
+fn automatic_spacing_through_the_fmu() {
+    let setup = Setup::small(1e-6)
+        .real(vr::MESH_SPACING, 0.0)
+        .real(vr::MESH_ACCURACY, 0.2)
+        .integer(vr::MESH_HARMONICS, 1);
+    let mut scene = mpscrack::engine::Scene::paper();
+    scene.mesh.spacing = 0.0;
+    scene.mesh.accuracy = 0.2;
+    scene.mesh.harmonics = 1;
+    scene.probe.x3 = 0.09;
+    let auto = mpscrack::engine::verify::auto_spacing(&scene).unwrap();
+    let sim = mpscrack::engine::Simulation::new(&scene, 0.0).unwrap();
+    let want = sim.particles() as i32;
+
+    let inst = instantiate_with(InstantiateArgs {
+        logging_on: true,
+        ..Default::default()
+    });
+    assert_eq!(inst.setup_experiment(0.0, Some(setup.stop)), fmi2OK);
+    assert_eq!(inst.enter_init(), fmi2OK);
+    inst.set_parameters(&setup);
+    assert_eq!(
+        inst.get_integers(&[vr::MESH_PARTICLES]),
+        (fmi2OK, vec![want])
+    );
+    let s = inst.exit_init();
+    assert!(ok_or_warning(s), "{:?}", inst.records());
+    assert_eq!(
+        inst.get_integers(&[vr::MESH_PARTICLES]),
+        (fmi2OK, vec![want])
+    );
+    assert!(
+        inst.logged(&["mesh.spacing = 0 (automatic)", &format!("{:.4e}", auto.l0)]),
+        "{:?}",
+        inst.records()
+    );
+    println!("{}", auto.note);
 }

@@ -193,6 +193,7 @@ pub const UNITS: &[Unit] = &[
     unit("kg/m3", 1, -3, 0, 0),
     unit("rad", 0, 0, 0, 1),
     unit("1", 0, 0, 0, 0),
+    unit("J/m", 1, 1, -2, 0),
 ];
 
 /// The value references, by variable name (`drive.amplitude` ->
@@ -210,6 +211,7 @@ pub mod vr {
     pub const CRACK_OPENING: u32 = 104;
     pub const CRACK_CONTACT_RATIO: u32 = 105;
     pub const DRIVE_U3: u32 = 106;
+    pub const CRACK_FRICTION_ENERGY: u32 = 107;
 
     // parameters: drive
     pub const DRIVE_MODE: u32 = 200;
@@ -237,6 +239,7 @@ pub mod vr {
     pub const CRACK_CLOSURE_PRESSURE: u32 = 237;
     pub const CRACK_ROUGHNESS: u32 = 238;
     pub const CRACK_SEED: u32 = 239;
+    pub const CRACK_FRICTION: u32 = 280;
     // parameters: probes
     pub const PROBE_X1: u32 = 240;
     pub const PROBE_X3: u32 = 241;
@@ -245,6 +248,8 @@ pub mod vr {
     // parameters: mesh
     pub const MESH_SPACING: u32 = 250;
     pub const MESH_RADIUS: u32 = 251;
+    pub const MESH_HARMONICS: u32 = 252;
+    pub const MESH_ACCURACY: u32 = 253;
     // parameters: solver
     pub const SOLVER_GEOMETRY: u32 = 260;
     pub const SOLVER_FORMULATION: u32 = 261;
@@ -464,6 +469,13 @@ pub const VARIABLES: &[Variable] = &[
         "m",
         "Top-face displacement u3 [m] applied by the drive in this step, at the current \
          communication point.",
+    ),
+    output_real(
+        "crack.frictionEnergy",
+        vr::CRACK_FRICTION_ENERGY,
+        "J/m",
+        "Energy [J/m] (per unit thickness) dissipated by friction on the crack faces since \
+         the start; 0 without friction (crack.friction = 0).",
     ),
     // ---- parameters: drive ----
     param_int(
@@ -720,10 +732,13 @@ pub const VARIABLES: &[Variable] = &[
         "mesh.spacing",
         vr::MESH_SPACING,
         "m",
-        0.25e-3,
-        1e-6,
+        0.125e-3,
+        0.0,
         0.01,
-        "Initial particle spacing l0 [m] of the square lattice.",
+        "Initial particle spacing l0 [m] of the square lattice; 0 = automatic: the largest l0 \
+         at which every plane wave (P along x1 and x3, S) at mesh.harmonics times \
+         drive.frequency has a measured phase-speed error of at most mesh.accuracy (logged at \
+         initialization).",
     ),
     param_real(
         "mesh.radius",
@@ -735,6 +750,26 @@ pub const VARIABLES: &[Variable] = &[
         "Influence radius r_e of the MPS operators (eq. 1-3) as a multiple of l0 [1]; above 1 \
          so the nearest neighbours interact. 2.1 gives the 12 neighbours of the fast stencil.",
     ),
+    param_int(
+        "mesh.harmonics",
+        vr::MESH_HARMONICS,
+        3,
+        1,
+        10,
+        "Automatic spacing (mesh.spacing = 0): the highest harmonic of drive.frequency the \
+         lattice must carry.",
+    ),
+    param_real(
+        "mesh.accuracy",
+        vr::MESH_ACCURACY,
+        "1",
+        0.01,
+        1e-3,
+        0.2,
+        "Automatic spacing (mesh.spacing = 0): the largest relative phase-speed error [1] \
+         allowed at that harmonic for every wave type (0.01: about 0.0645 mm for the paper's \
+         scene and 3 harmonics).",
+    ),
     // ---- parameters: solver ----
     param_int(
         "solver.geometry",
@@ -743,7 +778,10 @@ pub const VARIABLES: &[Variable] = &[
         1,
         2,
         "Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; \
-         2 = current configuration, eq. (1)-(3) evaluated on the deformed positions.",
+         2 = current configuration: with solver.formulation = 1 eq. (1)-(3) evaluated on \
+         the deformed positions (not energy conserving at large drive), with \
+         solver.formulation = 2 the Green-Lagrange strain energy (geometrically nonlinear, \
+         energy conserving; about 2.5 times the run time of its linearised form).",
     ),
     param_int(
         "solver.formulation",
@@ -752,8 +790,7 @@ pub const VARIABLES: &[Variable] = &[
         1,
         2,
         "Equations of motion: 1 = the paper's eq. (6) (its shear waves run at \
-         sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho); \
-         linearised geometry only).",
+         sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)).",
     ),
     param_int(
         "solver.threads",
@@ -784,6 +821,18 @@ pub const VARIABLES: &[Variable] = &[
         None,
         "Path of a TOML or JSON scene file, relative to the FMU resources directory or \
          absolute; empty = none.",
+    ),
+    param_real(
+        "crack.friction",
+        vr::CRACK_FRICTION,
+        "1",
+        0.0,
+        0.0,
+        10.0,
+        "Coulomb friction coefficient mu [1] of the crack faces (0 = frictionless, the \
+         paper's): pairs in contact carry a tangential penalty spring of the normal stiffness \
+         up to mu times their normal force (closure pressure included), then slip; the \
+         dissipated energy is the output crack.frictionEnergy.",
     ),
     // ---- calculated parameters ----
     calculated(

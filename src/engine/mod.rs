@@ -8,6 +8,7 @@
 pub mod analysis;
 pub mod crack;
 pub mod exact;
+pub mod hyper;
 pub mod irregular;
 pub mod kernel;
 pub mod lattice;
@@ -16,6 +17,7 @@ pub mod run;
 pub mod scene;
 pub mod solver;
 pub mod stencil;
+pub mod verify;
 
 pub use scene::Scene;
 pub use solver::{EngineError, Outputs, Simulation};

@@ -17,6 +17,11 @@ pub struct Scene {
     pub material: Material,
     pub geometry: Geometry,
     pub crack: Crack,
+    /// Further cracks (scene file only; the FMU's parameters set the first,
+    /// `crack`). Each is cut, paired and in contact like the first; the
+    /// crack outputs cover the faces of all.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cracks: Vec<Crack>,
     pub drive: Drive,
     /// Observation point A (first probe).
     pub probe: Probe,
@@ -113,6 +118,9 @@ pub struct Crack {
     pub roughness: f64,
     /// Seed of the roughness sample.
     pub seed: u32,
+    /// Coulomb friction coefficient of the faces [1] (0 = frictionless,
+    /// the paper's).
+    pub friction: f64,
 }
 
 impl Default for Crack {
@@ -128,6 +136,7 @@ impl Default for Crack {
             closure_pressure: 0.0,
             roughness: 0.0,
             seed: 0,
+            friction: 0.0,
         }
     }
 }
@@ -193,17 +202,26 @@ impl Default for Probe {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Mesh {
-    /// Particle spacing l0 [m].
+    /// Particle spacing l0 [m]; 0 = chosen from the measured dispersion
+    /// for `harmonics` and `accuracy` (`verify::auto_spacing`).
     pub spacing: f64,
     /// Influence radius r_e as a multiple of l0 [1].
     pub radius: f64,
+    /// Automatic spacing: the highest harmonic of the drive frequency the
+    /// lattice must carry [1].
+    pub harmonics: u32,
+    /// Automatic spacing: the largest relative phase-speed error allowed
+    /// at that harmonic, for every wave type [1].
+    pub accuracy: f64,
 }
 
 impl Default for Mesh {
     fn default() -> Self {
         Mesh {
-            spacing: 0.25e-3,
+            spacing: 0.125e-3,
             radius: 2.1,
+            harmonics: 3,
+            accuracy: 0.01,
         }
     }
 }
@@ -397,6 +415,7 @@ params! {
     "crack.closurePressure" => real crack.closure_pressure,
     "crack.roughness" => real crack.roughness,
     "crack.seed" => int crack.seed,
+    "crack.friction" => real crack.friction,
     "drive.mode" => mode drive.mode,
     "drive.amplitude" => real drive.amplitude,
     "drive.frequency" => real drive.frequency,
@@ -409,6 +428,8 @@ params! {
     "probe2.x3" => real probe2.x3,
     "mesh.spacing" => real mesh.spacing,
     "mesh.radius" => real mesh.radius,
+    "mesh.harmonics" => int mesh.harmonics,
+    "mesh.accuracy" => real mesh.accuracy,
     "solver.courant" => real solver.courant,
     "solver.geometry" => geom solver.geometry,
     "solver.formulation" => form solver.formulation,
@@ -418,6 +439,16 @@ params! {
 /// Fewer particles per wavelength than this at the drive frequency (slowest
 /// longitudinal wave) gives a warning.
 pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
+
+/// Automatic spacing: the highest harmonic accepted in `mesh.harmonics`.
+pub const MAX_HARMONICS: u32 = 10;
+/// Automatic spacing: the range of `mesh.accuracy` (relative phase-speed
+/// error).
+pub const MIN_ACCURACY: f64 = 1e-3;
+pub const MAX_ACCURACY: f64 = 0.2;
+
+/// The largest friction coefficient accepted.
+pub const MAX_FRICTION: f64 = 10.0;
 
 /// The largest closure pressure [Pa] accepted (well above the transverse
 /// strength of CFRP).
@@ -441,6 +472,7 @@ impl Default for Scene {
                 x3: 0.0275,
             },
             crack,
+            cracks: Vec::new(),
             material: Material::default(),
             geometry: Geometry::default(),
             drive: Drive::default(),
@@ -601,19 +633,36 @@ impl Scene {
                 err!("material.C55", format!("{} Pa: formulation 2: {e}", m.C55));
             }
         }
-        if !paper && self.solver.geometry == GeometricForm::Current {
-            err!(
-                "solver.geometry",
-                "2 (current configuration) is not available with solver.formulation = 2 (exact, linearised only); use 1".to_string(),
-            );
-        }
         for (name, v) in [("geometry.width", g.width), ("geometry.height", g.height)] {
             if v <= 0.0 {
                 err!(name, format!("{v} m: must be > 0"));
             }
         }
         if l0 <= 0.0 {
-            err!("mesh.spacing", format!("{l0} m: must be > 0"));
+            err!(
+                "mesh.spacing",
+                format!(
+                    "{l0} m: must be > 0 (0 = automatic, resolved when the simulation is built)"
+                )
+            );
+        }
+        if !(1..=MAX_HARMONICS).contains(&self.mesh.harmonics) {
+            err!(
+                "mesh.harmonics",
+                format!(
+                    "{}: allowed range is [1, {MAX_HARMONICS}]",
+                    self.mesh.harmonics
+                )
+            );
+        }
+        if !(self.mesh.accuracy >= MIN_ACCURACY && self.mesh.accuracy <= MAX_ACCURACY) {
+            err!(
+                "mesh.accuracy",
+                format!(
+                    "{}: allowed range is [{MIN_ACCURACY}, {MAX_ACCURACY}]",
+                    self.mesh.accuracy
+                )
+            );
         }
         // r_e = l0 reaches no neighbour (w(l0) = 0 and the lattice offsets
         // are strictly inside r_e): the particles would not interact.
@@ -720,93 +769,135 @@ impl Scene {
                 ),
             );
         }
-        let c = &self.crack;
-        if c.enabled {
-            if c.length < 2.0 * l0 {
-                err!(
-                    "crack.length",
-                    format!("{} m: must be at least 2 l0 = {} m", c.length, 2.0 * l0),
-                );
+        // The scene-file list of further cracks is checked like the first;
+        // its errors name the list and the entry.
+        let before_list = errs.len();
+        for (k, c) in self.cracks.iter().enumerate() {
+            for (name, x) in [
+                ("x1", c.x1),
+                ("x3", c.x3),
+                ("length", c.length),
+                ("angle", c.angle),
+                ("penalty", c.penalty),
+                ("gap", c.gap),
+                ("closurePressure", c.closure_pressure),
+                ("roughness", c.roughness),
+                ("friction", c.friction),
+            ] {
+                if !x.is_finite() {
+                    err!(
+                        "cracks",
+                        format!("cracks[{k}].{name} = {x} is not a finite number")
+                    );
+                }
             }
-            if !(0.0..=2.0).contains(&c.penalty) {
-                err!(
-                    "crack.penalty",
-                    format!("{}: allowed range is [0, 2]", c.penalty),
+        }
+        if errs.len() > before_list {
+            return Err(SceneError(errs));
+        }
+        let cracks = std::iter::once((None, &self.crack))
+            .chain(self.cracks.iter().enumerate().map(|(k, c)| (Some(k), c)));
+        for (which, c) in cracks {
+            let before = errs.len();
+            if c.enabled {
+                if c.length < 2.0 * l0 {
+                    err!(
+                        "crack.length",
+                        format!("{} m: must be at least 2 l0 = {} m", c.length, 2.0 * l0),
+                    );
+                }
+                if !(0.0..=2.0).contains(&c.penalty) {
+                    err!(
+                        "crack.penalty",
+                        format!("{}: allowed range is [0, 2]", c.penalty),
+                    );
+                }
+                if !(0.0..=l0).contains(&c.gap) {
+                    err!(
+                        "crack.gap",
+                        format!("{} m: allowed range is [0, l0 = {l0}] m", c.gap),
+                    );
+                }
+                if !(0.0..=MAX_CLOSURE_PRESSURE).contains(&c.closure_pressure) {
+                    err!(
+                        "crack.closurePressure",
+                        format!(
+                            "{} Pa: allowed range is [0, {MAX_CLOSURE_PRESSURE:e}] Pa",
+                            c.closure_pressure
+                        ),
+                    );
+                } else if c.closure_pressure > 0.0 && c.gap > 0.0 {
+                    err!(
+                        "crack.closurePressure",
+                        format!(
+                            "{} Pa with crack.gap = {} m: faces pressed together have no gap; set one of them to 0",
+                            c.closure_pressure, c.gap
+                        ),
+                    );
+                }
+                if !(0.0..=MAX_FRICTION).contains(&c.friction) {
+                    err!(
+                        "crack.friction",
+                        format!("{}: allowed range is [0, {MAX_FRICTION}]", c.friction),
+                    );
+                }
+                if !(0.0..=l0).contains(&c.roughness) {
+                    err!(
+                        "crack.roughness",
+                        format!("{} m: allowed range is [0, l0 = {l0}] m", c.roughness),
+                    );
+                }
+                if c.angle.abs() > std::f64::consts::PI {
+                    err!(
+                        "crack.angle",
+                        format!("{} rad: allowed range is [-pi, pi]", c.angle),
+                    );
+                }
+                // A horizontal crack is moved to the nearest line midway between
+                // two particle rows (crack.rs); both rows must exist, or the
+                // crack cuts nothing and the run silently has no crack.
+                let row = (c.x3 / l0).floor();
+                if (c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI)
+                    && !g.periodic_x3
+                    && (row < 0.0 || row + 1.0 > nz - 1.0)
+                {
+                    err!(
+                        "crack.x3",
+                        format!(
+                            "{} m: a horizontal crack is moved to the line midway between the particle rows around it, here x3 = {:.6e} m, outside the body; allowed range [0, {}) m",
+                            c.x3,
+                            (row + 0.5) * l0,
+                            (nz - 1.0) * l0
+                        ),
+                    );
+                }
+                let (dx, dz) = (
+                    c.angle.cos() * c.length / 2.0,
+                    c.angle.sin() * c.length / 2.0,
                 );
+                // Along a periodic direction a crack may run past the seam (a
+                // crack across the whole period of a strip).
+                let within = |x1: f64, x3: f64| {
+                    inside(
+                        if g.periodic_x1 { 0.0 } else { x1 },
+                        if g.periodic_x3 { 0.0 } else { x3 },
+                    )
+                };
+                if !within(c.x1 - dx, c.x3 - dz) || !within(c.x1 + dx, c.x3 + dz) {
+                    err!(
+                        "crack.x1",
+                        format!(
+                            "the crack from ({:.6}, {:.6}) to ({:.6}, {:.6}) m leaves the body [0, {}] x [0, {}] m",
+                            c.x1 - dx, c.x3 - dz, c.x1 + dx, c.x3 + dz, g.width, g.height
+                        ),
+                    );
+                }
             }
-            if !(0.0..=l0).contains(&c.gap) {
-                err!(
-                    "crack.gap",
-                    format!("{} m: allowed range is [0, l0 = {l0}] m", c.gap),
-                );
-            }
-            if !(0.0..=MAX_CLOSURE_PRESSURE).contains(&c.closure_pressure) {
-                err!(
-                    "crack.closurePressure",
-                    format!(
-                        "{} Pa: allowed range is [0, {MAX_CLOSURE_PRESSURE:e}] Pa",
-                        c.closure_pressure
-                    ),
-                );
-            } else if c.closure_pressure > 0.0 && c.gap > 0.0 {
-                err!(
-                    "crack.closurePressure",
-                    format!(
-                        "{} Pa with crack.gap = {} m: faces pressed together have no gap; set one of them to 0",
-                        c.closure_pressure, c.gap
-                    ),
-                );
-            }
-            if !(0.0..=l0).contains(&c.roughness) {
-                err!(
-                    "crack.roughness",
-                    format!("{} m: allowed range is [0, l0 = {l0}] m", c.roughness),
-                );
-            }
-            if c.angle.abs() > std::f64::consts::PI {
-                err!(
-                    "crack.angle",
-                    format!("{} rad: allowed range is [-pi, pi]", c.angle),
-                );
-            }
-            // A horizontal crack is moved to the nearest line midway between
-            // two particle rows (crack.rs); both rows must exist, or the
-            // crack cuts nothing and the run silently has no crack.
-            let row = (c.x3 / l0).floor();
-            if (c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI)
-                && !g.periodic_x3
-                && (row < 0.0 || row + 1.0 > nz - 1.0)
-            {
-                err!(
-                    "crack.x3",
-                    format!(
-                        "{} m: a horizontal crack is moved to the line midway between the particle rows around it, here x3 = {:.6e} m, outside the body; allowed range [0, {}) m",
-                        c.x3,
-                        (row + 0.5) * l0,
-                        (nz - 1.0) * l0
-                    ),
-                );
-            }
-            let (dx, dz) = (
-                c.angle.cos() * c.length / 2.0,
-                c.angle.sin() * c.length / 2.0,
-            );
-            // Along a periodic direction a crack may run past the seam (a
-            // crack across the whole period of a strip).
-            let within = |x1: f64, x3: f64| {
-                inside(
-                    if g.periodic_x1 { 0.0 } else { x1 },
-                    if g.periodic_x3 { 0.0 } else { x3 },
-                )
-            };
-            if !within(c.x1 - dx, c.x3 - dz) || !within(c.x1 + dx, c.x3 + dz) {
-                err!(
-                    "crack.x1",
-                    format!(
-                        "the crack from ({:.6}, {:.6}) to ({:.6}, {:.6}) m leaves the body [0, {}] x [0, {}] m",
-                        c.x1 - dx, c.x3 - dz, c.x1 + dx, c.x3 + dz, g.width, g.height
-                    ),
-                );
+            if let Some(k) = which {
+                for e in &mut errs[before..] {
+                    e.message = format!("cracks[{k}]: {}: {}", e.field, e.message);
+                    e.field = "cracks";
+                }
             }
         }
         if !errs.is_empty() {
@@ -870,14 +961,14 @@ mod tests {
         s.material.density = -1.0;
         s.material.C13 = 50e9;
         s.probe.x3 = -0.01;
-        s.crack.length = 1e-4;
+        s.crack.length = 1e-5;
         let e = s.validate().unwrap_err();
         let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
         assert!(fields.contains(&"material.density"), "{e}");
         assert!(fields.contains(&"material.C13"), "{e}");
         let mut s = Scene::paper();
         s.probe.x3 = -0.01;
-        s.crack.length = 1e-4;
+        s.crack.length = 1e-5;
         let e = s.validate().unwrap_err();
         let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
         assert_eq!(fields, vec!["probe.x1", "crack.length"], "{e}");

@@ -21,9 +21,14 @@
 //! Formulation 2 (`solver.formulation = 2`, the exact orthotropic
 //! equations of src/engine/exact.rs) replaces steps 2-3 by its own two
 //! passes (bonds plus remainder stresses); steps 4-5 are the same. Its
-//! fixed-stencil sweep is in `solver/exact_step.rs`. Formulation 1's
-//! default sweep (passes 1 and 2 fused over the rows, rows at rest
-//! skipped, AVX2 / AVX-512 by runtime dispatch) is in `solver/fused.rs`.
+//! fixed-stencil sweep is in `solver/exact_step.rs`. In the current
+//! configuration formulation 2 is the Green-Lagrange energy of
+//! src/engine/hyper.rs (sweep in `solver/hyper_step.rs`; step 1 does not
+//! apply: its coefficients stay those of the initial lattice).
+//!
+//! Formulation 1's default sweep (passes 1 and 2 fused over the rows, rows
+//! at rest skipped, AVX2 / AVX-512 by runtime dispatch) is in
+//! `solver/fused.rs`.
 //!
 //! The top face inside the transducer aperture has its u3 prescribed at
 //! every step: the burst of eq. (10) while it lasts, then 0 (the transducer
@@ -32,11 +37,14 @@
 
 use super::crack::{ContactPair, CrackFaces, CrackLine};
 use super::exact::ExactOperator;
+use super::hyper;
 use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
-use super::scene::{DriveMode, FieldError, Formulation, GeometricForm, Scene, SceneError};
+use super::scene::{
+    Crack, DriveMode, FieldError, Formulation, GeometricForm, Geometry, Scene, SceneError,
+};
 use super::stencil::{
     accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
     SRows, Stencil,
@@ -46,6 +54,7 @@ use std::sync::Arc;
 
 mod exact_step;
 mod fused;
+mod hyper_step;
 
 use fused::{BandScratch, Live};
 
@@ -130,6 +139,9 @@ pub struct Outputs {
     pub contact_ratio: f64,
     /// The top-face displacement u3 applied by the drive [m].
     pub drive_u3: f64,
+    /// Energy dissipated by friction on the crack faces since the start,
+    /// per unit thickness [J/m].
+    pub friction_energy: f64,
 }
 
 impl Outputs {
@@ -141,6 +153,7 @@ impl Outputs {
             opening: l(a.opening, b.opening),
             contact_ratio: l(a.contact_ratio, b.contact_ratio),
             drive_u3: l(a.drive_u3, b.drive_u3),
+            friction_energy: l(a.friction_energy, b.friction_energy),
         }
     }
 }
@@ -440,8 +453,6 @@ pub struct Simulation {
     lattice: Lattice,
     op: Operator,
     faces: Option<CrackFaces>,
-    /// k' / dt^2: contact acceleration per unit penetration [1/s^2].
-    contact_gain: f64,
     dt: f64,
     stability_limit: f64,
     t_start: f64,
@@ -479,9 +490,32 @@ pub struct Simulation {
     prev: Outputs,
     cur: Outputs,
     warnings: Vec<String>,
+    /// What the build chose on its own (the automatic spacing), for the
+    /// log.
+    notes: Vec<String>,
     /// Scratch of the contact: the pairs that changed sides in the last
     /// step.
     transitions: Vec<Transition>,
+    /// Friction: each pair's anchor, the tangential relative displacement
+    /// at which its tangential spring is unstretched [m].
+    slip: Vec<f64>,
+    /// Energy dissipated by friction since the start [J/m].
+    dissipated: f64,
+    /// Formulation 2 in the current configuration (src/engine/hyper.rs):
+    /// the first Piola stresses P11, P13, P31, P33 of pass 1 (empty
+    /// otherwise).
+    piola: [Vec<f64>; 4],
+}
+
+/// How [`Simulation::add_contact`] is called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Contact {
+    /// Every pair a linear normal spring (the stability analysis).
+    Linear,
+    /// A time step: friction's slip state advances.
+    Step,
+    /// A diagnostic at the current state: nothing changes.
+    Probe,
 }
 
 /// A contact pair that crossed delta = 0 in the last step: its delta at
@@ -510,6 +544,10 @@ pub struct State {
     pub amplitude: f64,
     /// Direct drive segment (value, slope, t0).
     pub direct: [f64; 3],
+    /// Friction anchors of the contact pairs [m] and the energy dissipated
+    /// [J/m].
+    pub slip: Vec<f64>,
+    pub dissipated: f64,
 }
 
 impl Simulation {
@@ -529,6 +567,19 @@ impl Simulation {
     }
 
     fn build(scene: &Scene, t_start: f64, check_stability: bool) -> Result<Self, EngineError> {
+        // mesh.spacing = 0: chosen from the measured dispersion first.
+        let mut notes = Vec::new();
+        let resolved;
+        let scene = if scene.mesh.spacing == 0.0 {
+            let auto = super::verify::auto_spacing(scene)?;
+            notes.push(auto.note);
+            let mut s = scene.clone();
+            s.mesh.spacing = auto.l0;
+            resolved = s;
+            &resolved
+        } else {
+            scene
+        };
         let warnings = scene.validate()?;
         let s = scene.clone();
         let l0 = s.mesh.spacing;
@@ -544,21 +595,22 @@ impl Simulation {
             re: s.mesh.radius * l0,
             n0: n0(s.mesh.radius, l0),
         };
-        let line = s.crack.enabled.then(|| {
-            CrackLine::new(
-                &lattice,
-                s.crack.x1,
-                s.crack.x3,
-                s.crack.length,
-                s.crack.angle,
-            )
-        });
+        // The first crack (the FMU's parameters) and the scene file's
+        // further ones.
+        let cracks: Vec<&Crack> = std::iter::once(&s.crack)
+            .chain(&s.cracks)
+            .filter(|c| c.enabled)
+            .collect();
+        let lines: Vec<CrackLine> = cracks
+            .iter()
+            .map(|c| CrackLine::new(&lattice, c.x1, c.x3, c.length, c.angle))
+            .collect();
         let mut nb = Neighbours {
             start: Vec::with_capacity(n + 1),
             index: Vec::with_capacity(n * offs.len()),
         };
         let mut r0 = Vec::with_capacity(n * offs.len());
-        let mut cut = Vec::new();
+        let mut cut: Vec<Vec<(u32, u32)>> = vec![Vec::new(); lines.len()];
         nb.start.push(0);
         for i in 0..n {
             let (ix, iz) = ((i % lattice.nx) as i64, (i / lattice.nx) as i64);
@@ -566,13 +618,17 @@ impl Simulation {
             for &(dx, dz) in &offs {
                 if let Some(j) = lattice.index(ix + dx as i64, iz + dz as i64) {
                     let pj = [pi[0] + dx as f64 * l0, pi[1] + dz as f64 * l0];
-                    if let Some(line) = &line {
+                    let mut severed = false;
+                    for (line, cut) in lines.iter().zip(&mut cut) {
                         if line.cuts(pi, pj) {
                             if i < j {
                                 cut.push((i as u32, j as u32));
                             }
-                            continue;
+                            severed = true;
                         }
+                    }
+                    if severed {
+                        continue;
                     }
                     nb.index.push(j as u32);
                     r0.push([dx as f64 * l0, dz as f64 * l0]);
@@ -634,17 +690,21 @@ impl Simulation {
         // neighbours must be the rows next to it (no wrap along x3).
         let fused = !lattice.periodic[1];
         let n_rows = lattice.nz;
-        let mut faces = line.map(|line| CrackFaces::new(line, &lattice, &cut));
         let dt = s.time_step();
-        let contact_gain = if faces.is_some() {
-            s.crack.penalty / (dt * dt)
-        } else {
-            0.0
-        };
-        if let Some(f) = &mut faces {
-            let mass = s.material.density * l0 * l0;
-            set_offsets(f, &s, crack_length_inside(&s), mass * contact_gain);
-        }
+        let mass = s.material.density * l0 * l0;
+        let faces = CrackFaces::merge(
+            lines
+                .into_iter()
+                .zip(&cut)
+                .zip(&cracks)
+                .map(|((line, cut), c)| {
+                    let mut f = CrackFaces::new(line, &lattice, cut);
+                    let length = crack_length_inside(c, &s.geometry);
+                    set_contact(&mut f, c, length, l0, dt, mass);
+                    f
+                })
+                .collect(),
+        );
         let top = lattice.nz - 1;
         let (a0, a1) = (
             s.drive.x1 - s.drive.width / 2.0,
@@ -685,7 +745,7 @@ impl Simulation {
                 t0: t_start,
             },
         };
-        if let Some(f) = &faces {
+        if let Some(f) = faces.as_ref().filter(|_| s.crack.enabled) {
             let shift = f.line.centre[1] - s.crack.x3;
             if shift != 0.0 {
                 warnings.push(format!(
@@ -699,7 +759,6 @@ impl Simulation {
             lattice,
             op,
             faces,
-            contact_gain,
             dt,
             stability_limit: f64::INFINITY,
             t_start,
@@ -726,7 +785,11 @@ impl Simulation {
             prev: Outputs::default(),
             cur: Outputs::default(),
             warnings,
+            notes,
             transitions: Vec::with_capacity(faces_pairs),
+            slip: vec![0.0; faces_pairs],
+            dissipated: 0.0,
+            piola: Default::default(),
             scene: s,
         };
         sim.stability_limit = sim.compute_stability_limit();
@@ -816,6 +879,10 @@ impl Simulation {
     pub fn time(&self) -> f64 {
         self.t_start + self.step as f64 * self.dt
     }
+    /// What the build chose on its own (the automatic spacing).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
     pub fn warnings(&self) -> &[String] {
         &self.warnings
     }
@@ -882,7 +949,11 @@ impl Simulation {
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
         if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
-            self.step_exact();
+            if self.op.current {
+                self.step_hyper();
+            } else {
+                self.step_exact();
+            }
         } else if self.op.stencil.is_some() && self.fused {
             self.step_fused();
         } else if self.op.stencil.is_some() {
@@ -920,7 +991,7 @@ impl Simulation {
     /// One time step by the plain interaction lists of every particle: the
     /// reference implementation of eq. (1)-(10).
     pub fn step_reference(&mut self) {
-        self.reference_acceleration();
+        self.reference_acceleration(Contact::Step);
         for i in 0..self.u1.len() {
             self.update(i);
         }
@@ -1039,7 +1110,7 @@ impl Simulation {
             .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3, nx);
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for the particles off the regular runs.
-        self.add_contact(false);
+        self.add_contact(Contact::Step);
         for k in 0..self.op.irregular.len() {
             self.update(self.op.irregular[k] as usize);
         }
@@ -1071,14 +1142,37 @@ impl Simulation {
     /// plus eq. (9), before the drive constraint [m/s^2] (a diagnostic: it
     /// allocates).
     pub fn acceleration(&mut self) -> (Vec<f64>, Vec<f64>) {
-        self.reference_acceleration();
+        self.reference_acceleration(Contact::Probe);
         (self.a1.clone(), self.a3.clone())
     }
 
     /// a1, a3 at the current state by the interaction lists: eq. (6) in
     /// the scene's geometric form plus the contact of eq. (9).
-    fn reference_acceleration(&mut self) {
-        if self.scene.solver.geometry == GeometricForm::Current {
+    fn reference_acceleration(&mut self, mode: Contact) {
+        self.elastic_acceleration();
+        self.add_contact(mode);
+    }
+
+    /// a1, a3 of the elastic operator at the current state in the scene's
+    /// formulation and geometric form (no contact).
+    fn elastic_acceleration(&mut self) {
+        if self.op.current {
+            if let Some(x) = &self.op.exact {
+                for p in &mut self.piola {
+                    p.resize(self.u1.len(), 0.0);
+                }
+                hyper::apply(
+                    x,
+                    &self.op.nb,
+                    &self.op.r0,
+                    &self.u1,
+                    &self.u3,
+                    &mut self.piola,
+                    &mut self.a1,
+                    &mut self.a3,
+                );
+                return;
+            }
             self.op.refresh(&self.u1, &self.u3);
         }
         self.op.apply(
@@ -1089,7 +1183,6 @@ impl Simulation {
             &mut self.a1,
             &mut self.a3,
         );
-        self.add_contact(false);
     }
 
     /// Eq. (9): contact accelerations added to a1, a3. With `all` every
@@ -1099,9 +1192,10 @@ impl Simulation {
     /// [`transition_correction`] (the one-sided spring is then energy
     /// consistent). Called with a1, a3 holding every other acceleration of
     /// the face particles and v1, v3 their v_{k+1/2}.
-    fn add_contact(&mut self, all: bool) {
+    fn add_contact(&mut self, mode: Contact) {
         let Some(faces) = &self.faces else { return };
-        let g = self.contact_gain;
+        let all = mode == Contact::Linear;
+        let mass = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
         let dt = self.dt;
         let current = self.scene.solver.geometry == GeometricForm::Current;
         let stretch = |p: &ContactPair, du: [f64; 2]| {
@@ -1111,9 +1205,44 @@ impl Simulation {
                 (p.n[0] * du[0] + p.n[1] * du[1], p.n)
             }
         };
-        for p in &faces.pairs {
+        for (k, p) in faces.pairs.iter().enumerate() {
             let (i, j) = (p.i as usize, p.j as usize);
             let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+            let (g, mu) = (p.gain, p.mu);
+            if mu > 0.0 && !all {
+                // Coulomb friction: a tangential spring of the normal
+                // spring's stiffness from the pair's anchor, its force
+                // capped at mu times the total normal force (static
+                // pre-compression included); beyond it the anchor slips.
+                let (delta, _) = stretch(p, du);
+                let t = [-p.n[1], p.n[0]];
+                let tau = t[0] * du[0] + t[1] * du[1];
+                let pressed = -(delta + p.offset);
+                let ft = if pressed > 0.0 {
+                    let cap = mu * g * pressed;
+                    let trial = g * (tau - self.slip[k]);
+                    if trial.abs() > cap {
+                        let ft = cap.copysign(trial);
+                        if mode == Contact::Step {
+                            let anchor = tau - ft / g;
+                            self.dissipated += mass * cap * (anchor - self.slip[k]).abs();
+                            self.slip[k] = anchor;
+                        }
+                        ft
+                    } else {
+                        trial
+                    }
+                } else {
+                    if mode == Contact::Step {
+                        self.slip[k] = tau;
+                    }
+                    0.0
+                };
+                self.a1[i] += ft * t[0];
+                self.a3[i] += ft * t[1];
+                self.a1[j] -= ft * t[0];
+                self.a3[j] -= ft * t[1];
+            }
             let (delta, dir) = if all {
                 (p.n[0] * du[0] + p.n[1] * du[1], p.n)
             } else {
@@ -1174,7 +1303,7 @@ impl Simulation {
             let p = &faces.pairs[t.pair];
             let (i, j) = (p.i as usize, p.j as usize);
             let d2 = predicted(&self.a1, &self.a3, p).3;
-            let eta = transition_correction(g, p.offset, dt, t.d0, t.d1, t.d2, d2);
+            let eta = transition_correction(p.gain, p.offset, dt, t.d0, t.d1, t.d2, d2);
             self.a1[i] -= eta * t.dir[0];
             self.a3[i] -= eta * t.dir[1];
             self.a1[j] += eta * t.dir[0];
@@ -1212,6 +1341,7 @@ impl Simulation {
             opening,
             contact_ratio: ratio,
             drive_u3,
+            friction_energy: self.dissipated,
         }
     }
 
@@ -1306,30 +1436,51 @@ impl Simulation {
     /// touching faces; `contact_law`).
     pub fn energy(&mut self) -> Energy {
         let m = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
-        if self.scene.solver.geometry == GeometricForm::Current {
-            self.op.refresh(&self.u1, &self.u3);
-        }
-        self.op.apply(
-            &self.u1,
-            &self.u3,
-            &mut self.s1,
-            &mut self.s3,
-            &mut self.a1,
-            &mut self.a3,
-        );
+        self.elastic_acceleration();
         let mut strain = 0.0;
-        for i in 0..self.u1.len() {
-            strain -= 0.5 * m * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
+        match self.op.exact.as_ref().filter(|_| self.op.current) {
+            // Formulation 2, current configuration: the nonlinear strain
+            // energy itself (src/engine/hyper.rs).
+            Some(x) => {
+                strain = hyper::strain_energy(x, &self.op.nb, &self.op.r0, &self.u1, &self.u3, m)
+            }
+            None => {
+                for i in 0..self.u1.len() {
+                    strain -= 0.5 * m * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
+                }
+            }
         }
         let mut contact = 0.0;
+        let current = self.op.current;
         if let Some(f) = &self.faces {
             for p in &f.pairs {
                 let (i, j) = (p.i as usize, p.j as usize);
-                let d = p.n[0] * (self.u1[j] - self.u1[i]) + p.n[1] * (self.u3[j] - self.u3[i]);
-                contact += m * contact_law(self.contact_gain, d, p.offset).0;
+                let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+                // The stretch the contact force uses (`add_contact`).
+                let d = if current {
+                    pair_stretch(p.n, p.rest, du).0
+                } else {
+                    p.n[0] * du[0] + p.n[1] * du[1]
+                };
+                contact += m * contact_law(p.gain, d, p.offset).0;
+            }
+            // The tangential springs of friction, stretched from their
+            // anchors (at most to the slip limit).
+            for (k, p) in f.pairs.iter().enumerate() {
+                let (g, mu) = (p.gain, p.mu);
+                if mu > 0.0 {
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+                    let pressed = -(p.n[0] * du[0] + p.n[1] * du[1] + p.offset);
+                    if pressed > 0.0 {
+                        let tau = -p.n[1] * du[0] + p.n[0] * du[1];
+                        let e = (tau - self.slip[k]).clamp(-mu * pressed, mu * pressed);
+                        contact += 0.5 * m * g * e * e;
+                    }
+                }
             }
         }
-        self.add_contact(false);
+        self.add_contact(Contact::Probe);
         let driven_fixed = |i: usize| self.driven.binary_search(&(i as u32)).is_ok();
         let mut kinetic = 0.0;
         for i in 0..self.u1.len() {
@@ -1447,7 +1598,7 @@ impl Simulation {
             self.u1 = std::mem::take(&mut x1);
             self.u3 = std::mem::take(&mut x3);
             if contact {
-                self.add_contact(true);
+                self.add_contact(Contact::Linear);
             }
             x1 = std::mem::take(&mut self.u1);
             x3 = std::mem::take(&mut self.u3);
@@ -1567,6 +1718,8 @@ impl Simulation {
             cur: self.cur,
             amplitude,
             direct,
+            slip: self.slip.clone(),
+            dissipated: self.dissipated,
         }
     }
 
@@ -1579,6 +1732,15 @@ impl Simulation {
                 s.u1.len()
             )));
         }
+        if s.slip.len() != self.slip.len() {
+            return Err(EngineError::Usage(format!(
+                "the saved state has {} contact pairs, this scene {}",
+                s.slip.len(),
+                self.slip.len()
+            )));
+        }
+        self.slip.copy_from_slice(&s.slip);
+        self.dissipated = s.dissipated;
         self.step = s.step;
         self.t_start = s.t_start;
         self.u1.copy_from_slice(&s.u1);
@@ -1705,14 +1867,13 @@ fn contact_law(g: f64, delta: f64, s: f64) -> (f64, f64) {
     (0.5 * g * (c * c - c0 * c0) - g * c0 * delta, g * (c - c0))
 }
 
-/// The length [m] of the scene's crack inside the body: its segment
-/// clipped to the rectangle [0, width] x [0, height] (a crack across a
-/// periodic strip counts once).
-fn crack_length_inside(s: &Scene) -> f64 {
-    let c = &s.crack;
+/// The length [m] of a crack inside the body: its segment clipped to the
+/// rectangle [0, width] x [0, height] (a crack across a periodic strip
+/// counts once).
+fn crack_length_inside(c: &Crack, g: &Geometry) -> f64 {
     let (t1, t3) = (c.angle.cos(), c.angle.sin());
     let (mut lo, mut hi) = (-c.length / 2.0, c.length / 2.0);
-    for (x, t, max) in [(c.x1, t1, s.geometry.width), (c.x3, t3, s.geometry.height)] {
+    for (x, t, max) in [(c.x1, t1, g.width), (c.x3, t3, g.height)] {
         if t.abs() < 1e-15 {
             continue;
         }
@@ -1723,15 +1884,45 @@ fn crack_length_inside(s: &Scene) -> f64 {
     (hi - lo).max(0.0)
 }
 
-/// The pairs' offsets from the scene: crack.gap plus a seeded normal sample
-/// of standard deviation crack.roughness, minus the static penetration
-/// P0 = p0 L / k of crack.closurePressure p0 over each pair's share L of
-/// the crack length (`stiffness` k = m g the pair's spring [N/m per m]).
-fn set_offsets(f: &mut CrackFaces, s: &Scene, length: f64, stiffness: f64) {
-    let c = &s.crack;
+/// Whether a crack lies along the lattice (angle a multiple of pi / 2): its
+/// faces are straight rows or columns, one pair per particle, as in the
+/// paper.
+fn lattice_aligned(angle: f64) -> bool {
+    let q = angle / std::f64::consts::FRAC_PI_2;
+    (q - q.round()).abs() < 1e-12
+}
+
+/// The contact law of a crack's pairs (`length` its length inside the
+/// body):
+/// - the spring of eq. (9), g = k' / dt^2 per unit mass. On a crack along
+///   the lattice every face particle has one pair, as in the paper. An
+///   inclined crack's staircase faces have more pairs per unit length, in
+///   several directions n_p: each is scaled by
+///   (length / l0 + 1) / sum_p (n_p . N)^2 (N the crack normal), so that
+///   the faces' normal stiffness per unit length, sum_p g (n_p . N)^2 /
+///   length, is the aligned crack's g / l0 (the + 1: an aligned crack of
+///   length L spans L / l0 + 1 particles).
+/// - the offset: crack.gap plus a seeded normal sample of standard
+///   deviation crack.roughness, minus the static penetration P0 = p0 L / k
+///   of crack.closurePressure p0 over the pair's share L of the crack
+///   length (k = m g the pair's spring).
+/// - the friction coefficient.
+fn set_contact(f: &mut CrackFaces, c: &Crack, length: f64, l0: f64, dt: f64, mass: f64) {
     let n = f.pairs.len().max(1) as f64;
-    let pressed = if c.closure_pressure > 0.0 && stiffness > 0.0 {
-        c.closure_pressure * (length / n) / stiffness
+    let mut g = c.penalty / (dt * dt);
+    if !lattice_aligned(c.angle) {
+        let normal = f.line.normal;
+        let sum: f64 = f
+            .pairs
+            .iter()
+            .map(|p| (p.n[0] * normal[0] + p.n[1] * normal[1]).powi(2))
+            .sum();
+        if sum > 0.0 {
+            g *= (length / l0 + 1.0) / sum;
+        }
+    }
+    let pressed = if c.closure_pressure > 0.0 && g > 0.0 {
+        c.closure_pressure * (length / n) / (mass * g)
     } else {
         0.0
     };
@@ -1743,6 +1934,8 @@ fn set_offsets(f: &mut CrackFaces, s: &Scene, length: f64, stiffness: f64) {
             0.0
         };
         p.offset = c.gap + rough - pressed;
+        p.gain = g;
+        p.mu = c.friction;
     }
 }
 

@@ -63,7 +63,7 @@ struct Header {
     time: f64,
     input: f64,
     input_derivative: f64,
-    outputs: [f64; 7],
+    outputs: [f64; 8],
     sim: Option<SimHeader>,
 }
 
@@ -71,14 +71,17 @@ struct Header {
 struct SimHeader {
     step: u64,
     t_start: f64,
-    prev: [f64; 7],
-    cur: [f64; 7],
+    prev: [f64; 8],
+    cur: [f64; 8],
     amplitude: Option<f64>,
     direct: [f64; 3],
     particles: usize,
+    /// Friction anchors of the contact pairs [m] (few: in the header).
+    slip: Vec<f64>,
+    dissipated: f64,
 }
 
-fn pack(o: &Outputs) -> [f64; 7] {
+fn pack(o: &Outputs) -> [f64; 8] {
     [
         o.probe[0],
         o.probe[1],
@@ -87,16 +90,18 @@ fn pack(o: &Outputs) -> [f64; 7] {
         o.opening,
         o.contact_ratio,
         o.drive_u3,
+        o.friction_energy,
     ]
 }
 
-fn unpack(a: &[f64; 7]) -> Outputs {
+fn unpack(a: &[f64; 8]) -> Outputs {
     Outputs {
         probe: [a[0], a[1]],
         probe2: [a[2], a[3]],
         opening: a[4],
         contact_ratio: a[5],
         drive_u3: a[6],
+        friction_energy: a[7],
     }
 }
 
@@ -105,6 +110,24 @@ fn engine_error(e: EngineError) -> ModelError {
 }
 
 impl MpsCrack {
+    /// The scene with an automatic mesh.spacing (0) resolved, for the
+    /// calculated parameters before exitInit (the simulation resolves it
+    /// the same way when it is built).
+    fn resolved_scene(&self) -> Result<std::borrow::Cow<'_, Scene>, ModelError> {
+        if self.scene.mesh.spacing != 0.0 {
+            return Ok(std::borrow::Cow::Borrowed(&self.scene));
+        }
+        let auto = crate::engine::verify::auto_spacing(&self.scene).map_err(|e| {
+            ModelError::error(
+                ERR,
+                format!("mesh.spacing = 0 (automatic) cannot be resolved: {e}"),
+            )
+        })?;
+        let mut s = self.scene.clone();
+        s.mesh.spacing = auto.l0;
+        Ok(std::borrow::Cow::Owned(s))
+    }
+
     fn variable(kind: Kind, r: ValueRef) -> Result<&'static Variable, ModelError> {
         by_vr(kind, r).ok_or_else(|| {
             ModelError::error(
@@ -249,6 +272,8 @@ impl MpsCrack {
                     amplitude: st.amplitude.is_finite().then_some(st.amplitude),
                     direct: st.direct,
                     particles: s.particles(),
+                    slip: st.slip.clone(),
+                    dissipated: st.dissipated,
                 }
             }),
         }
@@ -305,6 +330,9 @@ impl Fmi2Model for MpsCrack {
         let mut sim = Simulation::new(&scene, self.start_time).map_err(engine_error)?;
         for w in sim.warnings() {
             log.log(Status::Warning, WARN, w);
+        }
+        for n in sim.notes() {
+            log.log(Status::Ok, SCENE, n);
         }
         if log.enabled(SCENE) {
             let faces = sim.faces().map_or(0, |f| f.pairs.len());
@@ -425,10 +453,11 @@ impl Fmi2Model for MpsCrack {
             vr::PROBE2_U3 => o.probe2[1],
             vr::CRACK_OPENING => o.opening,
             vr::CRACK_CONTACT_RATIO => o.contact_ratio,
+            vr::CRACK_FRICTION_ENERGY => o.friction_energy,
             vr::DRIVE_U3 => o.drive_u3,
             vr::SOLVER_TIME_STEP => match &self.sim {
                 Some(s) => s.dt(),
-                None => self.scene.time_step(),
+                None => self.resolved_scene()?.time_step(),
             },
             vr::SOLVER_STABILITY_LIMIT => match &self.sim {
                 Some(s) => s.stability_limit(),
@@ -452,11 +481,12 @@ impl Fmi2Model for MpsCrack {
             let n = match &self.sim {
                 Some(s) => s.particles(),
                 None => {
-                    let g = &self.scene.geometry;
+                    let scene = self.resolved_scene()?;
+                    let g = &scene.geometry;
                     crate::engine::lattice::Lattice::with_periodicity(
                         g.width,
                         g.height,
-                        self.scene.mesh.spacing,
+                        scene.mesh.spacing,
                         [g.periodic_x1, g.periodic_x3],
                     )
                     .len()
@@ -708,6 +738,8 @@ impl Fmi2Model for MpsCrack {
                     cur: unpack(&sh.cur),
                     amplitude: sh.amplitude.unwrap_or(f64::NAN),
                     direct: sh.direct,
+                    slip: sh.slip.clone(),
+                    dissipated: sh.dissipated,
                 };
                 if st
                     .u1

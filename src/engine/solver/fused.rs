@@ -212,7 +212,7 @@ impl Simulation {
         }
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for the particles off the regular runs.
-        self.add_contact(false);
+        self.add_contact(super::Contact::Step);
         for k in 0..self.op.irregular.len() {
             let i = self.op.irregular[k] as usize;
             self.update(i);
