@@ -891,7 +891,7 @@ fn broken_scene() -> impl Strategy<Value = (Scene, &'static str)> {
         ("probe.x1", -0.5),
         ("probe.x3", 2.0),
         ("probe2.x3", -1.0),
-        ("mesh.spacing", 0.0),
+        ("mesh.spacing", -1e-4),
         ("mesh.spacing", 0.05),
         ("mesh.radius", 1.0),
         ("mesh.radius", 5.0),
