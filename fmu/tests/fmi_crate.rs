@@ -288,7 +288,11 @@ fn fmi_crate_parses_the_model_description() {
     assert_eq!(de.stop_time, Some(model_description::DEFAULT_STOP_TIME));
     assert_eq!(de.step_size, Some(model_description::DEFAULT_STEP_SIZE));
     let outputs = &md.model_structure.outputs.unknowns;
-    assert_eq!(outputs.len(), 7);
+    let ours = model_description::VARIABLES
+        .iter()
+        .filter(|v| v.causality == model_description::Causality::Output)
+        .count();
+    assert_eq!(outputs.len(), ours);
 }
 
 /// Goal: the fmi crate runs the FMU end to end, and gives the same record
