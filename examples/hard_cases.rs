@@ -238,9 +238,17 @@ fn courant(rows: &mut Vec<Row>) {
         s.solver.formulation = formulation;
         let sim = Simulation::new(&s, 0.0).expect("paper scene");
         let at03 = 0.3 * sim.stability_limit() / sim.dt();
-        s.solver.courant = 1.5;
-        let sim = Simulation::new(&s, 0.0).expect("courant 1.5");
-        let limit = 1.5 * sim.stability_limit() / sim.dt();
+        // A Courant number where the elastic limit binds, below it (the
+        // contact springs' part shrinks as dt^2): formulation 2's limit is
+        // near 1.1.
+        let probe = if formulation == Formulation::Paper {
+            1.5
+        } else {
+            1.0
+        };
+        s.solver.courant = probe;
+        let sim = Simulation::new(&s, 0.0).expect("probe courant");
+        let limit = probe * sim.stability_limit() / sim.dt();
         let edge = 0.98 * limit;
         s.solver.courant = edge * (1.0 - 1e-6);
         let below = Simulation::new(&s, 0.0).is_ok();
@@ -254,7 +262,7 @@ fn courant(rows: &mut Vec<Row>) {
             case: format!("{formulation:?}, {form:?}: limit and refusal"),
             settings: "paper scene, l0 0.25 mm, crack".into(),
             outcome: format!(
-                "at Courant 0.3 the limit is Courant {at03:.4} (dt / limit {:.4}, margin x{:.2}); at 1.5 it is {limit:.5} (elastic); {:.7} accepted: {below}; {:.7}: {above}",
+                "at Courant 0.3 the limit is Courant {at03:.4} (dt / limit {:.4}, margin x{:.2}); at {probe} it is {limit:.5} (elastic); {:.7} accepted: {below}; {:.7}: {above}",
                 0.3 / at03,
                 at03 / 0.3,
                 edge * (1.0 - 1e-6),
