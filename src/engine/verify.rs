@@ -372,3 +372,61 @@ pub fn auto_spacing(scene: &Scene) -> Result<AutoSpacing, EngineError> {
         note,
     })
 }
+
+/// dt^2 / 12 (v . W'' v + |grad W|^2_{M^-1}) at the current state [J/m]:
+/// the O(dt^2) term by which the Stormer-Verlet modified energy exceeds
+/// the leapfrog energy of [`Simulation::energy`] (v the synchronous velocity
+/// v_{k-1/2} + dt a / 2; the held top face excluded; W'' v by a central
+/// difference of the acceleration).
+/// Shared by `tests/engine_hyper.rs` and `examples/large_drive_energy.rs`.
+pub fn modified_energy_term(sim: &Simulation) -> f64 {
+    let mut p = sim.clone();
+    let h = sim.dt();
+    let s = sim.scene();
+    let l0 = sim.lattice().l0;
+    let m = s.material.density * l0 * l0;
+    let (u1, u3) = sim.displacements();
+    let (w1, w3) = sim.velocities();
+    let n = u1.len();
+    let held: Vec<bool> = sim
+        .lattice()
+        .positions()
+        .iter()
+        .map(|q| {
+            s.drive.width > 0.0
+                && (q[1] - s.geometry.height).abs() < 1e-9 * l0
+                && (q[0] - s.drive.x1).abs() <= s.drive.width / 2.0 + 1e-9 * l0
+        })
+        .collect();
+    let (a1, a3) = p.acceleration();
+    let v1: Vec<f64> = (0..n).map(|i| w1[i] + 0.5 * h * a1[i]).collect();
+    let v3: Vec<f64> = (0..n)
+        .map(|i| {
+            if held[i] {
+                0.0
+            } else {
+                w3[i] + 0.5 * h * a3[i]
+            }
+        })
+        .collect();
+    let vmax = v1.iter().chain(&v3).fold(0.0f64, |a, b| a.max(b.abs()));
+    if vmax == 0.0 {
+        return 0.0;
+    }
+    let eps = 1e-6 * l0 / vmax;
+    let z = vec![0.0; n];
+    let mut hv = |sign: f64| {
+        let x1: Vec<f64> = (0..n).map(|i| u1[i] + sign * eps * v1[i]).collect();
+        let x3: Vec<f64> = (0..n).map(|i| u3[i] + sign * eps * v3[i]).collect();
+        p.set_fields(&x1, &x3, &z, &z);
+        p.acceleration()
+    };
+    let (b1, b3) = hv(1.0);
+    let (c1, c3) = hv(-1.0);
+    let mut sum = 0.0;
+    for i in 0..n {
+        sum -= m * (v1[i] * (b1[i] - c1[i]) + v3[i] * (b3[i] - c3[i])) / (2.0 * eps);
+        sum += m * (a1[i] * a1[i] + if held[i] { 0.0 } else { a3[i] * a3[i] });
+    }
+    h * h / 12.0 * sum
+}
