@@ -19,6 +19,15 @@
 //!
 //! CPU/wall is the CPU time of the benchmark's threads over the wall
 //! time: below the thread count, other processes took the cores.
+//!
+//! First it prints the machine's streaming limit for the sweep's memory
+//! traffic (`--stream off` leaves it out): the same arrays as the scene
+//! (u, v and the next u, two components, f64), touched as the sweep
+//! touches them (u read, v read and written, the next u written: 80 bytes
+//! per particle with the write-allocate read) by a kernel with next to no
+//! arithmetic, and the in-place pattern (u and v read and written, 64
+//! bytes). No sweep that streams its state once per step can beat these
+//! rates.
 
 use mpscrack::engine::scene::GeometricForm;
 use mpscrack::engine::{Scene, Simulation};
@@ -50,6 +59,51 @@ fn on_off(flag: &'static str) -> impl Fn(&str) -> bool {
         "off" => false,
         other => panic!("{flag} on,off: unknown {other}"),
     }
+}
+
+/// Particle updates per second of the bare memory traffic over `n`
+/// particles on `threads` threads: `in_place` false streams u (read),
+/// v (read, write), un (write); true u and v (read, write).
+fn stream_rate(n: usize, threads: usize, in_place: bool) -> f64 {
+    let mk = || vec![1e-9_f64; n];
+    let (mut u1, mut u3, mut v1, mut v3, mut w1, mut w3) = (mk(), mk(), mk(), mk(), mk(), mk());
+    let c = 1e-3;
+    let chunk = n.div_ceil(threads);
+    let mut pass = || {
+        std::thread::scope(|sc| {
+            let parts = u1
+                .chunks_mut(chunk)
+                .zip(u3.chunks_mut(chunk))
+                .zip(v1.chunks_mut(chunk))
+                .zip(v3.chunks_mut(chunk))
+                .zip(w1.chunks_mut(chunk))
+                .zip(w3.chunks_mut(chunk));
+            for (((((u1, u3), v1), v3), w1), w3) in parts {
+                sc.spawn(move || {
+                    for k in 0..u1.len() {
+                        v1[k] += c * u1[k];
+                        v3[k] += c * u3[k];
+                        if in_place {
+                            u1[k] -= c * v1[k];
+                            u3[k] -= c * v3[k];
+                        } else {
+                            w1[k] = u1[k] - c * v1[k];
+                            w3[k] = u3[k] - c * v3[k];
+                        }
+                    }
+                });
+            }
+        })
+    };
+    pass();
+    let reps = (2e9 / n as f64).ceil() as usize;
+    let t = Instant::now();
+    for _ in 0..reps {
+        pass();
+    }
+    let rate = (n * reps) as f64 / t.elapsed().as_secs_f64();
+    std::hint::black_box((&u1, &u3, &v1, &v3, &w1, &w3));
+    rate
 }
 
 fn main() {
@@ -100,6 +154,34 @@ fn main() {
     }
     let stop = model_description::DEFAULT_STOP_TIME;
     println!("SIMD level: {:?}", mpscrack::simd::level());
+    if list(&args, "--stream", on_off("--stream"), vec![true])[0] {
+        println!("\nStreaming limit (the sweep's memory traffic alone):\n");
+        println!(
+            "| l0 [mm] | particles | threads | 80 B/particle (u, v, next u) [M updates/s] | GB/s | 64 B/particle (in place) [M updates/s] | GB/s |"
+        );
+        println!("|---|---|---|---|---|---|---|");
+        for &l0 in &spacings {
+            let mut s = Scene::paper();
+            s.mesh.spacing = l0;
+            let n = ((s.geometry.width / l0).round() as usize + 1)
+                * ((s.geometry.height / l0).round() as usize + 1);
+            for &t in &threads {
+                let (a, b) = (
+                    stream_rate(n, t as usize, false),
+                    stream_rate(n, t as usize, true),
+                );
+                println!(
+                    "| {} | {n} | {t} | {:.0} | {:.1} | {:.0} | {:.1} |",
+                    l0 * 1e3,
+                    a / 1e6,
+                    a * 80.0 / 1e9,
+                    b / 1e6,
+                    b * 64.0 / 1e9
+                );
+            }
+        }
+        println!();
+    }
     println!(
         "| l0 [mm] | form | threads | ftz | skip | particles | setup [s] | dt [ns] | steps timed | wall [s] | CPU/wall | M updates/s | full run (55 us) [s] |"
     );

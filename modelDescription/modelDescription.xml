@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{bb8a6225-3d1d-e4df-38b4-af8d1f4740c6}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{a01decdf-e7cf-db97-fd55-f95cf305dd9e}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -166,6 +166,9 @@
     <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="256" start="0"/>
     </ScalarVariable>
+    <ScalarVariable name="solver.flushSubnormals" valueReference="264" description="Flush subnormal numbers (below 2.2e-308) to zero in the sweeps of solver.formulation = 1: the numerical precursor ahead of the wave decays through that range, which the processor computes slowly. About 10 % faster over the paper's run; the outputs then differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the reference implementation." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
     <ScalarVariable name="solver.courant" valueReference="263" description="Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, c_max the fastest wave speed of the material. The limit is measured for each scene at initialization (1.95 for the paper's material) and a step above it is refused." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1e-3" max="2" start="0.3"/>
     </ScalarVariable>
@@ -205,9 +208,9 @@
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
-      <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
+      <Unknown index="49"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -306,3 +306,69 @@ fn formulation_2_is_bit_identical_for_any_thread_count() {
         assert!(one == run(t), "{t} threads differ");
     }
 }
+
+/// Goal: `solver.flushSubnormals` is the engine's flush-to-zero switch, and
+/// flushing changes the fields only below the subnormal range.
+/// Setup: the scene above made 40 mm tall (crack 3 mm below the top),
+/// linearised, 300 steps: the numerical precursor ahead of the wave
+/// passes through the subnormal range (the IEEE run is checked to hold
+/// subnormal values at some step).
+/// Reference: the IEEE run, and the run switched by
+/// `Simulation::set_flush_subnormals(true)`. Tolerance: bit-identical to
+/// the switched run at every step; different from the IEEE run at some
+/// step (measured: 3 of the 300), and no displacement or velocity ever
+/// further from it than 1e-300 (measured 2.4e-304).
+#[test]
+fn flush_subnormals_parameter_switches_flush_to_zero() {
+    let mut s = scene(1);
+    s.geometry.height = 0.04;
+    s.crack.x3 = 0.037;
+    s.probe2.x3 = 0.02;
+    let mut flushed_scene = s.clone();
+    flushed_scene
+        .set(
+            "solver.flushSubnormals",
+            mpscrack::engine::scene::Value::Boolean(true),
+        )
+        .unwrap();
+    let mut ieee = Simulation::new(&s, 0.0).unwrap();
+    let mut switched = Simulation::new(&s, 0.0).unwrap();
+    switched.set_flush_subnormals(true);
+    let mut by_parameter = Simulation::new(&flushed_scene, 0.0).unwrap();
+    let bits = |sim: &Simulation| {
+        let (u1, u3) = sim.displacements();
+        let (v1, v3) = sim.velocities();
+        [u1, u3, v1, v3]
+            .iter()
+            .flat_map(|f| f.iter().map(|x| x.to_bits()))
+            .collect::<Vec<u64>>()
+    };
+    let fields = |sim: &Simulation| {
+        let (u1, u3) = sim.displacements();
+        let (v1, v3) = sim.velocities();
+        [u1, u3, v1, v3]
+            .iter()
+            .flat_map(|f| f.iter().copied())
+            .collect::<Vec<f64>>()
+    };
+    let (mut saw_subnormal, mut differed, mut worst) = (false, 0, 0.0f64);
+    for _ in 0..300 {
+        ieee.step();
+        switched.step();
+        by_parameter.step();
+        saw_subnormal |= fields(&ieee).iter().any(|x| x.is_subnormal());
+        let p = bits(&by_parameter);
+        assert!(p == bits(&switched), "the parameter is the switch");
+        differed += (p != bits(&ieee)) as usize;
+        let (a, b) = (fields(&ieee), fields(&by_parameter));
+        worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(worst, f64::max);
+    }
+    assert!(saw_subnormal, "the IEEE run holds subnormal values");
+    println!("flushed state differs from IEEE in {differed} of 300 steps, by at most {worst:e}");
+    assert!(differed > 0, "flushing changed nothing");
+    assert!(worst < 1e-300, "{worst:e}");
+}

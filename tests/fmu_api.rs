@@ -1518,3 +1518,33 @@ fn automatic_spacing_through_the_fmu() {
     );
     println!("{}", auto.note);
 }
+
+/// Goal: `solver.flushSubnormals` through the FMU: accepted as a Boolean
+/// parameter, read back, and changing the outputs only by amounts far
+/// below any displacement of interest.
+/// Setup: the small scene, 300 communication steps of 50 ns, with the
+/// parameter false (the default) and true.
+/// Reference: the run with the parameter false. Tolerance: every output
+/// within 1e-250 (flushing touches values below 2.2e-308 only; the drive
+/// moves the probes by about 1e-9 m).
+#[test]
+fn flush_subnormals_through_the_fmu() {
+    let off = solo(&Setup::small(1.5e-5), 1e-8, 5e-8, 300);
+    let inst = instantiate("flushing");
+    inst.init(&Setup::small(1.5e-5).boolean(vr::SOLVER_FLUSH_SUBNORMALS, true));
+    assert_eq!(
+        inst.get_booleans(&[vr::SOLVER_FLUSH_SUBNORMALS]),
+        (fmi2OK, vec![fmi2True])
+    );
+    assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[1e-8]), fmi2OK);
+    let on = inst.run(0.0, 5e-8, 300);
+    let worst = off
+        .iter()
+        .zip(&on)
+        .flat_map(|((_, a), (_, b))| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+        .fold(0.0f64, f64::max);
+    let peak = off.iter().map(|(_, o)| o[1].abs()).fold(0.0f64, f64::max);
+    println!("largest output difference {worst:e} (probe A peak {peak:e} m)");
+    assert!(peak > 1e-10, "the wave reached probe A");
+    assert!(worst < 1e-250, "{worst:e}");
+}

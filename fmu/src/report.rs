@@ -178,12 +178,17 @@ struct Spec {
     formulation: (i32, Formulation),
     courant: f64,
     penalty: f64,
+    /// Skip the rows at rest (the default) or compute every row.
+    skip: bool,
+    /// `mesh.spacing = 0`: the engine chooses l0 (`l0` is then what
+    /// [`verify::auto_spacing`] says it chooses, for the tables).
+    auto: bool,
 }
 
 impl Spec {
     fn scene(&self) -> Scene {
         let mut s = base_scene(self.formulation.1, self.form);
-        s.mesh.spacing = self.l0;
+        s.mesh.spacing = if self.auto { 0.0 } else { self.l0 };
         s.crack.enabled = self.crack;
         s.solver.courant = self.courant;
         s.crack.penalty = self.penalty;
@@ -233,8 +238,15 @@ fn probe2_gate(scene: &Scene, stop: f64) -> Gate {
 fn run_paper(spec: &Spec, stop: f64) -> std::result::Result<PaperRun, String> {
     let scene = spec.scene();
     let start = Instant::now();
-    let rec =
-        mpscrack::engine::run::run(&scene, stop, SAMPLE, |_| {}).map_err(|e| e.to_string())?;
+    let skip = spec.skip;
+    let rec = mpscrack::engine::run::run_with(
+        &scene,
+        stop,
+        SAMPLE,
+        |sim| sim.set_skip_at_rest(skip),
+        |_| {},
+    )
+    .map_err(|e| e.to_string())?;
     let total = start.elapsed().as_secs_f64();
     let f0 = scene.drive.frequency;
     let probe_a = rec.probe_u3(0);
@@ -253,8 +265,10 @@ fn run_paper(spec: &Spec, stop: f64) -> std::result::Result<PaperRun, String> {
         h_2,
     };
     eprintln!(
-        "report: l0 = {} mm {:?} formulation {} crack {} C = {} k' = {:.4}: {} particles, {} steps, {:.1} s ({:.1} M updates/s); probe 2 h2 {:.2} h3 {:.2} dB",
+        "report: l0 = {} mm{}{} {:?} formulation {} crack {} C = {} k' = {:.4}: {} particles, {} steps, {:.1} s ({:.1} M updates/s); probe 2 h2 {:.2} h3 {:.2} dB",
         spec.l0 * 1e3,
+        if spec.auto { " (automatic)" } else { "" },
+        if spec.skip { "" } else { " every row" },
         spec.form,
         spec.formulation.0,
         spec.crack,
@@ -707,6 +721,8 @@ pub fn report(opts: &Options) -> Result<()> {
         formulation: f,
         courant: default_courant,
         penalty: default_penalty,
+        skip: true,
+        auto: false,
     };
     for &f in &formulations {
         let t_ladder = Instant::now();
@@ -1148,16 +1164,25 @@ pub fn report(opts: &Options) -> Result<()> {
             let n = lin.len();
             let d1 = waveform_error(&lin[n - 3].probe2, &lin[n - 2].probe2, gate);
             let d2 = waveform_error(&lin[n - 2].probe2, &lin[n - 1].probe2, gate);
+            // A relative L2 difference near or above 1 is a phase error of
+            // half a period or more: saturated, no order to read.
+            let order = if d1 < 0.5 && d2 < d1 {
+                format!("observed order {}", fmt_order((d1 / d2).log2()))
+            } else {
+                "no observed order: the coarser difference is saturated (relative L2 \
+                 near 1 or above, a phase error of a large part of a period) or the \
+                 differences do not fall"
+                    .to_string()
+            };
             let _ = writeln!(
                 md,
                 "Waveform convergence (probe 2, with the crack): the difference between \
                  successive rungs falls from {d1:.2e} ({} -> {} mm) to {d2:.2e} ({} -> {} mm): \
-                 observed order {}.\n",
+                 {order}.\n",
                 mm(lin[n - 3].spec.l0),
                 mm(lin[n - 2].spec.l0),
                 mm(lin[n - 2].spec.l0),
                 mm(lin[n - 1].spec.l0),
-                fmt_order((d1 / d2).log2())
             );
         }
         // the no-crack floor
@@ -1472,33 +1497,19 @@ pub fn report(opts: &Options) -> Result<()> {
             } else {
                 let _ = writeln!(d, " That is the FMU's current default mesh.spacing.");
             }
-            // before: the reference path at that rung
-            let steps = if opts.quick {
-                QUICK_REFERENCE_STEPS
-            } else {
-                REFERENCE_STEPS
-            };
-            match time_reference_path(&r.spec, steps) {
-                Ok((per_step, setup)) => {
-                    let before = setup + per_step * r.steps as f64;
+            // A measure whose reference is the chosen rung itself has a zero
+            // Δ by construction: say so.
+            for (m, name) in ["h2", "h3"].iter().enumerate() {
+                if r.spec.l0 == rf1.finest_l0 && matches!(rf1.how[m], RefHow::Finest { .. }) {
                     let _ = writeln!(
                         d,
-                        "\n**Before and after the optimisations:** the same run on the \
-                         reference path (`Simulation::step_reference`: per-interaction lists \
-                         for every particle, one thread, as the first version stepped; timed \
-                         over {steps} steps and scaled to {} steps, plus today's set-up of \
-                         {setup:.1} s) would take **{before:.0} s**, against **{:.1} s** with \
-                         the fixed stencil and threads: {:.1} times faster. (The first \
-                         version's set-up was slower too; it is not reproduced here.)",
-                        r.steps,
-                        r.total(),
-                        before / r.total()
+                        " (The {name} reference is this rung itself, the finest run: its \
+                         Δ is 0 by construction, and the criterion on {name} rests on the \
+                         coarser rungs converging towards it, table below.)"
                     );
                 }
-                Err(e) => {
-                    let _ = writeln!(d, "\n(The reference path could not be timed: {e}.)");
-                }
             }
+            let _ = writeln!(d, "\n{}", before_after(r, rf1, opts, stop));
         }
         Some(r) => {
             let _ = writeln!(
@@ -1508,6 +1519,7 @@ pub fn report(opts: &Options) -> Result<()> {
                  `--finest`.",
                 mm(r.spec.l0)
             );
+            let _ = writeln!(d, "\nAt that rung:\n\n{}", before_after(r, rf1, opts, stop));
         }
         None => {
             let _ = writeln!(
@@ -1575,6 +1587,152 @@ fn observed_order(pts: &[(f64, f64)]) -> f64 {
     }
     let (a, b) = (p[p.len() - 2], p[p.len() - 1]);
     (a.1 / b.1).ln() / (a.0 / b.0).ln()
+}
+
+/// "Before and after" at the chosen rung `r`: the reference path (timed
+/// over a few steps), the fused sweep computing every row, the default
+/// (rows at rest skipped), and the automatic spacing (`mesh.spacing = 0`).
+fn before_after(r: &PaperRun, rf: &Reference, opts: &Options, stop: f64) -> String {
+    let mut d = String::new();
+    let steps = if opts.quick {
+        QUICK_REFERENCE_STEPS
+    } else {
+        REFERENCE_STEPS
+    };
+    let delta = |x: &PaperRun| (x.h_2.h2_db - rf.values[0], x.h_2.h3_db - rf.values[1]);
+    let within = |x: &PaperRun| {
+        let (a, b) = delta(x);
+        a.abs() <= CRITERION_DB && b.abs() <= CRITERION_DB
+    };
+    let _ = writeln!(
+        d,
+        "**Time to {CRITERION_DB} dB on h2 and h3, before and after the optimisations** \
+         (probe 2, the paper's scene with the crack; Δ against the reference):\n"
+    );
+    let _ = writeln!(
+        d,
+        "| how the run is computed | l0 [mm] | particles | Δh2 p2 [dB] | Δh3 p2 [dB] | wall [s] | times faster than the first |"
+    );
+    let _ = writeln!(d, "|---|---:|---:|---:|---:|---:|---:|");
+    let (dh2, dh3) = delta(r);
+    let first = match time_reference_path(&r.spec, steps) {
+        Ok((per_step, setup)) => {
+            let before = setup + per_step * r.steps as f64;
+            let _ = writeln!(
+                d,
+                "| reference path (`Simulation::step_reference`: per-interaction lists for \
+                 every particle, one thread, as the first version stepped; {steps} steps timed \
+                 and scaled to {}, plus today's set-up of {setup:.1} s) | {} | {} | {dh2:+.2} \
+                 | {dh3:+.2} | {before:.0} (estimated) | 1 |",
+                r.steps,
+                mm(r.spec.l0),
+                r.particles
+            );
+            Some(before)
+        }
+        Err(e) => {
+            let _ = writeln!(
+                d,
+                "| reference path: could not be timed ({e}) | | | | | | |"
+            );
+            None
+        }
+    };
+    let speedup = |t: f64| first.map_or("-".into(), |f| format!("{:.1}", f / t));
+    let row = |d: &mut String, what: &str, x: &PaperRun| {
+        let (a, b) = delta(x);
+        let _ = writeln!(
+            d,
+            "| {what} | {} | {} | {a:+.2} | {b:+.2} | {:.1} | {} |",
+            mm(x.spec.l0),
+            x.particles,
+            x.total(),
+            speedup(x.total())
+        );
+    };
+    match run_paper(
+        &Spec {
+            skip: false,
+            ..r.spec.clone()
+        },
+        stop,
+    ) {
+        Ok(x) => row(
+            &mut d,
+            "fixed stencil, fused sweep, threads, SIMD; every row computed",
+            &x,
+        ),
+        Err(e) => {
+            let _ = writeln!(d, "| every row computed: refused ({e}) | | | | | | |");
+        }
+    }
+    row(
+        &mut d,
+        "the same, rows at rest skipped (the default; bit-identical)",
+        r,
+    );
+    // The automatic spacing at the default accuracy and harmonics.
+    let mut auto_scene = r.spec.scene();
+    auto_scene.mesh.spacing = 0.0;
+    let auto = verify::auto_spacing(&auto_scene);
+    let mut after = r.total();
+    match auto {
+        Ok(a) if !opts.quick => {
+            let spec = Spec {
+                auto: true,
+                l0: a.l0,
+                ..r.spec.clone()
+            };
+            match run_paper(&spec, stop) {
+                Ok(x) => {
+                    row(
+                        &mut d,
+                        &format!(
+                            "automatic spacing (`mesh.spacing = 0`, mesh.harmonics = {}, \
+                             mesh.accuracy = {}), rows at rest skipped",
+                            auto_scene.mesh.harmonics, auto_scene.mesh.accuracy
+                        ),
+                        &x,
+                    );
+                    let _ = writeln!(d, "\nThe automatic spacing's choice: {}", a.note);
+                    if within(&x) {
+                        after = x.total();
+                    } else {
+                        let _ = writeln!(
+                            d,
+                            " It is not within {CRITERION_DB} dB on both levels here, so the \
+                             time to {CRITERION_DB} dB is the chosen rung's."
+                        );
+                    }
+                }
+                Err(e) => {
+                    let _ = writeln!(d, "| automatic spacing: refused ({e}) | | | | | | |");
+                }
+            }
+        }
+        Ok(a) => {
+            let _ = writeln!(
+                d,
+                "\n(`--quick`: the automatic spacing's run is left out; it would choose: {})",
+                a.note
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(d, "\n(The automatic spacing failed: {e}.)");
+        }
+    }
+    if let Some(f) = first {
+        let _ = writeln!(
+            d,
+            "\nTime to {CRITERION_DB} dB: **{f:.0} s** before, **{after:.1} s** after \
+             ({:.1} times faster). At one spacing the paths give the same levels: the fast \
+             path equals the reference path to round-off and skipping is bit-identical (both \
+             tested in tests/engine_fastpath.rs). (The first version's set-up was slower \
+             too; it is not reproduced here.)",
+            f / after
+        );
+    }
+    d
 }
 
 /// Wall time per step of the reference path at `spec` over `steps` steps,

@@ -255,6 +255,7 @@ pub mod vr {
     pub const SOLVER_FORMULATION: u32 = 261;
     pub const SOLVER_THREADS: u32 = 262;
     pub const SOLVER_COURANT: u32 = 263;
+    pub const SOLVER_FLUSH_SUBNORMALS: u32 = 264;
     // parameters: scene
     pub const SCENE_FILE: u32 = 270;
 
@@ -799,6 +800,19 @@ pub const VARIABLES: &[Variable] = &[
         0,
         256,
         "Number of worker threads; 0 = one per available core.",
+    ),
+    param(
+        "solver.flushSubnormals",
+        vr::SOLVER_FLUSH_SUBNORMALS,
+        Kind::Boolean,
+        Start::Boolean(false),
+        None,
+        None,
+        "Flush subnormal numbers (below 2.2e-308) to zero in the sweeps of solver.formulation \
+         = 1: the numerical precursor ahead of the wave decays through that range, which the \
+         processor computes slowly. About 10 % faster over the paper's run; the outputs then \
+         differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the \
+         reference implementation.",
     ),
     param_real(
         "solver.courant",

@@ -48,6 +48,18 @@ pub fn run(
     scene: &Scene,
     stop: f64,
     sample: f64,
+    progress: impl FnMut(f64),
+) -> Result<Record, EngineError> {
+    run_with(scene, stop, sample, |_| {}, progress)
+}
+
+/// [`run`] with `configure` applied to the simulation before the first
+/// step (the reports' measurements: e.g. every row computed).
+pub fn run_with(
+    scene: &Scene,
+    stop: f64,
+    sample: f64,
+    configure: impl FnOnce(&mut Simulation),
     mut progress: impl FnMut(f64),
 ) -> Result<Record, EngineError> {
     if !(sample > 0.0 && stop >= 0.0 && stop.is_finite()) {
@@ -56,6 +68,7 @@ pub fn run(
         )));
     }
     let mut sim = Simulation::new(scene, 0.0)?;
+    configure(&mut sim);
     let n = (stop / sample + 1e-9).floor() as usize;
     let mut outputs = Vec::with_capacity(n + 1);
     outputs.push(sim.outputs_at(0.0));

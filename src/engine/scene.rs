@@ -258,6 +258,14 @@ pub struct Solver {
     pub formulation: Formulation,
     /// Worker threads (0 = all cores).
     pub threads: u32,
+    /// Flush subnormal numbers to zero in formulation 1's sweeps (the
+    /// numerical precursor ahead of the wave decays through the subnormal
+    /// range, which x86 computes slowly): faster, and different from IEEE
+    /// arithmetic only by values below 2.2e-308 (at the probes by at most
+    /// 1.7e-282 m on the paper's scene, examples/flush_error.rs). Off by
+    /// default: the results are then bit-identical to the reference path.
+    #[serde(rename = "flushSubnormals")]
+    pub flush_subnormals: bool,
 }
 
 impl Default for Solver {
@@ -267,6 +275,7 @@ impl Default for Solver {
             geometry: GeometricForm::Linearised,
             formulation: Formulation::Paper,
             threads: 0,
+            flush_subnormals: false,
         }
     }
 }
@@ -434,6 +443,7 @@ params! {
     "solver.geometry" => geom solver.geometry,
     "solver.formulation" => form solver.formulation,
     "solver.threads" => int solver.threads,
+    "solver.flushSubnormals" => bool solver.flush_subnormals,
 }
 
 /// Fewer particles per wavelength than this at the drive frequency (slowest

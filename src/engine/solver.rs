@@ -792,6 +792,7 @@ impl Simulation {
             piola: Default::default(),
             scene: s,
         };
+        sim.live.flush_subnormals = sim.scene.solver.flush_subnormals;
         sim.stability_limit = sim.compute_stability_limit();
         let limit = sim.stability_limit * (1.0 - STABILITY_MARGIN);
         if check_stability && dt > limit {
