@@ -48,6 +48,8 @@ pub(super) struct BandScratch {
     /// Current-configuration form: 1 / |r| of the forward bonds (j > i),
     /// [`FORWARD`] rings of rows.
     inv: Vec<f64>,
+    /// Wall time of the band's last sweep [s] (for [`Live::balance`]).
+    busy: f64,
 }
 
 /// Bonds with j > i among the twelve.
@@ -60,6 +62,7 @@ impl BandScratch {
             s1: vec![0.0; RING * nx],
             s3: vec![0.0; RING * nx],
             live: vec![true; nz],
+            busy: 0.0,
         }
     }
 }
@@ -83,6 +86,9 @@ pub(super) struct Live {
     known: bool,
     /// The bands of this step (particle index boundaries).
     bands: Vec<usize>,
+    /// Each band's share of the rows to compute, adapted to the measured
+    /// band times (empty: equal shares).
+    shares: Vec<f64>,
 }
 
 impl Live {
@@ -97,29 +103,69 @@ impl Live {
             next: vec![true; nz],
             known: false,
             bands: Vec::new(),
+            shares: Vec::new(),
         }
     }
 
-    /// Row-aligned bands (particle index boundaries) of `count` threads
-    /// with about equal numbers of rows to compute.
-    fn balance(&self, bands: &mut Vec<usize>, count: usize, nx: usize) {
+    /// Row-aligned bands (particle index boundaries) of `count` threads,
+    /// band k holding about `shares[k]` of the rows to compute.
+    fn balance(&mut self, bands: &mut Vec<usize>, count: usize, nx: usize) {
         let nz = self.cur.len();
+        if self.shares.len() != count {
+            self.shares = vec![1.0 / count as f64; count];
+        }
         let work = |r: usize| !self.on || near(&self.cur, r, 2 * REACH);
-        let total = (0..nz).filter(|&r| work(r)).count().max(1);
+        let total = (0..nz).filter(|&r| work(r)).count().max(1) as f64;
         bands.clear();
         bands.push(0);
-        let mut done = 0;
+        let (mut done, mut close) = (0.0, self.shares[0] * total);
         for r in 0..nz {
-            // Close band k once it holds k / count of the work.
-            if bands.len() < count && done * count >= bands.len() * total {
+            // Close band k once it holds shares[..k] of the work.
+            if bands.len() < count && done >= close {
                 bands.push(r * nx);
+                close += self.shares[bands.len() - 1] * total;
             }
-            done += work(r) as usize;
+            done += work(r) as usize as f64;
         }
         while bands.len() < count {
             bands.push(nz * nx);
         }
         bands.push(nz * nx);
+    }
+
+    /// Adapt the shares to the last sweep: rows cost unequal amounts (the
+    /// irregular particles of the faces and the crack, the subnormal
+    /// precursor ahead of the wave), so each band's next share follows its
+    /// measured rate (rows per second), half-way each step. Any band
+    /// layout gives the same results (bit-identical), so timing may
+    /// choose it.
+    fn adapt(&mut self, bands: &[usize], busy: impl Iterator<Item = f64>, nx: usize) {
+        let count = self.shares.len();
+        if count < 2 {
+            return;
+        }
+        let mut rate = vec![0.0; count];
+        for (k, t) in busy.take(count).enumerate() {
+            let (r0, r1) = (bands[k] / nx, bands[k + 1] / nx);
+            let rows = (r0..r1)
+                .filter(|&r| !self.on || near(&self.cur, r, 2 * REACH))
+                .count() as f64;
+            // A band with (next to) nothing to do keeps its share.
+            if rows < 1.0 || t <= 0.0 {
+                return;
+            }
+            rate[k] = rows / t;
+        }
+        let sum: f64 = rate.iter().sum();
+        for (s, r) in self.shares.iter_mut().zip(&rate) {
+            // Never below a tenth of an equal share: a band's rate is only
+            // known where it has rows.
+            *s = (0.5 * *s + 0.5 * r / sum).max(0.1 / count as f64);
+        }
+        let norm: f64 = self.shares.iter().sum();
+        for s in &mut self.shares {
+            *s /= norm;
+        }
     }
 
     /// The state was set from outside: assume nothing.
@@ -158,14 +204,20 @@ impl Simulation {
     /// form), then contact, the update of the irregular particles and the
     /// drive.
     pub(super) fn step_fused(&mut self) {
+        let (nx, nz) = (self.lattice.nx, self.lattice.nz);
+        // Bands of equal work: rows at rest cost next to nothing, so the
+        // bands split the rows to compute, in shares adapted to the
+        // measured band times (any layout gives the same results).
+        let mut bands = std::mem::take(&mut self.live.bands);
+        self.live.balance(&mut bands, self.bands.len() - 1, nx);
         let op = &self.op;
         let ell = &self.ell;
-        let (nx, nz) = (self.lattice.nx, self.lattice.nz);
         let dt = self.dt;
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let (skip, live, buf) = (self.live.on, &self.live.cur[..], &self.live.buf[..]);
         let ftz = self.live.flush_subnormals;
         let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
+            let started = std::time::Instant::now();
             crate::simd::flushing(ftz, || {
                 crate::simd::dispatch(Band {
                     op,
@@ -183,7 +235,8 @@ impl Simulation {
                     arrays,
                     sc,
                 })
-            })
+            });
+            sc.busy = started.elapsed().as_secs_f64();
         };
         let arrays = [
             &mut self.v1[..],
@@ -194,15 +247,12 @@ impl Simulation {
             &mut self.a3[..],
         ];
         let n = u1.len();
-        // Bands of equal work: rows at rest cost next to nothing, so the
-        // bands split the rows to compute evenly (any layout gives the
-        // same results).
-        let mut bands = std::mem::take(&mut self.live.bands);
-        self.live.balance(&mut bands, self.bands.len() - 1, nx);
         match &self.pool {
             Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),
             None => band(0, n, arrays, &mut self.scratch[0]),
         }
+        self.live
+            .adapt(&bands, self.scratch.iter().map(|sc| sc.busy), nx);
         // The rows the bands found live, then those of the irregular
         // particles and the drive.
         let mut next = std::mem::take(&mut self.live.next);
@@ -315,6 +365,7 @@ fn sweep_band(
         s3: ring3,
         live: next,
         inv,
+        ..
     } = sc;
     // Current form: bond k's forward bond and whether k is its other end.
     let ends = bond_ends(&op.bonds);
