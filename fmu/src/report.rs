@@ -30,6 +30,8 @@ const QUICK_LADDER: [f64; 2] = [1.0e-3, 0.5e-3];
 const QUICK_STOP: f64 = 45e-6;
 /// The current-configuration form runs the rungs at or above this spacing.
 const CURRENT_FINEST: f64 = 0.125e-3;
+/// Formulation 2's current form (the Green-Lagrange energy) down to this.
+const CURRENT_FINEST_F2: f64 = 0.25e-3;
 /// The Courant study: its spacing (the FMU default's rung if in the ladder)
 /// and Courant numbers.
 const COURANTS: [f64; 5] = [0.1, 0.2, 0.3, 0.6, 1.0];
@@ -806,12 +808,29 @@ pub fn report(opts: &Options) -> Result<()> {
         .copied()
         .filter(|&l| opts.quick || l >= CURRENT_FINEST * (1.0 - 1e-9))
         .collect();
-    for &l0 in &current_rungs {
+    // Formulation 2's current form (about 2.5 times its linearised form's
+    // time) down to CURRENT_FINEST_F2.
+    let current_runs: Vec<(f64, (i32, Formulation))> = formulations
+        .iter()
+        .flat_map(|&f| {
+            let finest = if f == f1 {
+                CURRENT_FINEST
+            } else {
+                CURRENT_FINEST_F2
+            };
+            current_rungs
+                .iter()
+                .filter(move |&&l| opts.quick || l >= finest * (1.0 - 1e-9))
+                .map(move |&l| (l, f))
+        })
+        .collect();
+    for &(l0, f) in &current_runs {
         for crack in [true, false] {
-            match run_paper(&spec(l0, crack, GeometricForm::Current, f1), stop) {
+            match run_paper(&spec(l0, crack, GeometricForm::Current, f), stop) {
                 Ok(r) => runs.push(r),
                 Err(e) => notes.push(format!(
-                    "The current form at l0 = {} mm (crack {crack}) was refused: {e}",
+                    "Formulation {}'s current form at l0 = {} mm (crack {crack}) was refused: {e}",
+                    f.0,
                     mm(l0)
                 )),
             }
@@ -1213,91 +1232,97 @@ pub fn report(opts: &Options) -> Result<()> {
         md.push('\n');
     }
 
-    // plots of the ladder (formulation 1)
+    // plots of the ladder, per formulation
     let rf1 = &refs[0].1;
-    let mut pareto_h = Vec::new();
-    let mut pareto_w = Vec::new();
-    let mut conv = Vec::new();
-    for (fi, form) in [GeometricForm::Linearised, GeometricForm::Current]
-        .into_iter()
-        .enumerate()
-    {
-        let tri = fi == 1;
-        let rs = ladder_of(f1, form, true);
-        let fr = ladder_of(f1, GeometricForm::Linearised, true);
-        let fr = *fr.last().expect("a finest run");
-        let gate = probe2_gate(&paper, stop);
-        for (m, col) in [(0usize, RED), (1, BLUE)] {
-            let pts_t: Vec<(f64, f64)> = rs
+    for (f, (_, rf)) in formulations.iter().copied().zip(&refs) {
+        let suffix = if f == f1 {
+            String::new()
+        } else {
+            format!("-formulation-{}", f.0)
+        };
+        let mut pareto_h = Vec::new();
+        let mut pareto_w = Vec::new();
+        let mut conv = Vec::new();
+        for (fi, form) in [GeometricForm::Linearised, GeometricForm::Current]
+            .into_iter()
+            .enumerate()
+        {
+            let tri = fi == 1;
+            let rs = ladder_of(f, form, true);
+            let fr = ladder_of(f, GeometricForm::Linearised, true);
+            let Some(&fr) = fr.last() else { continue };
+            let gate = probe2_gate(&paper, stop);
+            for (m, col) in [(0usize, RED), (1, BLUE)] {
+                let pts_t: Vec<(f64, f64)> = rs
+                    .iter()
+                    .map(|r| (r.total(), (measures(r)[m] - rf.values[m]).abs()))
+                    .collect();
+                let pts_l: Vec<(f64, f64)> = rs
+                    .iter()
+                    .map(|r| (r.spec.l0 * 1e3, (measures(r)[m] - rf.values[m]).abs()))
+                    .collect();
+                let label = format!("|Δh{}| probe 2, {}", m + 2, form_name(form));
+                pareto_h.push(Series {
+                    pts: pts_t,
+                    colour: col,
+                    triangle: tri,
+                    label: label.clone(),
+                });
+                let order = observed_order(&pts_l);
+                conv.push(Series {
+                    pts: pts_l,
+                    colour: col,
+                    triangle: tri,
+                    label: format!("{label} (order {})", fmt_order(order)),
+                });
+            }
+            for (m, col) in [(2usize, ORANGE), (3, GREY)] {
+                let pts_l: Vec<(f64, f64)> = rs
+                    .iter()
+                    .map(|r| (r.spec.l0 * 1e3, (measures(r)[m] - rf.values[m]).abs()))
+                    .collect();
+                let order = observed_order(&pts_l);
+                conv.push(Series {
+                    pts: pts_l,
+                    colour: col,
+                    triangle: tri,
+                    label: format!(
+                        "|Δh{}| probe A, {} (order {})",
+                        m,
+                        form_name(form),
+                        fmt_order(order)
+                    ),
+                });
+            }
+            let wt: Vec<(f64, f64)> = rs
                 .iter()
-                .map(|r| (r.total(), (measures(r)[m] - rf1.values[m]).abs()))
+                .map(|r| (r.total(), waveform_error(&r.probe2, &fr.probe2, gate)))
                 .collect();
-            let pts_l: Vec<(f64, f64)> = rs
+            let wl: Vec<(f64, f64)> = rs
                 .iter()
-                .map(|r| (r.spec.l0 * 1e3, (measures(r)[m] - rf1.values[m]).abs()))
+                .map(|r| (r.spec.l0 * 1e3, waveform_error(&r.probe2, &fr.probe2, gate)))
                 .collect();
-            let label = format!("|Δh{}| probe 2, {}", m + 2, form_name(form));
-            pareto_h.push(Series {
-                pts: pts_t,
-                colour: col,
+            pareto_w.push(Series {
+                pts: wt,
+                colour: GREEN,
                 triangle: tri,
-                label: label.clone(),
+                label: format!("probe 2 waveform, {}", form_name(form)),
             });
-            let order = observed_order(&pts_l);
+            let order = observed_order(&wl);
             conv.push(Series {
-                pts: pts_l,
-                colour: col,
-                triangle: tri,
-                label: format!("{label} (order {})", fmt_order(order)),
-            });
-        }
-        for (m, col) in [(2usize, ORANGE), (3, GREY)] {
-            let pts_l: Vec<(f64, f64)> = rs
-                .iter()
-                .map(|r| (r.spec.l0 * 1e3, (measures(r)[m] - rf1.values[m]).abs()))
-                .collect();
-            let order = observed_order(&pts_l);
-            conv.push(Series {
-                pts: pts_l,
-                colour: col,
+                pts: wl.iter().map(|&(l, e)| (l, e * 10.0)).collect(),
+                colour: GREEN,
                 triangle: tri,
                 label: format!(
-                    "|Δh{}| probe A, {} (order {})",
-                    m,
+                    "probe 2 waveform x 10 [1], {} (order {})",
                     form_name(form),
                     fmt_order(order)
                 ),
             });
         }
-        let wt: Vec<(f64, f64)> = rs
-            .iter()
-            .map(|r| (r.total(), waveform_error(&r.probe2, &fr.probe2, gate)))
-            .collect();
-        let wl: Vec<(f64, f64)> = rs
-            .iter()
-            .map(|r| (r.spec.l0 * 1e3, waveform_error(&r.probe2, &fr.probe2, gate)))
-            .collect();
-        pareto_w.push(Series {
-            pts: wt,
-            colour: GREEN,
-            triangle: tri,
-            label: format!("probe 2 waveform, {}", form_name(form)),
-        });
-        let order = observed_order(&wl);
-        conv.push(Series {
-            pts: wl.iter().map(|&(l, e)| (l, e * 10.0)).collect(),
-            colour: GREEN,
-            triangle: tri,
-            label: format!(
-                "probe 2 waveform x 10 [1], {} (order {})",
-                form_name(form),
-                fmt_order(order)
-            ),
-        });
-    }
-    draw(
-        &fig_dir.join("pareto.png"),
-        "Paper's scene, crack: error against wall time (circles linearised, triangles current form)",
+        draw(
+        &fig_dir.join(format!("pareto{suffix}.png")),
+        &format!("Formulation {}, paper's scene, crack: error against wall time (circles linearised, triangles current form)", f.0),
         SeriesLabelPosition::UpperRight,
         &[
             (
@@ -1316,9 +1341,9 @@ pub fn report(opts: &Options) -> Result<()> {
             ),
         ],
     )?;
-    draw(
-        &fig_dir.join("convergence.png"),
-        "Paper's scene with the crack: error against l0 (observed order: slope of the two finest points)",
+        draw(
+        &fig_dir.join(format!("convergence{suffix}.png")),
+        &format!("Formulation {}, paper's scene with the crack: error against l0 (observed order: slope of the two finest points)", f.0),
         SeriesLabelPosition::UpperLeft,
         &[(
             "harmonic levels [dB] and probe 2 waveform error x 10 [1]".into(),
@@ -1328,8 +1353,18 @@ pub fn report(opts: &Options) -> Result<()> {
             vec![(CRITERION_DB, format!("{CRITERION_DB} dB"))],
         )],
     )?;
-    let _ = writeln!(md, "![Pareto](accuracy-speed/pareto.png)\n");
-    let _ = writeln!(md, "![convergence](accuracy-speed/convergence.png)\n");
+        let _ = writeln!(md, "Formulation {}:\n", f.0);
+        let _ = writeln!(
+            md,
+            "![Pareto, formulation {}](accuracy-speed/pareto{suffix}.png)\n",
+            f.0
+        );
+        let _ = writeln!(
+            md,
+            "![convergence, formulation {}](accuracy-speed/convergence{suffix}.png)\n",
+            f.0
+        );
+    }
 
     // --- Courant study
     let _ = writeln!(md, "## The Courant number and the penalty stiffness\n");
