@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{a01decdf-e7cf-db97-fd55-f95cf305dd9e}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{1d44fb9c-57fc-abba-83ea-fe2df937182b}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -118,8 +118,8 @@
     <ScalarVariable name="crack.angle" valueReference="234" description="Angle [rad] of the crack to the x1 axis; 0 = horizontal, normal to the incident wave." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-3.1416" max="3.1416" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="crack.penalty" valueReference="235" description="Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack faces (eq. 9); the paper uses 0.1. A face pair is a spring of frequency sqrt(2 k') / dt, unstable under symplectic Euler from k' = 2 on (slightly less with the elastic stiffness: refused at initialization with the bound)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="2" start="0.1"/>
+    <ScalarVariable name="crack.penalty" valueReference="235" description="Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack faces (eq. 9). The paper uses 0.1 at a time step it does not give; the default 0.4 at solver.courant = 0.6 is the stiffness of 0.1 at Courant 0.3. When changing solver.courant, scale this by (C_new / C_old)^2 to keep the contact the same. A face pair is a spring of frequency sqrt(2 k') / dt, unstable under symplectic Euler from k' = 2 on (slightly less with the elastic stiffness: refused at initialization with the bound)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="2" start="0.4"/>
     </ScalarVariable>
     <ScalarVariable name="crack.gap" valueReference="236" description="Initial opening [m] of the crack faces (0 = touching, the paper's): a face pair pushes only once it has closed by more than this; at most l0 (refused above). In a plane wave the faces close when the incident displacement reaches gap / 2." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="1e-3" start="0"/>
@@ -166,11 +166,11 @@
     <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="256" start="0"/>
     </ScalarVariable>
+    <ScalarVariable name="solver.courant" valueReference="263" description="Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, c_max the fastest wave speed of the material. The limit is measured for each scene at initialization (1.95 for the paper's material with formulation 1, 1.12 with formulation 2) and a step above it is refused. The default 0.6 keeps the paper's harmonic levels within 0.2 dB of C = 0.1 at the same contact stiffness (docs/accuracy-speed.md)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1e-3" max="2" start="0.6"/>
+    </ScalarVariable>
     <ScalarVariable name="solver.flushSubnormals" valueReference="264" description="Flush subnormal numbers (below 2.2e-308) to zero in the sweeps of solver.formulation = 1: the numerical precursor ahead of the wave decays through that range, which the processor computes slowly. About 10 % faster over the paper's run; the outputs then differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the reference implementation." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
-    </ScalarVariable>
-    <ScalarVariable name="solver.courant" valueReference="263" description="Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, c_max the fastest wave speed of the material. The limit is measured for each scene at initialization (1.95 for the paper's material) and a step above it is refused." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="1e-3" max="2" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="scene.file" valueReference="270" description="Path of a TOML or JSON scene file, relative to the FMU resources directory or absolute; empty = none." causality="parameter" variability="fixed" initial="exact">
       <String start=""/>

@@ -42,6 +42,10 @@ const L0: f64 = 0.125e-3;
 
 fn column() -> Scene {
     let mut s = Scene::paper();
+    // The time step and contact these figures were measured at: Courant
+    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
+    s.solver.courant = 0.3;
+    s.crack.penalty = 0.1;
     s.mesh.spacing = L0;
     s.geometry.width = 4.0 * L0;
     s.geometry.height = 50e-3;

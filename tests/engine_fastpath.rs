@@ -20,6 +20,10 @@ fn scene(threads: u32) -> Scene {
     s.probe2.x1 = 0.006;
     s.probe2.x3 = 0.006;
     s.solver.threads = threads;
+    // The time step and contact these figures were measured at: Courant
+    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
+    s.solver.courant = 0.3;
+    s.crack.penalty = 0.1;
     s
 }
 

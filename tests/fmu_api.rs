@@ -102,7 +102,8 @@ fn normal_life_cycle() {
     inst.clear_log();
 
     let dt = inst.real(vr::SOLVER_TIME_STEP);
-    let closed_form = 0.3 * SPACING / (125.5e9f64 / 1600.0).sqrt();
+    // The default Courant number 0.6.
+    let closed_form = 0.6 * SPACING / (125.5e9f64 / 1600.0).sqrt();
     assert!(
         ((dt - closed_form) / closed_form).abs() < 1e-14,
         "dt = {dt:e}"
@@ -565,7 +566,7 @@ fn bad_parameter_values() {
     assert_eq!(inst.real(vr::MATERIAL_DENSITY), 1600.0);
     assert_eq!(inst.real(vr::MESH_RADIUS), 2.1);
     assert_eq!(inst.real(vr::MATERIAL_C11), 125.5e9);
-    assert_eq!(inst.real(vr::SOLVER_COURANT), 0.3);
+    assert_eq!(inst.real(vr::SOLVER_COURANT), 0.6);
     assert_eq!(inst.get_integers(&[vr::DRIVE_MODE]), (fmi2OK, vec![1]));
     // A multi-value call stops at the refused value; the values before it
     // are set.
@@ -837,7 +838,7 @@ fn reset_restores_start_values() {
         assert_eq!(inst.enter_init(), fmi2OK);
         let starts = [
             (vr::MESH_SPACING, 0.125e-3),
-            (vr::SOLVER_COURANT, 0.3),
+            (vr::SOLVER_COURANT, 0.6),
             (vr::PROBE_X3, 0.0),
             (vr::DRIVE_AMPLITUDE, 1e-8),
             (vr::MATERIAL_C11, 125.5e9),
@@ -1190,7 +1191,7 @@ fn communication_point_must_match_the_fmu_time() {
 /// to A (2 pi f h)^2 / 2 = 2.3 % of A.
 #[test]
 fn direct_drive_follows_the_input() {
-    let setup = Setup::small(1e-5).integer(vr::DRIVE_MODE, 2);
+    let setup = Setup::small(2e-5).integer(vr::DRIVE_MODE, 2);
     let w = 2.0 * PI * F;
     let u = |t: f64| A * (w * t).sin();
     let du = |t: f64| A * w * (w * t).cos();

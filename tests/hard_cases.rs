@@ -23,6 +23,10 @@ fn paper_1mm() -> Scene {
     let mut s = Scene::paper();
     s.mesh.spacing = 1e-3;
     s.solver.threads = 1;
+    // The time step and contact these figures were measured at: Courant
+    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
+    s.solver.courant = 0.3;
+    s.crack.penalty = 0.1;
     s
 }
 
@@ -57,6 +61,10 @@ fn box_quarter_mm() -> Scene {
     s.probe2.x1 = 0.006;
     s.probe2.x3 = 0.006;
     s.solver.threads = 1;
+    // The time step and contact these figures were measured at: Courant
+    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
+    s.solver.courant = 0.3;
+    s.crack.penalty = 0.1;
     s
 }
 

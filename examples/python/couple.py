@@ -46,6 +46,11 @@ SMALL_SCENE = {
     "probe.x3": 0.0,
     "probe2.x1": 0.01,
     "probe2.x3": 0.01,
+    # The internal step at most the 10 ns communication step (8.5 ns at
+    # Courant 0.3), so the drive follows the transducer at every exchange;
+    # crack.penalty keeps the default contact stiffness at that step.
+    "solver.courant": 0.3,
+    "crack.penalty": 0.1,
 }
 SMALL_STOP_TIME = 16e-6
 

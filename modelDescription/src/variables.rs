@@ -641,11 +641,13 @@ pub const VARIABLES: &[Variable] = &[
         "crack.penalty",
         vr::CRACK_PENALTY,
         "1",
-        0.1,
+        0.4,
         0.0,
         2.0,
         "Penalty factor k' [1] of the contact stiffness k = k' m / dt^2 between the crack \
-         faces (eq. 9); the paper uses 0.1. A face pair is a spring of frequency \
+         faces (eq. 9). The paper uses 0.1 at a time step it does not give; the default 0.4 \
+         at solver.courant = 0.6 is the stiffness of 0.1 at Courant 0.3. When changing \
+         solver.courant, scale this by (C_new / C_old)^2 to keep the contact the same. A face pair is a spring of frequency \
          sqrt(2 k') / dt, unstable under symplectic Euler from k' = 2 on (slightly less with \
          the elastic stiffness: refused at initialization with the bound).",
     ),
@@ -801,6 +803,20 @@ pub const VARIABLES: &[Variable] = &[
         256,
         "Number of worker threads; 0 = one per available core.",
     ),
+    param_real(
+        "solver.courant",
+        vr::SOLVER_COURANT,
+        "1",
+        0.6,
+        1e-3,
+        2.0,
+        "Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, \
+         c_max the fastest wave speed of the material. The limit is measured for each scene \
+         at initialization (1.95 for the paper's material with formulation 1, 1.12 with \
+         formulation 2) and a step above it is refused. The default 0.6 keeps the paper's \
+         harmonic levels within 0.2 dB of C = 0.1 at the same contact stiffness \
+         (docs/accuracy-speed.md).",
+    ),
     param(
         "solver.flushSubnormals",
         vr::SOLVER_FLUSH_SUBNORMALS,
@@ -813,17 +829,6 @@ pub const VARIABLES: &[Variable] = &[
          processor computes slowly. About 10 % faster over the paper's run; the outputs then \
          differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the \
          reference implementation.",
-    ),
-    param_real(
-        "solver.courant",
-        vr::SOLVER_COURANT,
-        "1",
-        0.3,
-        1e-3,
-        2.0,
-        "Courant number [1]: the internal time step is dt = solver.courant * l0 / c_max, \
-         c_max the fastest wave speed of the material. The limit is measured for each scene \
-         at initialization (1.95 for the paper's material) and a step above it is refused.",
     ),
     // ---- parameters: scene ----
     param(
@@ -1163,7 +1168,10 @@ mod tests {
         assert_eq!(real("geometry.height"), 0.1);
         assert_eq!(real("crack.length"), 0.002);
         assert_eq!(real("crack.x3"), 0.0375);
-        assert_eq!(real("crack.penalty"), 0.1);
+        // The paper's k' = 0.1 at Courant 0.3, as the physical stiffness
+        // k = k' m / dt^2 at the default Courant 0.6.
+        assert_eq!(real("solver.courant"), 0.6);
+        assert!((real("crack.penalty") - 0.1 * (0.6f64 / 0.3).powi(2)).abs() < 1e-15);
         assert!((real("probe2.x3") - (real("crack.x3") - 0.01)).abs() < 1e-15);
     }
 }

@@ -131,7 +131,10 @@ impl Default for Crack {
             x3: 0.0375,
             length: 0.002,
             angle: 0.0,
-            penalty: 0.1,
+            // The paper's k' = 0.1 at Courant 0.3, held as the physical
+            // stiffness k = k' m / dt^2 at the default Courant 0.6
+            // (docs/accuracy-speed.md: hold k fixed when changing C).
+            penalty: 0.4,
             gap: 0.0,
             closure_pressure: 0.0,
             roughness: 0.0,
@@ -271,7 +274,10 @@ pub struct Solver {
 impl Default for Solver {
     fn default() -> Self {
         Solver {
-            courant: 0.3,
+            // The largest Courant number of the accuracy report's study
+            // whose harmonic levels stay within 1 dB of C = 0.1 (k held)
+            // and that formulation 2 accepts with the contact springs.
+            courant: 0.6,
             geometry: GeometricForm::Linearised,
             formulation: Formulation::Paper,
             threads: 0,

@@ -21,6 +21,11 @@ FMU = Path(os.environ.get("MPSCRACK_FMU", ROOT / "target" / "fmu" / "MpsCrack.fm
 
 # A coarse scene for the tests that check behaviour rather than physics.
 COARSE = {"mesh.spacing": 1e-3}
+# Direct drive: the FMU steps past a communication point before the next
+# input is known, so the round-off checks below need a communication step of
+# at least two internal steps: Courant 0.3 (dt = 34 ns at 1 mm) under the
+# 0.1 us steps, with the same contact stiffness as the default.
+DIRECT = {**COARSE, "drive.mode": 2, "solver.courant": 0.3, "crack.penalty": 0.1}
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +93,7 @@ def test_direct_mode_follows_the_input_signal(fmu_path):
         fmi_type="CoSimulation",
         stop_time=10e-6,
         output_interval=0.1e-6,
-        start_values={**COARSE, "drive.mode": 2},
+        start_values=DIRECT,
         input=signal,
         output=["drive.u3", "probe.u3"],
     )
@@ -110,7 +115,8 @@ def test_direct_mode_interpolates_with_input_derivatives(fmu_path):
     s.instantiate()
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    s.setReal([vrs["mesh.spacing"]], [1e-3])
+    for name in ("mesh.spacing", "solver.courant", "crack.penalty"):
+        s.setReal([vrs[name]], [DIRECT[name]])
     s.setInteger([vrs["drive.mode"]], [2])
     s.exitInitializationMode()
     a, w = 1e-8, 2 * np.pi * 1e6
