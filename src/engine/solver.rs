@@ -1379,7 +1379,12 @@ impl Simulation {
         let every = (n / 64).max(1);
         for k in 0..n {
             self.step();
-            if self.step.is_multiple_of(BLOWUP_CHECK_INTERVAL) || k + 1 == n {
+            // Every BLOWUP_CHECK_INTERVAL steps the whole field; at the end
+            // the outputs the importer gets (a bad output means a bad
+            // displacement, which the whole check then finds).
+            if self.step.is_multiple_of(BLOWUP_CHECK_INTERVAL)
+                || (k + 1 == n && self.outputs_suspect())
+            {
                 self.check_blowup()?;
             }
             if (k + 1) % every == 0 {
@@ -1394,9 +1399,37 @@ impl Simulation {
     /// exponentially, so it passes these within a few checks, while a
     /// physical state (even a crack open by several drive amplitudes)
     /// stays far below them.
+    /// Whether an output displacement is beyond the blow-up limit or not
+    /// finite.
+    fn outputs_suspect(&self) -> bool {
+        let umax = BLOWUP_DISPLACEMENT * self.lattice.l0;
+        let o = &self.cur;
+        [o.probe[0], o.probe[1], o.probe2[0], o.probe2[1], o.opening, o.drive_u3]
+            .iter()
+            .any(|x| !(x.abs() <= umax))
+            || !o.friction_energy.is_finite()
+    }
+
     fn check_blowup(&self) -> Result<(), EngineError> {
         let vmax = BLOWUP_VELOCITY * self.scene.c_max();
         let umax = BLOWUP_DISPLACEMENT * self.lattice.l0;
+        // The common case, nothing wrong, by a branch-free pass that
+        // vectorises (this runs at the end of every communication step);
+        // the particle is looked for only when something is.
+        let clean = |f: &[f64], limit: f64| {
+            f.chunks(256)
+                .all(|c| !c.iter().fold(false, |b, &x| b | !(x.abs() <= limit)))
+        };
+        let v3_clean = clean(&self.v3, vmax) || {
+            // The driven face may move at any speed (below).
+            let v3 = &self.v3;
+            (0..v3.len()).all(|i| {
+                v3[i].abs() <= vmax || self.driven.binary_search(&(i as u32)).is_ok()
+            })
+        };
+        if clean(&self.v1, vmax) && v3_clean && clean(&self.u1, umax) && clean(&self.u3, umax) {
+            return Ok(());
+        }
         let bad = |x: f64, limit: f64| x.is_nan() || x.abs() > limit;
         let over = |f: &[f64], limit: f64| f.iter().position(|&x| bad(x, limit));
         // The driven face's velocity is the importer's (a step in a direct
