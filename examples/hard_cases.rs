@@ -42,6 +42,10 @@ struct Ran {
 
 fn paper(l0: f64) -> Scene {
     let mut s = Scene::paper();
+    // The time step and contact of the figures in docs/: Courant 0.3
+    // with the paper's k' = 0.1 (the defaults are the same k at 0.6).
+    s.solver.courant = 0.3;
+    s.crack.penalty = 0.1;
     s.mesh.spacing = l0;
     s
 }
