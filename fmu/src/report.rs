@@ -1590,7 +1590,8 @@ pub fn report(opts: &Options) -> Result<()> {
              of C = {}. A larger C shortens the run in proportion (the default C = \
              {default_courant} takes {} steps at that spacing). When changing C, hold k fixed \
              (scale crack.penalty by (C / {default_courant})^2); the default k' = \
-             {default_penalty} is the paper's at C = {default_courant}.",
+             {default_penalty} at C = {default_courant} is the contact stiffness of the \
+             paper's k' = {} at Courant 0.3.",
             mm(courant_l0),
             b.2,
             courant_rows
@@ -1598,7 +1599,8 @@ pub fn report(opts: &Options) -> Result<()> {
                 .find(|r| r.courant == default_courant)
                 .and_then(|r| r.fixed_k.as_ref().ok())
                 .map(|r| r.steps.to_string())
-                .unwrap_or_else(|| "-".into())
+                .unwrap_or_else(|| "-".into()),
+            default_penalty * (0.3 / default_courant).powi(2)
         );
     }
     d.push('\n');
