@@ -1404,9 +1404,16 @@ impl Simulation {
     fn outputs_suspect(&self) -> bool {
         let umax = BLOWUP_DISPLACEMENT * self.lattice.l0;
         let o = &self.cur;
-        [o.probe[0], o.probe[1], o.probe2[0], o.probe2[1], o.opening, o.drive_u3]
-            .iter()
-            .any(|x| !(x.abs() <= umax))
+        [
+            o.probe[0],
+            o.probe[1],
+            o.probe2[0],
+            o.probe2[1],
+            o.opening,
+            o.drive_u3,
+        ]
+        .iter()
+        .any(|x| !(x.abs() <= umax))
             || !o.friction_energy.is_finite()
     }
 
@@ -1423,9 +1430,8 @@ impl Simulation {
         let v3_clean = clean(&self.v3, vmax) || {
             // The driven face may move at any speed (below).
             let v3 = &self.v3;
-            (0..v3.len()).all(|i| {
-                v3[i].abs() <= vmax || self.driven.binary_search(&(i as u32)).is_ok()
-            })
+            (0..v3.len())
+                .all(|i| v3[i].abs() <= vmax || self.driven.binary_search(&(i as u32)).is_ok())
         };
         if clean(&self.v1, vmax) && v3_clean && clean(&self.u1, umax) && clean(&self.u3, umax) {
             return Ok(());
