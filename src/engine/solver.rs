@@ -1413,7 +1413,7 @@ impl Simulation {
             o.drive_u3,
         ]
         .iter()
-        .any(|x| !(x.abs() <= umax))
+        .any(|x| x.is_nan() || x.abs() > umax)
             || !o.friction_energy.is_finite()
     }
 
@@ -1424,8 +1424,10 @@ impl Simulation {
         // vectorises (this runs at the end of every communication step);
         // the particle is looked for only when something is.
         let clean = |f: &[f64], limit: f64| {
-            f.chunks(256)
-                .all(|c| !c.iter().fold(false, |b, &x| b | !(x.abs() <= limit)))
+            f.chunks(256).all(|c| {
+                !c.iter()
+                    .fold(false, |b, &x| b | x.is_nan() | (x.abs() > limit))
+            })
         };
         let v3_clean = clean(&self.v3, vmax) || {
             // The driven face may move at any speed (below).
