@@ -303,6 +303,27 @@ fn waveform_error(x: &[f64], reference: &[f64], gate: Gate) -> f64 {
 /// Richardson extrapolation from three values at spacings h, h/2, h/4
 /// (coarsest first): Some((extrapolated, observed order)) when the
 /// differences shrink monotonically (same sign, |d2| < |d1|).
+/// The observed order below which three rungs are taken as outside the
+/// asymptotic range (the schemes are second order): no extrapolation.
+const MIN_ORDER: f64 = 1.0;
+
+/// A Richardson extrapolation of three rungs if they converge
+/// monotonically at an observed order of at least [`MIN_ORDER`], else why
+/// not (the reference is then the finest rung).
+fn extrapolate(three: [f64; 3]) -> std::result::Result<(f64, f64), String> {
+    let [a, b, c] = three;
+    match richardson(three) {
+        None => Err(format!(
+            "non-monotone ({a:.2}, {b:.2}, {c:.2} dB): the finest"
+        )),
+        Some((_, order)) if order < MIN_ORDER => Err(format!(
+            "observed order {order:.2} below {MIN_ORDER} ({a:.2}, {b:.2}, {c:.2} dB): not in \
+             the asymptotic range, the finest"
+        )),
+        Some(x) => Ok(x),
+    }
+}
+
 fn richardson(q: [f64; 3]) -> Option<(f64, f64)> {
     let d1 = q[1] - q[0];
     let d2 = q[2] - q[1];
@@ -361,17 +382,12 @@ fn reference(ladder: &[&PaperRun]) -> Reference {
             measures(ladder[n - 2])[m],
             measures(ladder[n - 1])[m],
         ];
-        match richardson(three) {
-            Some((ext, order)) => {
+        match extrapolate(three) {
+            Ok((ext, order)) => {
                 *value = ext;
                 how.push(RefHow::Extrapolated { order, three });
             }
-            None => how.push(RefHow::Finest {
-                why: format!(
-                    "non-monotone ({:.2}, {:.2}, {:.2} dB): the finest",
-                    three[0], three[1], three[2]
-                ),
-            }),
+            Err(why) => how.push(RefHow::Finest { why }),
         }
     }
     Reference {
@@ -1822,6 +1838,9 @@ mod tests {
         assert!((ext - 1.0).abs() < 1e-12 && (p - 2.0).abs() < 1e-12);
         assert!(richardson([1.0, 2.0, 1.5]).is_none());
         assert!(richardson([1.0, 2.0, 4.0]).is_none());
+        // Monotone but at order log2(1.25) = 0.32: refused.
+        assert!(extrapolate([0.0, 5.0, 9.0]).is_err());
+        assert!(extrapolate([17.0, 5.0, 2.0]).is_ok());
     }
 
     #[test]
