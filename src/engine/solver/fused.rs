@@ -107,6 +107,13 @@ impl Live {
         }
     }
 
+    /// Whether the sweep computes row r this step (rows whose whole reach
+    /// is at rest are skipped).
+    #[inline(always)]
+    fn computes(&self, r: usize) -> bool {
+        !self.on || near(&self.cur, r, 2 * REACH)
+    }
+
     /// Row-aligned bands (particle index boundaries) of `count` threads,
     /// band k holding about `shares[k]` of the rows to compute.
     fn balance(&mut self, bands: &mut Vec<usize>, count: usize, nx: usize) {
@@ -114,8 +121,7 @@ impl Live {
         if self.shares.len() != count {
             self.shares = vec![1.0 / count as f64; count];
         }
-        let work = |r: usize| !self.on || near(&self.cur, r, 2 * REACH);
-        let total = (0..nz).filter(|&r| work(r)).count().max(1) as f64;
+        let total = (0..nz).filter(|&r| self.computes(r)).count().max(1) as f64;
         bands.clear();
         bands.push(0);
         let (mut done, mut close) = (0.0, self.shares[0] * total);
@@ -125,7 +131,7 @@ impl Live {
                 bands.push(r * nx);
                 close += self.shares[bands.len() - 1] * total;
             }
-            done += work(r) as usize as f64;
+            done += self.computes(r) as usize as f64;
         }
         while bands.len() < count {
             bands.push(nz * nx);
@@ -147,9 +153,7 @@ impl Live {
         let mut rate = vec![0.0; count];
         for (k, t) in busy.take(count).enumerate() {
             let (r0, r1) = (bands[k] / nx, bands[k + 1] / nx);
-            let rows = (r0..r1)
-                .filter(|&r| !self.on || near(&self.cur, r, 2 * REACH))
-                .count() as f64;
+            let rows = (r0..r1).filter(|&r| self.computes(r)).count() as f64;
             // A band with (next to) nothing to do keeps its share.
             if rows < 1.0 || t <= 0.0 {
                 return;
