@@ -144,6 +144,101 @@ impl<'a> SRows<'a> {
     }
 }
 
+/// The difference formula shared by eq. (1)'s strains and eq. (2)'s
+/// divergences on the stencil along one axis,
+/// `c1 (f[+1] - f[-1]) + c2 (f[+2] - f[-2]) + cd ((f[+a] + f[+b]) - (f[-a] + f[-b]))`,
+/// with +a, +b the diagonal neighbours on the + side, -a, -b on the - side.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn difference(
+    st: &Stencil,
+    p1: f64,
+    m1: f64,
+    p2: f64,
+    m2: f64,
+    pa: f64,
+    pb: f64,
+    ma: f64,
+    mb: f64,
+) -> f64 {
+    st.c1 * (p1 - m1) + st.c2 * (p2 - m2) + st.cd * ((pa + pb) - (ma + mb))
+}
+
+/// The stencil's Laplacian (without 2 C55 / rho) at one particle: centre
+/// c, the four nearest `n4`, the four diagonal `d4` and the four
+/// second-nearest `s4` neighbours.
+#[inline(always)]
+fn laplacian(st: &Stencil, c: f64, n4: [f64; 4], d4: [f64; 4], s4: [f64; 4]) -> f64 {
+    let c4 = 4.0 * c;
+    st.l1 * (((n4[0] + n4[1]) + (n4[2] + n4[3])) - c4)
+        + st.ld * (((d4[0] + d4[1]) + (d4[2] + d4[3])) - c4)
+        + st.l2 * (((s4[0] + s4[1]) + (s4[2] + s4[3])) - c4)
+}
+
+/// Indices into [`points`]: centre, nearest (E, W, N, S), diagonal (NE,
+/// NW, SE, SW), second-nearest (E, W, N, S); N is +x3 (the next row).
+const C: usize = 0;
+const E1: usize = 1;
+const W1: usize = 2;
+const N1: usize = 3;
+const S1: usize = 4;
+const NE: usize = 5;
+const NW: usize = 6;
+const SE: usize = 7;
+const SW: usize = 8;
+const E2: usize = 9;
+const W2: usize = 10;
+const N2: usize = 11;
+const S2: usize = 12;
+
+/// The thirteen points of the stencil (in the order of the indices above)
+/// around the run of `n` particles from `a` in f.
+#[inline(always)]
+fn points(f: &[f64], a: usize, n: usize, nx: usize) -> [&[f64]; 13] {
+    let nx = nx as isize;
+    let sl = |off| shifted(f, a, n, off);
+    [
+        sl(0),
+        sl(1),
+        sl(-1),
+        sl(nx),
+        sl(-nx),
+        sl(nx + 1),
+        sl(nx - 1),
+        sl(1 - nx),
+        sl(-1 - nx),
+        sl(2),
+        sl(-2),
+        sl(2 * nx),
+        sl(-2 * nx),
+    ]
+}
+
+/// eq. (1)'s strains e11, e33 at run position k from the points of u1
+/// (`x`) and u3 (`z`).
+#[inline(always)]
+fn strains(st: &Stencil, x: &[&[f64]; 13], z: &[&[f64]; 13], k: usize) -> (f64, f64) {
+    let e11 = difference(
+        st, x[E1][k], x[W1][k], x[E2][k], x[W2][k], x[NE][k], x[SE][k], x[NW][k], x[SW][k],
+    );
+    let e33 = difference(
+        st, z[N1][k], z[S1][k], z[N2][k], z[S2][k], z[NE][k], z[NW][k], z[SE][k], z[SW][k],
+    );
+    (e11, e33)
+}
+
+/// The Laplacian at run position k from the points of f.
+#[inline(always)]
+fn laplacian_at(st: &Stencil, f: &[&[f64]; 13], k: usize) -> f64 {
+    laplacian(
+        st,
+        f[C][k],
+        [f[E1][k], f[W1][k], f[N1][k], f[S1][k]],
+        [f[NE][k], f[NW][k], f[SE][k], f[SW][k]],
+        [f[E2][k], f[W2][k], f[N2][k], f[S2][k]],
+    )
+}
+
 /// Pass 1 over the regular run of particles [a, b): the strains by eq. (1)
 /// and the divergence arguments s1 = (C11 - 2 C55) e11 + C13 e33,
 /// s3 = C13 e11 + (C33 - 2 C55) e33 (per rho), written to `s1`, `s3`
@@ -160,33 +255,40 @@ pub fn strain_run(
 ) {
     let n = s1.len();
     let s3 = &mut s3[..n];
-    let nx = st.nx;
-    let b = a + n;
-    let sl = |f, off| shifted(f, a, b - a, off);
-    let nxi = nx as isize;
-    let (xe1, xw1, xe2, xw2) = (sl(u1, 1), sl(u1, -1), sl(u1, 2), sl(u1, -2));
-    let (xne, xnw, xse, xsw) = (
-        sl(u1, nxi + 1),
-        sl(u1, nxi - 1),
-        sl(u1, 1 - nxi),
-        sl(u1, -1 - nxi),
-    );
-    let (zn1, zs1, zn2, zs2) = (sl(u3, nxi), sl(u3, -nxi), sl(u3, 2 * nxi), sl(u3, -2 * nxi));
-    let (zne, znw, zse, zsw) = (
-        sl(u3, nxi + 1),
-        sl(u3, nxi - 1),
-        sl(u3, 1 - nxi),
-        sl(u3, -1 - nxi),
-    );
+    let (x, z) = (points(u1, a, n, st.nx), points(u3, a, n, st.nx));
     for k in 0..n {
-        let e11 = st.c1 * (xe1[k] - xw1[k])
-            + st.c2 * (xe2[k] - xw2[k])
-            + st.cd * ((xne[k] + xse[k]) - (xnw[k] + xsw[k]));
-        let e33 = st.c1 * (zn1[k] - zs1[k])
-            + st.c2 * (zn2[k] - zs2[k])
-            + st.cd * ((zne[k] + znw[k]) - (zse[k] + zsw[k]));
+        let (e11, e33) = strains(st, &x, &z, k);
         s1[k] = m.a11 * e11 + m.b13 * e33;
         s3[k] = m.b13 * e11 + m.a33 * e33;
+    }
+}
+
+/// [`strain_run`] and the stencil's Laplacians of u1 and u3 (without the
+/// factor 2 C55 / rho) into `l1`, `l3`, in one loop: the Laplacian's
+/// thirteen points include the strains' eight, so the fused sweep loads
+/// u once for both ([`accelerate_laplacian_run`] then reads l1, l3).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn strain_laplacian_run(
+    st: &Stencil,
+    m: &Moduli,
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    s1: &mut [f64],
+    s3: &mut [f64],
+    l1: &mut [f64],
+    l3: &mut [f64],
+) {
+    let n = s1.len();
+    let (s3, l1, l3) = (&mut s3[..n], &mut l1[..n], &mut l3[..n]);
+    let (x, z) = (points(u1, a, n, st.nx), points(u3, a, n, st.nx));
+    for k in 0..n {
+        let (e11, e33) = strains(st, &x, &z, k);
+        s1[k] = m.a11 * e11 + m.b13 * e33;
+        s3[k] = m.b13 * e11 + m.a33 * e33;
+        l1[k] = laplacian_at(st, &x, k);
+        l3[k] = laplacian_at(st, &z, k);
     }
 }
 
@@ -195,16 +297,9 @@ pub fn strain_run(
 #[inline(always)]
 fn laplacian_run(st: &Stencil, f: &[f64], a: usize, out: &mut [f64]) {
     let n = out.len();
-    let nx = st.nx as isize;
-    let sl = |off| shifted(f, a, n, off);
-    let (c, e1, w1, n1, s1_) = (sl(0), sl(1), sl(-1), sl(nx), sl(-nx));
-    let (ne, nw, se, sw) = (sl(nx + 1), sl(nx - 1), sl(1 - nx), sl(-1 - nx));
-    let (e2, w2, n2, s2) = (sl(2), sl(-2), sl(2 * nx), sl(-2 * nx));
-    for k in 0..n {
-        let c4 = 4.0 * c[k];
-        out[k] = st.l1 * (((e1[k] + w1[k]) + (n1[k] + s1_[k])) - c4)
-            + st.ld * (((ne[k] + nw[k]) + (se[k] + sw[k])) - c4)
-            + st.l2 * (((e2[k] + w2[k]) + (n2[k] + s2[k])) - c4);
+    let p = points(f, a, n, st.nx);
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = laplacian_at(st, &p, k);
     }
 }
 
@@ -227,6 +322,32 @@ pub fn accelerate_run(
     un3: &mut [f64],
 ) {
     let n = v1.len();
+    // The Laplacians go through the output slices first (no allocation).
+    laplacian_run(st, u1, a, &mut un1[..n]);
+    laplacian_run(st, u3, a, &mut un3[..n]);
+    accelerate_laplacian_run(st, m, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
+}
+
+/// [`accelerate_run`] with the Laplacians of u1, u3 already in `un1`,
+/// `un3` (from [`strain_laplacian_run`]): they are read, then overwritten
+/// by the next displacements.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn accelerate_laplacian_run(
+    st: &Stencil,
+    m: &Moduli,
+    dt: f64,
+    s1: SRows,
+    s3: SRows,
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    v1: &mut [f64],
+    v3: &mut [f64],
+    un1: &mut [f64],
+    un3: &mut [f64],
+) {
+    let n = v1.len();
     let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
     let p = |dz, dx| s1.shifted(a, n, dz, dx);
     let q = |dz, dx| s3.shifted(a, n, dz, dx);
@@ -235,17 +356,14 @@ pub fn accelerate_run(
     let (pne, pnw, pse, psw) = (p(1, 1), p(1, -1), p(-1, 1), p(-1, -1));
     let (qn1, qs1, qn2, qs2) = (q(1, 0), q(-1, 0), q(2, 0), q(-2, 0));
     let (qne, qnw, qse, qsw) = (q(1, 1), q(1, -1), q(-1, 1), q(-1, -1));
-    // The Laplacians go through the output slices first (no allocation).
-    laplacian_run(st, u1, a, un1);
-    laplacian_run(st, u3, a, un3);
     let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
     for k in 0..n {
-        let d1 = st.c1 * (pe1[k] - pw1[k])
-            + st.c2 * (pe2[k] - pw2[k])
-            + st.cd * ((pne[k] + pse[k]) - (pnw[k] + psw[k]));
-        let d3 = st.c1 * (qn1[k] - qs1[k])
-            + st.c2 * (qn2[k] - qs2[k])
-            + st.cd * ((qne[k] + qnw[k]) - (qse[k] + qsw[k]));
+        let d1 = difference(
+            st, pe1[k], pw1[k], pe2[k], pw2[k], pne[k], pse[k], pnw[k], psw[k],
+        );
+        let d3 = difference(
+            st, qn1[k], qs1[k], qn2[k], qs2[k], qne[k], qnw[k], qse[k], qsw[k],
+        );
         let a1 = d1 + m.g55 * un1[k];
         let a3 = d3 + m.g55 * un3[k];
         v1[k] += dt * a1;

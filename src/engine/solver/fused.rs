@@ -31,8 +31,8 @@
 use super::{par_bands_with, runs_in, Operator, Simulation};
 use crate::engine::irregular::Irregular;
 use crate::engine::stencil::{
-    accelerate_run, accelerate_run_current, inverse_lengths, strain_run, strain_run_current, Bond,
-    SRows, RING,
+    accelerate_laplacian_run, accelerate_run_current, inverse_lengths, strain_laplacian_run,
+    strain_run, strain_run_current, Bond, SRows, RING,
 };
 
 /// Two rows below and above for pass 1, four for both passes.
@@ -388,9 +388,18 @@ fn sweep_band(
                 }
                 p += 1;
             }
+            // The linearised form's Laplacians of the band's own rows go
+            // to un (pass 2 reads them there): pass 1 loads their points.
+            let own = !op.current && (r0..r1).contains(&q);
             if rest.skip && !near(rest.live, q, REACH) {
                 ring1[base..base + nx].fill(0.0);
                 ring3[base..base + nx].fill(0.0);
+                // At rest the Laplacians are +0; pass 2 computes the row
+                // when anything is within its reach.
+                if own && near(rest.live, q, 2 * REACH) {
+                    un1[row0 - b0..row0 + nx - b0].fill(0.0);
+                    un3[row0 - b0..row0 + nx - b0].fill(0.0);
+                }
                 q += 1;
                 continue;
             }
@@ -406,6 +415,12 @@ fn sweep_band(
                         ))
                     };
                     strain_run_current(&op.bonds, re, m, u1, u3, run.start, o1, o3, at);
+                } else if own {
+                    let (l1, l3) = (
+                        &mut un1[run.start - b0..run.end - b0],
+                        &mut un3[run.start - b0..run.end - b0],
+                    );
+                    strain_laplacian_run(st, m, u1, u3, run.start, o1, o3, l1, l3);
                 } else {
                     strain_run(st, m, u1, u3, run.start, o1, o3);
                 }
@@ -463,7 +478,7 @@ fn sweep_band(
                     at,
                 );
             } else {
-                accelerate_run(
+                accelerate_laplacian_run(
                     st,
                     m,
                     dt,
