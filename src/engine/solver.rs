@@ -244,6 +244,8 @@ struct Operator {
     current: bool,
     /// Every particle in index order, in runs within rows.
     runs: Vec<Run>,
+    /// Row q's runs are `runs[row_runs[q]..row_runs[q + 1]]`.
+    row_runs: Vec<usize>,
     /// Particles outside the regular runs.
     irregular: Vec<u32>,
     /// Formulation 2 (the exact equations), replacing eq. (6) when set.
@@ -251,6 +253,14 @@ struct Operator {
 }
 
 impl Operator {
+    /// The regular runs of row q.
+    #[inline(always)]
+    fn regular_runs(&self, q: usize) -> impl Iterator<Item = &Run> {
+        self.runs[self.row_runs[q]..self.row_runs[q + 1]]
+            .iter()
+            .filter(|r| r.regular)
+    }
+
     /// Coefficients from the current positions r = r0 + u.
     fn refresh(&mut self, u1: &[f64], u3: &[f64]) {
         for i in 0..self.nb.len() {
@@ -643,6 +653,9 @@ impl Simulation {
         let stencil =
             Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx).filter(|_| exact.is_none());
         let (runs, irregular) = classify(&lattice, &nb, stencil.as_ref());
+        let row_runs = (0..=lattice.nz)
+            .map(|q| runs.partition_point(|r| r.start < q * lattice.nx))
+            .collect();
         let bonds = stencil
             .as_ref()
             .map(|st| bonds(st, l0, mps.n0))
@@ -662,6 +675,7 @@ impl Simulation {
             bonds,
             current: s.solver.geometry == GeometricForm::Current,
             runs,
+            row_runs,
             irregular,
             exact,
         };

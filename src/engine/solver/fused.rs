@@ -28,7 +28,7 @@
 //! (the unfused sweeps), so the two are bit-identical
 //! (tests/engine_fastpath.rs).
 
-use super::{par_bands_with, runs_in, Operator, Simulation};
+use super::{par_bands_with, Operator, Simulation};
 use crate::engine::irregular::Irregular;
 use crate::engine::stencil::{
     accelerate_laplacian_run, accelerate_run_current, inverse_lengths, strain_laplacian_run,
@@ -404,7 +404,7 @@ fn sweep_band(
                 continue;
             }
             let inv = &inv[..];
-            for run in runs_in(&op.runs, row0, row0 + nx).filter(|run| run.regular) {
+            for run in op.regular_runs(q) {
                 let (lo, hi) = (base + run.start - row0, base + run.end - row0);
                 let (o1, o3) = (&mut ring1[lo..hi], &mut ring3[lo..hi]);
                 if op.current {
@@ -450,7 +450,7 @@ fn sweep_band(
             continue;
         }
         let inv = &inv[..];
-        for run in runs_in(&op.runs, row0, row0 + nx).filter(|run| run.regular) {
+        for run in op.regular_runs(r) {
             let (lo, hi) = (run.start - b0, run.end - b0);
             let n = hi - lo;
             let at = |k| {
