@@ -36,6 +36,13 @@ pub struct Irregular {
     coef: Vec<PairCoefficients>,
     /// Each particle's slot count.
     len: Vec<u8>,
+    /// The particles outside contact (whose acceleration is final after
+    /// pass 2, so the fused sweep updates them with their row), grouped
+    /// by row as `particles`: row q's are `free[free_rows[q]..free_rows[q + 1]]`.
+    free: Vec<u32>,
+    free_rows: Vec<usize>,
+    /// The others (in contact), in index order.
+    held: Vec<u32>,
 }
 
 /// The ring position of particle j of a lattice with rows of nx.
@@ -82,6 +89,9 @@ impl Irregular {
                 .iter()
                 .map(|&i| nb.of(i as usize).len() as u8)
                 .collect(),
+            free: particles.to_vec(),
+            free_rows: rows.clone(),
+            held: Vec::new(),
             rows,
         };
         for q in 0..nz {
@@ -109,6 +119,32 @@ impl Irregular {
     /// The irregular particles of row q.
     pub fn row(&self, q: usize) -> &[u32] {
         &self.particles[self.rows[q]..self.rows[q + 1]]
+    }
+
+    /// Mark the particles in contact (`contact`, any order): their
+    /// acceleration gets the contact forces after pass 2, so they are not
+    /// among [`Irregular::free_row`]'s.
+    pub fn set_contact(&mut self, contact: &[u32], nx: usize) {
+        let mut touched = contact.to_vec();
+        touched.sort_unstable();
+        let (held, free) = self
+            .particles
+            .iter()
+            .partition(|i| touched.binary_search(i).is_ok());
+        (self.held, self.free) = (held, free);
+        self.free_rows = (0..self.rows.len())
+            .map(|q| self.free.partition_point(|&i| (i as usize) < q * nx))
+            .collect();
+    }
+
+    /// The irregular particles in contact (index order).
+    pub fn held(&self) -> &[u32] {
+        &self.held
+    }
+
+    /// The irregular particles of row q outside contact.
+    pub fn free_row(&self, q: usize) -> &[u32] {
+        &self.free[self.free_rows[q]..self.free_rows[q + 1]]
     }
 
     /// The coefficients of slot `at` for the displacement difference du:

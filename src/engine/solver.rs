@@ -694,7 +694,7 @@ impl Simulation {
         } else {
             &op.irregular
         };
-        let ell = Irregular::new(
+        let mut ell = Irregular::new(
             slotted, &op.nb, &op.r0, &op.coef, l0, lattice.nx, lattice.nz,
         );
         let scratch = (0..bands.len() - 1)
@@ -719,6 +719,10 @@ impl Simulation {
                 })
                 .collect(),
         );
+        if let Some(f) = &faces {
+            let contact: Vec<u32> = f.pairs.iter().flat_map(|p| [p.i, p.j]).collect();
+            ell.set_contact(&contact, lattice.nx);
+        }
         let top = lattice.nz - 1;
         let (a0, a1) = (
             s.drive.x1 - s.drive.width / 2.0,

@@ -265,10 +265,11 @@ impl Simulation {
             next[r0..r1].copy_from_slice(&sc.live[r0..r1]);
         }
         // Contact (eq. 9) acts on face particles, which are never regular;
-        // then eq. (7)-(8) for the particles off the regular runs.
+        // then eq. (7)-(8) for them (the other irregular particles were
+        // updated with their rows).
         self.add_contact(super::Contact::Step);
-        for k in 0..self.op.irregular.len() {
-            let i = self.op.irregular[k] as usize;
+        for k in 0..self.ell.held().len() {
+            let i = self.ell.held()[k] as usize;
             self.update(i);
             let bits = self.v1[i].to_bits()
                 | self.v3[i].to_bits()
@@ -446,6 +447,7 @@ fn sweep_band(
                 a1[i as usize - b0] = 0.0;
                 a3[i as usize - b0] = 0.0;
             }
+            update_free(ell, r, dt, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
             next[r] = false;
             continue;
         }
@@ -498,10 +500,34 @@ fn sweep_band(
             a1[i - b0] = a;
             a3[i - b0] = b;
         });
-        // (The row's irregular entries are still the last step's here: a
-        // conservative flag; their update adds its own.)
+        update_free(ell, r, dt, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
+        // (The row's particles in contact are still the last step's here:
+        // a conservative flag; their update adds its own.)
         next[r] =
             moved(&v1[lo..hi]) || moved(&v3[lo..hi]) || moved(&un1[lo..hi]) || moved(&un3[lo..hi]);
+    }
+}
+
+/// eq. (7)-(8) at the irregular particles of row r outside contact, whose
+/// acceleration is final after pass 2 (the arithmetic of
+/// `Simulation::update`; the band's slices of v1, v3, un1, un3, a1, a3
+/// from particle b0).
+#[inline(always)]
+fn update_free(
+    ell: &Irregular,
+    r: usize,
+    dt: f64,
+    u1: &[f64],
+    u3: &[f64],
+    b0: usize,
+    [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6],
+) {
+    for &i in ell.free_row(r) {
+        let (i, k) = (i as usize, i as usize - b0);
+        v1[k] += dt * a1[k];
+        v3[k] += dt * a3[k];
+        un1[k] = u1[i] + dt * v1[k];
+        un3[k] = u3[i] + dt * v3[k];
     }
 }
 
