@@ -1,7 +1,10 @@
 //! The time-step benchmark: particle updates per second for the paper's
 //! scene, each geometric form, 1 and 2 threads.
 //!
-//! `cargo bench --bench step [-- --steps N|full --spacings 0.25e-3,0.125e-3 --forms linearised,current --threads 1,2 --ftz off,on --skip on,off --simd avx512]`
+//! `cargo bench --bench step [-- --steps N|full --spacings 0.25e-3,0.125e-3 --formulations 1,2 --forms linearised,current --threads 1,2 --ftz off,on --skip on,off --simd avx512]`
+//!
+//! `--formulations` picks the equations of motion (1: the paper's eq. 6,
+//! the default; 2: the exact orthotropic equations).
 //!
 //! `--simd baseline|avx2|avx512` caps the runtime dispatch level (default:
 //! the best the processor has).
@@ -29,7 +32,7 @@
 //! bytes). No sweep that streams its state once per step can beat these
 //! rates.
 
-use mpscrack::engine::scene::GeometricForm;
+use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{Scene, Simulation};
 use std::time::Instant;
 
@@ -130,6 +133,16 @@ fn main() {
         },
         vec![GeometricForm::Linearised, GeometricForm::Current],
     );
+    let formulations = list(
+        &args,
+        "--formulations",
+        |f| match f {
+            "1" => Formulation::Paper,
+            "2" => Formulation::Exact,
+            other => panic!("--formulations 1,2: unknown {other}"),
+        },
+        vec![Formulation::Paper],
+    );
     let threads = list(
         &args,
         "--threads",
@@ -183,17 +196,21 @@ fn main() {
         println!();
     }
     println!(
-        "| l0 [mm] | form | threads | ftz | skip | particles | setup [s] | dt [ns] | steps timed | wall [s] | CPU/wall | M updates/s | full run (55 us) [s] |"
+        "| l0 [mm] | formulation | form | threads | ftz | skip | particles | setup [s] | dt [ns] | steps timed | wall [s] | CPU/wall | M updates/s | full run (55 us) [s] |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for &l0 in &spacings {
-        for &form in &forms {
+        for (&formulation, &form) in formulations
+            .iter()
+            .flat_map(|f| forms.iter().map(move |g| (f, g)))
+        {
             for &threads in &threads {
                 for &ftz in &ftz {
                     for &skip in &skip {
                         let mut s = Scene::paper();
                         s.mesh.spacing = l0;
                         s.solver.geometry = form;
+                        s.solver.formulation = formulation;
                         s.solver.threads = threads;
                         let setup = Instant::now();
                         let mut sim = Simulation::new(&s, 0.0).expect("paper scene");
@@ -219,8 +236,12 @@ fn main() {
                         let rate = sim.particles() as f64 * n as f64 / wall;
                         let on = |b: bool| if b { "on" } else { "off" };
                         println!(
-                            "| {} | {:?} | {} | {} | {} | {} | {setup:.2} | {:.3} | {} | {:.3} | {:.2} | {:.1} | {:.1} |",
+                            "| {} | {} | {:?} | {} | {} | {} | {} | {setup:.2} | {:.3} | {} | {:.3} | {:.2} | {:.1} | {:.1} |",
                             l0 * 1e3,
+                            match formulation {
+                                Formulation::Paper => 1,
+                                Formulation::Exact => 2,
+                            },
                             form,
                             threads,
                             on(ftz),

@@ -1,6 +1,6 @@
 //! The fast paths against the plain implementation of eq. (1)-(10).
 
-use mpscrack::engine::scene::GeometricForm;
+use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{Scene, Simulation};
 
 /// A small scene with free surfaces, a crack near the driven top face and
@@ -75,17 +75,21 @@ fn compare_with_reference(form: GeometricForm) {
 }
 
 /// Goal: results do not depend on the thread count (no unordered sums).
+/// Setup: the scene above, both formulations, both forms, 300 steps.
 /// Reference: one thread. Tolerance: bit-identical.
 #[test]
 fn results_are_bit_identical_for_any_thread_count() {
-    for form in [GeometricForm::Linearised, GeometricForm::Current] {
-        thread_invariance(form);
+    for formulation in [Formulation::Paper, Formulation::Exact] {
+        for form in [GeometricForm::Linearised, GeometricForm::Current] {
+            thread_invariance(formulation, form);
+        }
     }
 }
 
-fn thread_invariance(form: GeometricForm) {
+fn thread_invariance(formulation: Formulation, form: GeometricForm) {
     let run = |threads| {
         let mut s = scene(threads);
+        s.solver.formulation = formulation;
         s.solver.geometry = form;
         let mut sim = Simulation::new(&s, 0.0).unwrap();
         for _ in 0..300 {
@@ -99,7 +103,7 @@ fn thread_invariance(form: GeometricForm) {
         let other = run(t);
         assert!(
             one.0 == other.0 && one.1 == other.1 && one.2 == other.2,
-            "{t} threads differ"
+            "{formulation:?} {form:?}: {t} threads differ"
         );
     }
 }
@@ -151,16 +155,24 @@ fn final_state(
     threads: u32,
     steps: usize,
     setup: impl Fn(&mut Simulation),
-) -> (
+) -> State {
+    let mut s = scene(threads);
+    s.solver.geometry = form;
+    state_after(&s, steps, setup)
+}
+
+/// Displacements, velocities and outputs.
+type State = (
     Vec<f64>,
     Vec<f64>,
     Vec<f64>,
     Vec<f64>,
     mpscrack::engine::Outputs,
-) {
-    let mut s = scene(threads);
-    s.solver.geometry = form;
-    let mut sim = Simulation::new(&s, 0.0).unwrap();
+);
+
+/// The state after `steps` steps of scene `s`.
+fn state_after(s: &Scene, steps: usize, setup: impl Fn(&mut Simulation)) -> State {
+    let mut sim = Simulation::new(s, 0.0).unwrap();
     setup(&mut sim);
     for _ in 0..steps {
         sim.step();
@@ -180,22 +192,7 @@ fn bits(f: &[f64]) -> Vec<u64> {
     f.iter().map(|x| x.to_bits()).collect()
 }
 
-fn same_bits(
-    a: &(
-        Vec<f64>,
-        Vec<f64>,
-        Vec<f64>,
-        Vec<f64>,
-        mpscrack::engine::Outputs,
-    ),
-    b: &(
-        Vec<f64>,
-        Vec<f64>,
-        Vec<f64>,
-        Vec<f64>,
-        mpscrack::engine::Outputs,
-    ),
-) -> bool {
+fn same_bits(a: &State, b: &State) -> bool {
     bits(&a.0) == bits(&b.0)
         && bits(&a.1) == bits(&b.1)
         && bits(&a.2) == bits(&b.2)
@@ -224,23 +221,32 @@ fn fused_sweep_is_bit_identical_to_the_separate_passes() {
 /// Goal: the AVX2 / AVX-512 code of the runtime dispatch gives the same
 /// results as the portable baseline (no fused multiply-adds, the same
 /// operations in the same order).
-/// Setup: the scene above, 300 steps at each level the processor has.
+/// Setup: the scene above, both formulations, both forms, 300 steps at
+/// each level the processor has.
 /// Reference: the baseline level. Tolerance: bit-identical.
 #[test]
 fn every_simd_level_gives_the_same_bits() {
     use mpscrack::simd::{detected, set_max_level, Level};
-    for form in [GeometricForm::Linearised, GeometricForm::Current] {
-        set_max_level(Level::Baseline);
-        let base = final_state(form, 2, 300, |_| {});
-        for level in [Level::Avx2, Level::Avx512] {
-            if level > detected() {
-                continue;
+    for formulation in [Formulation::Paper, Formulation::Exact] {
+        for form in [GeometricForm::Linearised, GeometricForm::Current] {
+            let mut s = scene(2);
+            s.solver.formulation = formulation;
+            s.solver.geometry = form;
+            set_max_level(Level::Baseline);
+            let base = state_after(&s, 300, |_| {});
+            for level in [Level::Avx2, Level::Avx512] {
+                if level > detected() {
+                    continue;
+                }
+                set_max_level(level);
+                let other = state_after(&s, 300, |_| {});
+                assert!(
+                    same_bits(&base, &other),
+                    "{formulation:?} {form:?} at {level:?}"
+                );
             }
-            set_max_level(level);
-            let other = final_state(form, 2, 300, |_| {});
-            assert!(same_bits(&base, &other), "{form:?} at {level:?}");
+            set_max_level(Level::Avx512);
         }
-        set_max_level(Level::Avx512);
     }
 }
 

@@ -269,6 +269,11 @@ impl ExactOperator {
 
     /// Pass 1 over the regular run [a, a + n) of the sweep: the remainder
     /// stresses / rho into `s1`, `s3` (slices of the run's length).
+    ///
+    /// The run goes in blocks of [`BLOCK`] particles whose sums stay in
+    /// registers over the bonds (each particle's sum in bond order, as
+    /// before: the same bits).
+    #[inline(always)]
     pub fn stress_run(
         &self,
         sw: &Sweep,
@@ -279,32 +284,53 @@ impl ExactOperator {
         s3: &mut [f64],
     ) {
         let n = s1.len();
-        let s3 = &mut s3[..n];
-        s1.fill(0.0);
-        s3.fill(0.0);
-        let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
+        let mut k0 = 0;
+        while k0 + BLOCK <= n {
+            self.stress_block::<BLOCK>(sw, u1, u3, a + k0, &mut s1[k0..], &mut s3[k0..]);
+            k0 += BLOCK;
+        }
+        while k0 < n {
+            self.stress_block::<1>(sw, u1, u3, a + k0, &mut s1[k0..], &mut s3[k0..]);
+            k0 += 1;
+        }
+    }
+
+    /// [`ExactOperator::stress_run`] at the W particles from a.
+    #[inline(always)]
+    fn stress_block<const W: usize>(
+        &self,
+        sw: &Sweep,
+        u1: &[f64],
+        u3: &[f64],
+        a: usize,
+        s1: &mut [f64],
+        s3: &mut [f64],
+    ) {
+        let (mut e11, mut e33) = ([0.0; W], [0.0; W]);
+        let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
         for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
             if c.gx == 0.0 && c.gz == 0.0 {
                 continue;
             }
             let lo = (a as isize + off) as usize;
-            let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
-            for k in 0..n {
-                s1[k] += c.gx * (x1[k] - c1[k]);
-                s3[k] += c.gz * (x3[k] - c3[k]);
+            let (x1, x3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+            for k in 0..W {
+                e11[k] += c.gx * (x1[k] - c1[k]);
+                e33[k] += c.gz * (x3[k] - c3[k]);
             }
         }
-        for k in 0..n {
-            let (e11, e33) = (s1[k], s3[k]);
-            s1[k] = self.r11 * e11 + self.r13 * e33;
-            s3[k] = self.r13 * e11 + self.r33 * e33;
+        let (s1, s3) = (&mut s1[..W], &mut s3[..W]);
+        for k in 0..W {
+            s1[k] = self.r11 * e11[k] + self.r13 * e33[k];
+            s3[k] = self.r13 * e11[k] + self.r33 * e33[k];
         }
     }
 
     /// Pass 2 and the update over the regular run [a, a + n): the
-    /// acceleration, then v += dt a and u_next = u + dt v (`un1`, `un3`
-    /// hold the acceleration first).
+    /// acceleration, then v += dt a and u_next = u + dt v (in blocks, as
+    /// [`ExactOperator::stress_run`]).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn accelerate_run(
         &self,
         sw: &Sweep,
@@ -320,24 +346,50 @@ impl ExactOperator {
         un3: &mut [f64],
     ) {
         let n = v1.len();
-        let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
-        un1.fill(0.0);
-        un3.fill(0.0);
-        let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
-        let (p1, p3) = (&s1[a..a + n], &s3[a..a + n]);
-        for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
-            let lo = (a as isize + off) as usize;
-            let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
-            let (q1, q3) = (&s1[lo..lo + n], &s3[lo..lo + n]);
-            for k in 0..n {
-                let (d1, d3) = (x1[k] - c1[k], x3[k] - c3[k]);
-                un1[k] += c.k11 * d1 + c.k13 * d3 + (p1[k] * c.gx - q1[k] * c.hx);
-                un3[k] += c.k13 * d1 + c.k33 * d3 + (p3[k] * c.gz - q3[k] * c.hz);
+        let mut k0 = 0;
+        while k0 < n {
+            let out = [&mut v1[k0..], &mut v3[k0..], &mut un1[k0..], &mut un3[k0..]];
+            if k0 + BLOCK <= n {
+                self.accelerate_block::<BLOCK>(sw, dt, u1, u3, s1, s3, a + k0, out);
+                k0 += BLOCK;
+            } else {
+                self.accelerate_block::<1>(sw, dt, u1, u3, s1, s3, a + k0, out);
+                k0 += 1;
             }
         }
-        for k in 0..n {
-            v1[k] += dt * un1[k];
-            v3[k] += dt * un3[k];
+    }
+
+    /// [`ExactOperator::accelerate_run`] at the W particles from a.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn accelerate_block<const W: usize>(
+        &self,
+        sw: &Sweep,
+        dt: f64,
+        u1: &[f64],
+        u3: &[f64],
+        s1: &[f64],
+        s3: &[f64],
+        a: usize,
+        [v1, v3, un1, un3]: [&mut [f64]; 4],
+    ) {
+        let (mut a1, mut a3) = ([0.0; W], [0.0; W]);
+        let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
+        let (p1, p3) = (&s1[a..a + W], &s3[a..a + W]);
+        for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
+            let lo = (a as isize + off) as usize;
+            let (x1, x3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+            let (q1, q3) = (&s1[lo..lo + W], &s3[lo..lo + W]);
+            for k in 0..W {
+                let (d1, d3) = (x1[k] - c1[k], x3[k] - c3[k]);
+                a1[k] += c.k11 * d1 + c.k13 * d3 + (p1[k] * c.gx - q1[k] * c.hx);
+                a3[k] += c.k13 * d1 + c.k33 * d3 + (p3[k] * c.gz - q3[k] * c.hz);
+            }
+        }
+        let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
+        for k in 0..W {
+            v1[k] += dt * a1[k];
+            v3[k] += dt * a3[k];
             un1[k] = c1[k] + dt * v1[k];
             un3[k] = c3[k] + dt * v3[k];
         }
@@ -480,6 +532,10 @@ impl ExactOperator {
         best
     }
 }
+
+/// Particles of a regular run whose sums [`ExactOperator::stress_run`] and
+/// [`ExactOperator::accelerate_run`] keep in registers.
+const BLOCK: usize = 16;
 
 /// The particles that share one stencil: a full neighbour list at fixed
 /// index offsets whose neighbours all have full lists too (so the reverse

@@ -4,6 +4,80 @@
 //! [`Simulation::step_reference`] to round-off (tests/engine_exact.rs).
 
 use super::{par_bands, Simulation};
+use crate::engine::exact::{ExactOperator, Sweep};
+
+/// Pass 1 over a band's regular runs, for [`crate::simd::dispatch`].
+struct Stress<'a, 'b> {
+    x: &'a ExactOperator,
+    sw: &'a Sweep,
+    runs: &'a [(usize, usize, bool)],
+    u1: &'a [f64],
+    u3: &'a [f64],
+    /// The band's first particle.
+    b0: usize,
+    /// The band's s1, s3.
+    out: [&'b mut [f64]; 2],
+}
+
+impl crate::simd::Kernel for Stress<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let [s1, s3] = self.out;
+        for &(a, b, _) in self.runs.iter().filter(|r| r.2) {
+            let (lo, hi) = (a - self.b0, b - self.b0);
+            self.x.stress_run(
+                self.sw,
+                self.u1,
+                self.u3,
+                a,
+                &mut s1[lo..hi],
+                &mut s3[lo..hi],
+            );
+        }
+    }
+}
+
+/// Pass 2 and the update over a band's regular runs, for
+/// [`crate::simd::dispatch`].
+struct Accelerate<'a, 'b> {
+    x: &'a ExactOperator,
+    sw: &'a Sweep,
+    runs: &'a [(usize, usize, bool)],
+    dt: f64,
+    u1: &'a [f64],
+    u3: &'a [f64],
+    /// The pass-1 fields s1, s3 (whole).
+    s: [&'a [f64]; 2],
+    b0: usize,
+    /// The band's v1, v3, un1, un3.
+    out: [&'b mut [f64]; 4],
+}
+
+impl crate::simd::Kernel for Accelerate<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let [v1, v3, un1, un3] = self.out;
+        let [s1, s3] = self.s;
+        for &(a, b, _) in self.runs.iter().filter(|r| r.2) {
+            let (lo, hi) = (a - self.b0, b - self.b0);
+            self.x.accelerate_run(
+                self.sw,
+                self.dt,
+                self.u1,
+                self.u3,
+                s1,
+                s3,
+                a,
+                &mut v1[lo..hi],
+                &mut v3[lo..hi],
+                &mut un1[lo..hi],
+                &mut un3[lo..hi],
+            );
+        }
+    }
+}
 
 impl Simulation {
     pub(super) fn step_exact(&mut self) {
@@ -14,22 +88,21 @@ impl Simulation {
         let bands = &self.bands[..];
         let runs_in = |b0: usize, b1: usize| {
             let first = sw.runs.partition_point(|r| r.1 <= b0);
-            sw.runs[first..].iter().take_while(move |r| r.0 < b1)
+            let last = sw.runs.partition_point(|r| r.0 < b1);
+            &sw.runs[first..last.max(first)]
         };
         // Pass 1: the remainder stresses.
-        let pass1 = |b0: usize, b1: usize, [s1, s3]: [&mut [f64]; 2]| {
-            for &(a, b, regular) in runs_in(b0, b1) {
-                if regular {
-                    x.stress_run(
-                        sw,
-                        u1,
-                        u3,
-                        a,
-                        &mut s1[a - b0..b - b0],
-                        &mut s3[a - b0..b - b0],
-                    );
-                }
-            }
+        let pass1 = |b0: usize, b1: usize, out: [&mut [f64]; 2]| {
+            let runs = runs_in(b0, b1);
+            crate::simd::dispatch(Stress {
+                x,
+                sw,
+                runs,
+                u1,
+                u3,
+                b0,
+                out,
+            })
         };
         let arrays = [&mut self.s1[..], &mut self.s3[..]];
         match &self.pool {
@@ -43,25 +116,20 @@ impl Simulation {
         // Pass 2 and the update on the regular runs.
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
         let dt = self.dt;
-        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]| {
-            for &(a, b, regular) in runs_in(b0, b1) {
-                if regular {
-                    let (lo, hi) = (a - b0, b - b0);
-                    x.accelerate_run(
-                        sw,
-                        dt,
-                        u1,
-                        u3,
-                        s1,
-                        s3,
-                        a,
-                        &mut v1[lo..hi],
-                        &mut v3[lo..hi],
-                        &mut un1[lo..hi],
-                        &mut un3[lo..hi],
-                    );
-                }
-            }
+        let pass2 = |b0: usize, b1: usize, out: [&mut [f64]; 4]| {
+            let runs = runs_in(b0, b1);
+            let s = [s1, s3];
+            crate::simd::dispatch(Accelerate {
+                x,
+                sw,
+                runs,
+                dt,
+                u1,
+                u3,
+                s,
+                b0,
+                out,
+            })
         };
         let arrays = [
             &mut self.v1[..],
