@@ -173,8 +173,15 @@ pub fn apply(
     }
 }
 
+/// Particles of a regular run whose sums [`stress_run`] and
+/// [`accelerate_run`] keep in registers.
+const BLOCK: usize = 16;
+
 /// Pass 1 over the regular run [a, a + n) of the sweep: P into the four
-/// slices `p` of the run's length (P11, P13, P31, P33).
+/// slices `p` of the run's length (P11, P13, P31, P33), in blocks of
+/// [`BLOCK`] particles whose H sums stay in registers (each in list order
+/// as in gradient_at: the same bits).
+#[inline(always)]
 pub fn stress_run(
     x: &ExactOperator,
     sw: &Sweep,
@@ -183,36 +190,61 @@ pub fn stress_run(
     a: usize,
     p: [&mut [f64]; 4],
 ) {
+    let n = p[0].len();
+    let mut k0 = 0;
     let [p11, p13, p31, p33] = p;
-    let n = p11.len();
-    let (p13, p31, p33) = (&mut p13[..n], &mut p31[..n], &mut p33[..n]);
-    // H accumulates in the slices first, in list order as in gradient_at.
-    p11.fill(0.0);
-    p13.fill(0.0);
-    p31.fill(0.0);
-    p33.fill(0.0);
-    let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
-    for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
-        let lo = (a as isize + off) as usize;
-        let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
-        for k in 0..n {
-            let (d1, d3) = (x1[k] - c1[k], x3[k] - c3[k]);
-            p11[k] += d1 * c.gx;
-            p13[k] += d1 * c.gz;
-            p31[k] += d3 * c.gx;
-            p33[k] += d3 * c.gz;
+    while k0 < n {
+        let out = [
+            &mut p11[k0..],
+            &mut p13[k0..],
+            &mut p31[k0..],
+            &mut p33[k0..],
+        ];
+        if k0 + BLOCK <= n {
+            stress_block::<BLOCK>(x, sw, u1, u3, a + k0, out);
+            k0 += BLOCK;
+        } else {
+            stress_block::<1>(x, sw, u1, u3, a + k0, out);
+            k0 += 1;
         }
     }
-    for k in 0..n {
-        [p11[k], p13[k], p31[k], p33[k]] = piola(x, [p11[k], p13[k], p31[k], p33[k]]);
+}
+
+/// [`stress_run`] at the W particles from a.
+#[inline(always)]
+fn stress_block<const W: usize>(
+    x: &ExactOperator,
+    sw: &Sweep,
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    [p11, p13, p31, p33]: [&mut [f64]; 4],
+) {
+    let mut h = [[0.0; 4]; W];
+    let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
+    for (&off, c) in sw.offsets.iter().zip(&sw.coef) {
+        let lo = (a as isize + off) as usize;
+        let (x1, x3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        for k in 0..W {
+            let (d1, d3) = (x1[k] - c1[k], x3[k] - c3[k]);
+            h[k][0] += d1 * c.gx;
+            h[k][1] += d1 * c.gz;
+            h[k][2] += d3 * c.gx;
+            h[k][3] += d3 * c.gz;
+        }
+    }
+    let (p11, p13, p31, p33) = (&mut p11[..W], &mut p13[..W], &mut p31[..W], &mut p33[..W]);
+    for k in 0..W {
+        [p11[k], p13[k], p31[k], p33[k]] = piola(x, h[k]);
     }
 }
 
 /// Pass 2 and the update over the regular run [a, a + n): the
-/// acceleration, then v += dt a and u_next = u + dt v (`un1`, `un3` hold
-/// the acceleration first); `r0` the initial offsets of the sweep's
-/// stencil, in its order.
+/// acceleration, then v += dt a and u_next = u + dt v; `r0` the initial
+/// offsets of the sweep's stencil, in its order (in blocks, as
+/// [`stress_run`]).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn accelerate_run(
     sw: &Sweep,
     r0: &[[f64; 2]],
@@ -227,17 +259,41 @@ pub fn accelerate_run(
     un3: &mut [f64],
 ) {
     let n = v1.len();
-    let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
-    un1.fill(0.0);
-    un3.fill(0.0);
-    let (c1, c3) = (&u1[a..a + n], &u3[a..a + n]);
-    let pi = p.map(|q| &q[a..a + n]);
+    let mut k0 = 0;
+    while k0 < n {
+        let out = [&mut v1[k0..], &mut v3[k0..], &mut un1[k0..], &mut un3[k0..]];
+        if k0 + BLOCK <= n {
+            accelerate_block::<BLOCK>(sw, r0, dt, u1, u3, p, a + k0, out);
+            k0 += BLOCK;
+        } else {
+            accelerate_block::<1>(sw, r0, dt, u1, u3, p, a + k0, out);
+            k0 += 1;
+        }
+    }
+}
+
+/// [`accelerate_run`] at the W particles from a.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn accelerate_block<const W: usize>(
+    sw: &Sweep,
+    r0: &[[f64; 2]],
+    dt: f64,
+    u1: &[f64],
+    u3: &[f64],
+    p: Piola,
+    a: usize,
+    [v1, v3, un1, un3]: [&mut [f64]; 4],
+) {
+    let (mut a1, mut a3) = ([0.0; W], [0.0; W]);
+    let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
+    let pi = p.map(|q| &q[a..a + W]);
     for ((&off, c), &r) in sw.offsets.iter().zip(&sw.coef).zip(r0) {
         let lo = (a as isize + off) as usize;
-        let (x1, x3) = (&u1[lo..lo + n], &u3[lo..lo + n]);
-        let pj = p.map(|q| &q[lo..lo + n]);
+        let (x1, x3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        let pj = p.map(|q| &q[lo..lo + W]);
         let kb = bond_factor(c, r);
-        for k in 0..n {
+        for k in 0..W {
             let (b1, b3) = pair_accel(
                 kb,
                 r,
@@ -246,13 +302,14 @@ pub fn accelerate_run(
                 [pi[0][k], pi[1][k], pi[2][k], pi[3][k]],
                 [pj[0][k], pj[1][k], pj[2][k], pj[3][k]],
             );
-            un1[k] += b1;
-            un3[k] += b3;
+            a1[k] += b1;
+            a3[k] += b3;
         }
     }
-    for k in 0..n {
-        v1[k] += dt * un1[k];
-        v3[k] += dt * un3[k];
+    let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
+    for k in 0..W {
+        v1[k] += dt * a1[k];
+        v3[k] += dt * a3[k];
         un1[k] = c1[k] + dt * v1[k];
         un3[k] = c3[k] + dt * v3[k];
     }

@@ -5,7 +5,83 @@
 //! [`Simulation::step_reference`] (tests/engine_hyper.rs).
 
 use super::{par_bands, Simulation};
+use crate::engine::exact::{ExactOperator, Sweep};
 use crate::engine::hyper;
+
+/// Pass 1 (the first Piola stresses) over a band's regular runs, for
+/// [`crate::simd::dispatch`].
+struct Stress<'a, 'b> {
+    x: &'a ExactOperator,
+    sw: &'a Sweep,
+    runs: &'a [(usize, usize, bool)],
+    u1: &'a [f64],
+    u3: &'a [f64],
+    /// The band's first particle.
+    b0: usize,
+    /// The band's P11, P13, P31, P33.
+    out: [&'b mut [f64]; 4],
+}
+
+impl crate::simd::Kernel for Stress<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let [p11, p13, p31, p33] = self.out;
+        for &(a, b, _) in self.runs.iter().filter(|r| r.2) {
+            let (lo, hi) = (a - self.b0, b - self.b0);
+            let p = [
+                &mut p11[lo..hi],
+                &mut p13[lo..hi],
+                &mut p31[lo..hi],
+                &mut p33[lo..hi],
+            ];
+            hyper::stress_run(self.x, self.sw, self.u1, self.u3, a, p);
+        }
+    }
+}
+
+/// Pass 2 and the update over a band's regular runs, for
+/// [`crate::simd::dispatch`].
+struct Accelerate<'a, 'b> {
+    sw: &'a Sweep,
+    /// The stencil's initial offsets.
+    r0: &'a [[f64; 2]],
+    runs: &'a [(usize, usize, bool)],
+    dt: f64,
+    /// u1, u3.
+    u: [&'a [f64]; 2],
+    /// The first Piola stresses (whole).
+    p: hyper::Piola<'a>,
+    /// The band's first particle.
+    b: usize,
+    /// The band's v1, v3, un1, un3.
+    out: [&'b mut [f64]; 4],
+}
+
+impl crate::simd::Kernel for Accelerate<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let [v1, v3, un1, un3] = self.out;
+        let [u1, u3] = self.u;
+        for &(a, e, _) in self.runs.iter().filter(|r| r.2) {
+            let (lo, hi) = (a - self.b, e - self.b);
+            hyper::accelerate_run(
+                self.sw,
+                self.r0,
+                self.dt,
+                u1,
+                u3,
+                self.p,
+                a,
+                &mut v1[lo..hi],
+                &mut v3[lo..hi],
+                &mut un1[lo..hi],
+                &mut un3[lo..hi],
+            );
+        }
+    }
+}
 
 impl Simulation {
     pub(super) fn step_hyper(&mut self) {
@@ -29,28 +105,21 @@ impl Simulation {
         let bands = &self.bands[..];
         let runs_in = |b0: usize, b1: usize| {
             let first = sw.runs.partition_point(|r| r.1 <= b0);
-            sw.runs[first..].iter().take_while(move |r| r.0 < b1)
+            let last = sw.runs.partition_point(|r| r.0 < b1);
+            &sw.runs[first..last.max(first)]
         };
         // Pass 1: the first Piola stresses.
-        let pass1 = |b0: usize, b1: usize, [p11, p13, p31, p33]: [&mut [f64]; 4]| {
-            for &(a, b, regular) in runs_in(b0, b1) {
-                if regular {
-                    let (lo, hi) = (a - b0, b - b0);
-                    hyper::stress_run(
-                        x,
-                        sw,
-                        u1,
-                        u3,
-                        a,
-                        [
-                            &mut p11[lo..hi],
-                            &mut p13[lo..hi],
-                            &mut p31[lo..hi],
-                            &mut p33[lo..hi],
-                        ],
-                    );
-                }
-            }
+        let pass1 = |b0: usize, b1: usize, out: [&mut [f64]; 4]| {
+            let runs = runs_in(b0, b1);
+            crate::simd::dispatch(Stress {
+                x,
+                sw,
+                runs,
+                u1,
+                u3,
+                b0,
+                out,
+            })
         };
         let [q11, q13, q31, q33] = &mut self.piola;
         let arrays = [&mut q11[..], &mut q13[..], &mut q31[..], &mut q33[..]];
@@ -73,25 +142,19 @@ impl Simulation {
             &self.piola[3][..],
         ];
         let dt = self.dt;
-        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]| {
-            for &(a, b, regular) in runs_in(b0, b1) {
-                if regular {
-                    let (lo, hi) = (a - b0, b - b0);
-                    hyper::accelerate_run(
-                        sw,
-                        r0,
-                        dt,
-                        u1,
-                        u3,
-                        p,
-                        a,
-                        &mut v1[lo..hi],
-                        &mut v3[lo..hi],
-                        &mut un1[lo..hi],
-                        &mut un3[lo..hi],
-                    );
-                }
-            }
+        let pass2 = |b0: usize, b1: usize, out: [&mut [f64]; 4]| {
+            let runs = runs_in(b0, b1);
+            let (u, b) = ([u1, u3], b0);
+            crate::simd::dispatch(Accelerate {
+                sw,
+                r0,
+                runs,
+                dt,
+                u,
+                p,
+                b,
+                out,
+            })
         };
         let arrays = [
             &mut self.v1[..],
