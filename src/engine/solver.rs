@@ -1642,6 +1642,8 @@ impl Simulation {
             x1.iter_mut().chain(x3.iter_mut()).for_each(|v| *v /= norm);
             if elastic && self.op.stencil.is_some() {
                 self.apply_linearised_fast(&x1, &x3);
+            } else if elastic && self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
+                self.apply_exact_fast(&x1, &x3);
             } else if elastic {
                 self.op.apply(
                     &x1,

@@ -159,3 +159,55 @@ impl Simulation {
         self.finish_step();
     }
 }
+
+impl Simulation {
+    /// a = (formulation 2, linearised) / rho for the field (x1, x3) into
+    /// a1, a3 by the sweep and the interaction lists (one thread, for the
+    /// stability limit's power iteration): pass 2 runs with v = 0 and
+    /// dt = 1, so its velocity output is a.
+    pub(super) fn apply_exact_fast(&mut self, x1: &[f64], x3: &[f64]) {
+        let op = &self.op;
+        let x = op.exact.as_ref().expect("formulation 2");
+        let sw = x.sweep.as_ref().expect("sweep");
+        let runs = &sw.runs[..];
+        let out = [&mut self.s1[..], &mut self.s3[..]];
+        crate::simd::dispatch(Stress {
+            x,
+            sw,
+            runs,
+            u1: x1,
+            u3: x3,
+            b0: 0,
+            out,
+        });
+        for &i in &sw.irregular {
+            let i = i as usize;
+            (self.s1[i], self.s3[i]) = x.stress_at(&op.nb, i, x1, x3);
+        }
+        self.a1.fill(0.0);
+        self.a3.fill(0.0);
+        let (s1, s3) = (&self.s1[..], &self.s3[..]);
+        let out = [
+            &mut self.a1[..],
+            &mut self.a3[..],
+            &mut self.un1[..],
+            &mut self.un3[..],
+        ];
+        let (u1, u3, s, b0) = (x1, x3, [s1, s3], 0);
+        crate::simd::dispatch(Accelerate {
+            x,
+            sw,
+            runs,
+            dt: 1.0,
+            u1,
+            u3,
+            s,
+            b0,
+            out,
+        });
+        for &i in &sw.irregular {
+            let i = i as usize;
+            (self.a1[i], self.a3[i]) = x.accel_at(&op.nb, i, x1, x3, s1, s3);
+        }
+    }
+}
