@@ -553,6 +553,21 @@ pub struct Sweep {
 }
 
 impl Sweep {
+    /// The runs inside the particle range [b0, b1) (a band: runs never
+    /// straddle its row-aligned boundaries).
+    pub fn runs_in(&self, b0: usize, b1: usize) -> &[(usize, usize, bool)] {
+        let first = self.runs.partition_point(|r| r.1 <= b0);
+        let last = self.runs.partition_point(|r| r.0 < b1);
+        &self.runs[first..last.max(first)]
+    }
+
+    /// The particles off the regular runs inside [b0, b1).
+    pub fn irregular_in(&self, b0: usize, b1: usize) -> &[u32] {
+        let lo = self.irregular.partition_point(|&i| (i as usize) < b0);
+        let hi = self.irregular.partition_point(|&i| (i as usize) < b1);
+        &self.irregular[lo..hi]
+    }
+
     /// The sweep of a lattice with rows of `nx` particles, if any particle
     /// qualifies.
     pub fn new(nb: &Neighbours, pairs: &[ExactPair], nx: usize) -> Option<Sweep> {

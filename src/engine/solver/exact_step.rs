@@ -86,14 +86,10 @@ impl Simulation {
         let sw = x.sweep.as_ref().expect("sweep");
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let bands = &self.bands[..];
-        let runs_in = |b0: usize, b1: usize| {
-            let first = sw.runs.partition_point(|r| r.1 <= b0);
-            let last = sw.runs.partition_point(|r| r.0 < b1);
-            &sw.runs[first..last.max(first)]
-        };
         // Pass 1: the remainder stresses.
-        let pass1 = |b0: usize, b1: usize, out: [&mut [f64]; 2]| {
-            let runs = runs_in(b0, b1);
+        let pass1 = |b0: usize, b1: usize, [s1, s3]: [&mut [f64]; 2]| {
+            let runs = sw.runs_in(b0, b1);
+            let out = [&mut *s1, &mut *s3];
             crate::simd::dispatch(Stress {
                 x,
                 sw,
@@ -102,23 +98,24 @@ impl Simulation {
                 u3,
                 b0,
                 out,
-            })
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                (s1[i - b0], s3[i - b0]) = x.stress_at(&op.nb, i, u1, u3);
+            }
         };
         let arrays = [&mut self.s1[..], &mut self.s3[..]];
         match &self.pool {
             Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
             None => pass1(0, u1.len(), arrays),
         }
-        for &i in &sw.irregular {
-            let i = i as usize;
-            (self.s1[i], self.s3[i]) = x.stress_at(&op.nb, i, u1, u3);
-        }
         // Pass 2 and the update on the regular runs.
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
         let dt = self.dt;
-        let pass2 = |b0: usize, b1: usize, out: [&mut [f64]; 4]| {
-            let runs = runs_in(b0, b1);
+        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
+            let runs = sw.runs_in(b0, b1);
             let s = [s1, s3];
+            let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
             crate::simd::dispatch(Accelerate {
                 x,
                 sw,
@@ -129,21 +126,23 @@ impl Simulation {
                 s,
                 b0,
                 out,
-            })
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                (a1[i - b0], a3[i - b0]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
+            }
         };
         let arrays = [
             &mut self.v1[..],
             &mut self.v3[..],
             &mut self.un1[..],
             &mut self.un3[..],
+            &mut self.a1[..],
+            &mut self.a3[..],
         ];
         match &self.pool {
             Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass2)),
             None => pass2(0, u1.len(), arrays),
-        }
-        for &i in &sw.irregular {
-            let i = i as usize;
-            (self.a1[i], self.a3[i]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
         }
         // Contact (eq. 9) acts on face particles, which are never regular.
         self.add_contact(super::Contact::Step);

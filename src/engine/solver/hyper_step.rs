@@ -103,14 +103,11 @@ impl Simulation {
         };
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let bands = &self.bands[..];
-        let runs_in = |b0: usize, b1: usize| {
-            let first = sw.runs.partition_point(|r| r.1 <= b0);
-            let last = sw.runs.partition_point(|r| r.0 < b1);
-            &sw.runs[first..last.max(first)]
-        };
         // Pass 1: the first Piola stresses.
-        let pass1 = |b0: usize, b1: usize, out: [&mut [f64]; 4]| {
-            let runs = runs_in(b0, b1);
+        let pass1 = |b0: usize, b1: usize, mut out: [&mut [f64]; 4]| {
+            let runs = sw.runs_in(b0, b1);
+            let [p11, p13, p31, p33] = &mut out;
+            let band = [&mut **p11, &mut **p13, &mut **p31, &mut **p33];
             crate::simd::dispatch(Stress {
                 x,
                 sw,
@@ -118,21 +115,21 @@ impl Simulation {
                 u1,
                 u3,
                 b0,
-                out,
-            })
+                out: band,
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                let q = hyper::stress_at(x, &op.nb, i, u1, u3);
+                for (pk, qk) in out.iter_mut().zip(q) {
+                    pk[i - b0] = qk;
+                }
+            }
         };
         let [q11, q13, q31, q33] = &mut self.piola;
         let arrays = [&mut q11[..], &mut q13[..], &mut q31[..], &mut q33[..]];
         match &self.pool {
             Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
             None => pass1(0, n, arrays),
-        }
-        for &i in &sw.irregular {
-            let i = i as usize;
-            let q = hyper::stress_at(x, &op.nb, i, u1, u3);
-            for (pk, qk) in self.piola.iter_mut().zip(q) {
-                pk[i] = qk;
-            }
         }
         // Pass 2 and the update on the regular runs.
         let p = [
@@ -142,9 +139,10 @@ impl Simulation {
             &self.piola[3][..],
         ];
         let dt = self.dt;
-        let pass2 = |b0: usize, b1: usize, out: [&mut [f64]; 4]| {
-            let runs = runs_in(b0, b1);
+        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
+            let runs = sw.runs_in(b0, b1);
             let (u, b) = ([u1, u3], b0);
+            let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
             crate::simd::dispatch(Accelerate {
                 sw,
                 r0,
@@ -154,21 +152,23 @@ impl Simulation {
                 p,
                 b,
                 out,
-            })
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                (a1[i - b0], a3[i - b0]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
+            }
         };
         let arrays = [
             &mut self.v1[..],
             &mut self.v3[..],
             &mut self.un1[..],
             &mut self.un3[..],
+            &mut self.a1[..],
+            &mut self.a3[..],
         ];
         match &self.pool {
             Some(pool) => pool.install(|| par_bands(bands, 0, arrays, &pass2)),
             None => pass2(0, n, arrays),
-        }
-        for &i in &sw.irregular {
-            let i = i as usize;
-            (self.a1[i], self.a3[i]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
         }
         // Contact (eq. 9) acts on face particles, which are never regular.
         self.add_contact(super::Contact::Step);
