@@ -320,17 +320,25 @@ fn formulation_2_is_bit_identical_for_any_thread_count() {
 /// Goal: `solver.flushSubnormals` is the engine's flush-to-zero switch, and
 /// flushing changes the fields only below the subnormal range.
 /// Setup: the scene above made 40 mm tall (crack 3 mm below the top),
-/// linearised, 300 steps: the numerical precursor ahead of the wave
+/// linearised, both formulations, 300 steps: the numerical precursor ahead of the wave
 /// passes through the subnormal range (the IEEE run is checked to hold
 /// subnormal values at some step).
 /// Reference: the IEEE run, and the run switched by
 /// `Simulation::set_flush_subnormals(true)`. Tolerance: bit-identical to
 /// the switched run at every step; different from the IEEE run at some
-/// step (measured: 3 of the 300), and no displacement or velocity ever
-/// further from it than 1e-300 (measured 2.4e-304).
+/// step (measured, formulation 1: 3 of the 300), and no displacement or
+/// velocity ever further from it than 1e-300 (measured 2.4e-304).
 #[test]
 fn flush_subnormals_parameter_switches_flush_to_zero() {
+    for formulation in [Formulation::Paper, Formulation::Exact] {
+        flush_case(formulation);
+    }
+}
+
+/// The test above for one formulation.
+fn flush_case(formulation: Formulation) {
     let mut s = scene(1);
+    s.solver.formulation = formulation;
     s.geometry.height = 0.04;
     s.crack.x3 = 0.037;
     s.probe2.x3 = 0.02;
@@ -377,8 +385,13 @@ fn flush_subnormals_parameter_switches_flush_to_zero() {
             .map(|(x, y)| (x - y).abs())
             .fold(worst, f64::max);
     }
-    assert!(saw_subnormal, "the IEEE run holds subnormal values");
-    println!("flushed state differs from IEEE in {differed} of 300 steps, by at most {worst:e}");
-    assert!(differed > 0, "flushing changed nothing");
-    assert!(worst < 1e-300, "{worst:e}");
+    assert!(
+        saw_subnormal,
+        "{formulation:?}: the IEEE run holds subnormal values"
+    );
+    println!(
+        "{formulation:?}: flushed state differs from IEEE in {differed} of 300 steps, by at most {worst:e}"
+    );
+    assert!(differed > 0, "{formulation:?}: flushing changed nothing");
+    assert!(worst < 1e-300, "{formulation:?}: {worst:e}");
 }

@@ -824,8 +824,8 @@ pub const VARIABLES: &[Variable] = &[
         Start::Boolean(false),
         None,
         None,
-        "Flush subnormal numbers (below 2.2e-308) to zero in the sweeps of solver.formulation \
-         = 1: the numerical precursor ahead of the wave decays through that range, which the \
+        "Flush subnormal numbers (below 2.2e-308) to zero in the sweeps (either \
+         solver.formulation): the numerical precursor ahead of the wave decays through that range, which the \
          processor computes slowly. About 10 % faster over the paper's run; the outputs then \
          differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the \
          reference implementation.",

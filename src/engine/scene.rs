@@ -261,7 +261,7 @@ pub struct Solver {
     pub formulation: Formulation,
     /// Worker threads (0 = all cores).
     pub threads: u32,
-    /// Flush subnormal numbers to zero in formulation 1's sweeps (the
+    /// Flush subnormal numbers to zero in the sweeps (the
     /// numerical precursor ahead of the wave decays through the subnormal
     /// range, which x86 computes slowly): faster, and different from IEEE
     /// arithmetic only by values below 2.2e-308 (at the probes by at most

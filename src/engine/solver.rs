@@ -78,6 +78,9 @@ const BLOWUP_DISPLACEMENT: f64 = 1.0;
 pub const CONTACT_REPORT_THRESHOLD: f64 = 1e-10;
 /// Power iterations for the stability limit.
 const POWER_ITERATIONS: usize = 200;
+
+/// Row bands per worker thread in formulation 2's passes.
+const TASKS_PER_THREAD: usize = 4;
 /// Time steps above (1 - this) times the computed stability limit are
 /// refused: the power iteration approaches the largest eigenvalue from
 /// below, so the computed limit is slightly optimistic.
@@ -489,6 +492,10 @@ pub struct Simulation {
     pool: Option<Arc<Workers>>,
     /// Particle index boundaries of the threads' row bands.
     bands: Vec<usize>,
+    /// Finer row bands for formulation 2's passes ([`TASKS_PER_THREAD`]
+    /// per thread, taken by whichever thread is free: rows cost unequal
+    /// amounts, the results do not depend on the layout).
+    tasks: Vec<usize>,
     /// Per-band scratch of the fused sweep.
     scratch: Vec<BandScratch>,
     /// Use the fused sweep (passes 1 and 2 in one pass over the rows).
@@ -689,6 +696,10 @@ impl Simulation {
             None
         };
         let bands = bands(&lattice, threads);
+        let tasks = match threads {
+            1 => bands.clone(),
+            t => self::bands(&lattice, t * TASKS_PER_THREAD),
+        };
         let slotted: &[u32] = if op.exact.is_some() {
             &[]
         } else {
@@ -797,6 +808,7 @@ impl Simulation {
             ell,
             pool,
             bands,
+            tasks,
             scratch,
             fused,
             live: Live::new(n_rows),

@@ -102,28 +102,31 @@ impl Simulation {
             None => &[],
         };
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
-        let bands = &self.bands[..];
+        let bands = &self.tasks[..];
+        let ftz = self.live.flush_subnormals;
         // Pass 1: the first Piola stresses.
         let pass1 = |b0: usize, b1: usize, mut out: [&mut [f64]; 4]| {
             let runs = sw.runs_in(b0, b1);
-            let [p11, p13, p31, p33] = &mut out;
-            let band = [&mut **p11, &mut **p13, &mut **p31, &mut **p33];
-            crate::simd::dispatch(Stress {
-                x,
-                sw,
-                runs,
-                u1,
-                u3,
-                b0,
-                out: band,
-            });
-            for &i in sw.irregular_in(b0, b1) {
-                let i = i as usize;
-                let q = hyper::stress_at(x, &op.nb, i, u1, u3);
-                for (pk, qk) in out.iter_mut().zip(q) {
-                    pk[i - b0] = qk;
+            crate::simd::flushing(ftz, || {
+                let [p11, p13, p31, p33] = &mut out;
+                let band = [&mut **p11, &mut **p13, &mut **p31, &mut **p33];
+                crate::simd::dispatch(Stress {
+                    x,
+                    sw,
+                    runs,
+                    u1,
+                    u3,
+                    b0,
+                    out: band,
+                });
+                for &i in sw.irregular_in(b0, b1) {
+                    let i = i as usize;
+                    let q = hyper::stress_at(x, &op.nb, i, u1, u3);
+                    for (pk, qk) in out.iter_mut().zip(q) {
+                        pk[i - b0] = qk;
+                    }
                 }
-            }
+            });
         };
         let [q11, q13, q31, q33] = &mut self.piola;
         let arrays = [&mut q11[..], &mut q13[..], &mut q31[..], &mut q33[..]];
@@ -142,21 +145,23 @@ impl Simulation {
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             let runs = sw.runs_in(b0, b1);
             let (u, b) = ([u1, u3], b0);
-            let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
-            crate::simd::dispatch(Accelerate {
-                sw,
-                r0,
-                runs,
-                dt,
-                u,
-                p,
-                b,
-                out,
+            crate::simd::flushing(ftz, || {
+                let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
+                crate::simd::dispatch(Accelerate {
+                    sw,
+                    r0,
+                    runs,
+                    dt,
+                    u,
+                    p,
+                    b,
+                    out,
+                });
+                for &i in sw.irregular_in(b0, b1) {
+                    let i = i as usize;
+                    (a1[i - b0], a3[i - b0]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
+                }
             });
-            for &i in sw.irregular_in(b0, b1) {
-                let i = i as usize;
-                (a1[i - b0], a3[i - b0]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
-            }
         };
         let arrays = [
             &mut self.v1[..],
