@@ -994,8 +994,8 @@ impl Simulation {
         }
     }
 
-    /// Flush subnormal numbers (below 2.2e-308) to zero in the sweeps of
-    /// formulation 1 (off by default; see [`crate::simd::flushing`]): the
+    /// Flush subnormal numbers (below 2.2e-308) to zero in the sweeps
+    /// (off by default; see [`crate::simd::flushing`]): the
     /// numerical precursor far ahead of the wave then costs no more than
     /// the rest, at a change of the fields below 1e-307 m.
     pub fn set_flush_subnormals(&mut self, on: bool) {
