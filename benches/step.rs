@@ -12,7 +12,8 @@
 //! Each configuration builds the scene (timed apart: the setup column,
 //! mostly the stability limit's power iteration), takes 20 warm-up steps,
 //! then times N steps of the whole step (both MPS passes, contact, drive,
-//! probes); `--steps full` times the whole default run (stop time 55 us)
+//! probes) through `Simulation::advance_to`, as the FMU runs them (with
+//! its blow-up checks); `--steps full` times the whole default run (stop time 55 us)
 //! instead. The cost of a step depends on where the wave is: rows still
 //! exactly at rest are skipped (`--skip off` computes them), and far
 //! ahead of the front the numerical precursor passes through the
@@ -228,9 +229,10 @@ fn main() {
                             None => full_steps,
                         };
                         let (t, c) = (Instant::now(), cpu_time());
-                        for _ in 0..n {
-                            sim.step();
-                        }
+                        // As the FMU steps: advance_to (blow-up checks
+                        // included, the steps run on the pool's threads).
+                        let t_end = sim.time() + n as f64 * sim.dt();
+                        sim.advance_to(t_end, |_| {}).expect("stable run");
                         let wall = t.elapsed().as_secs_f64();
                         let cpu = cpu_time() - c;
                         let rate = sim.particles() as f64 * n as f64 / wall;

@@ -1407,21 +1407,45 @@ impl Simulation {
         }
         let n = (remaining - 1e-6).ceil().max(0.0) as u64;
         let every = (n / 64).max(1);
-        for k in 0..n {
+        let mut k = 0;
+        while k < n {
+            let chunk = every.min(n - k);
+            self.in_pool(|sim| sim.steps_checked(k, chunk, n))?;
+            k += chunk;
+            if k.is_multiple_of(every) {
+                progress(k as f64 / n as f64);
+            }
+        }
+        Ok(())
+    }
+
+    /// Steps k..k + count of a run of n, checking for a blow-up.
+    fn steps_checked(&mut self, k: u64, count: u64, n: u64) -> Result<(), EngineError> {
+        for j in k..k + count {
             self.step();
             // Every BLOWUP_CHECK_INTERVAL steps the whole field; at the end
             // the outputs the importer gets (a bad output means a bad
             // displacement, which the whole check then finds).
             if self.step.is_multiple_of(BLOWUP_CHECK_INTERVAL)
-                || (k + 1 == n && self.outputs_suspect())
+                || (j + 1 == n && self.outputs_suspect())
             {
                 self.check_blowup()?;
             }
-            if (k + 1) % every == 0 {
-                progress((k + 1) as f64 / n as f64);
-            }
         }
         Ok(())
+    }
+
+    /// Run `f` on a worker thread of the simulation's pool (directly
+    /// without one): the parallel sweeps inside then start on a worker,
+    /// and the pool's threads stay awake between the steps of a run. From
+    /// the calling thread each step's sweep was a job handed to a sleeping
+    /// pool: measured at 0.125 mm with 2 threads, about 170 us of the 1.1
+    /// ms step went to waking the workers (docs/performance.md).
+    fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        match self.pool.clone() {
+            Some(p) => p.install(|| f(self)),
+            None => f(self),
+        }
     }
 
     /// A non-finite value, a particle velocity above 0.25 c_max (the
