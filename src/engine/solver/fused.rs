@@ -220,6 +220,7 @@ impl Simulation {
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let (skip, live, buf) = (self.live.on, &self.live.cur[..], &self.live.buf[..]);
         let ftz = self.live.flush_subnormals;
+        let (finished, count) = (std::sync::atomic::AtomicUsize::new(0), bands.len() - 1);
         let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
             let started = std::time::Instant::now();
             crate::simd::flushing(ftz, || {
@@ -241,6 +242,17 @@ impl Simulation {
                 })
             });
             sc.busy = started.elapsed().as_secs_f64();
+            // Wait for the other bands here rather than in the pool: a
+            // worker idle in the pool falls asleep within some tens of
+            // microseconds (about the bands' residual imbalance), and
+            // waking it for the next step's sweep costs more than that.
+            finished.fetch_add(1, std::sync::atomic::Ordering::AcqRel);
+            let until = started + std::time::Duration::from_millis(5);
+            while finished.load(std::sync::atomic::Ordering::Acquire) < count
+                && std::time::Instant::now() < until
+            {
+                std::hint::spin_loop();
+            }
         };
         let arrays = [
             &mut self.v1[..],
