@@ -492,6 +492,8 @@ pub struct Simulation {
     pool: Option<Arc<Workers>>,
     /// Particle index boundaries of the threads' row bands.
     bands: Vec<usize>,
+    /// The machine's cores (available parallelism).
+    cores: usize,
     /// Finer row bands for formulation 2's passes ([`TASKS_PER_THREAD`]
     /// per thread, taken by whichever thread is free: rows cost unequal
     /// amounts, the results do not depend on the layout).
@@ -808,6 +810,7 @@ impl Simulation {
             ell,
             pool,
             bands,
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
             tasks,
             scratch,
             fused,

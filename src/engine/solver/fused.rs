@@ -221,6 +221,7 @@ impl Simulation {
         let (skip, live, buf) = (self.live.on, &self.live.cur[..], &self.live.buf[..]);
         let ftz = self.live.flush_subnormals;
         let (finished, count) = (std::sync::atomic::AtomicUsize::new(0), bands.len() - 1);
+        let spin = count <= self.cores;
         let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
             let started = std::time::Instant::now();
             crate::simd::flushing(ftz, || {
@@ -246,12 +247,17 @@ impl Simulation {
             // worker idle in the pool falls asleep within some tens of
             // microseconds (about the bands' residual imbalance), and
             // waking it for the next step's sweep costs more than that.
+            // Only while every band has a core of its own, and for at
+            // most a fifth of the band's own time (a band whose thread
+            // lost its core is not waited for long).
             finished.fetch_add(1, std::sync::atomic::Ordering::AcqRel);
-            let until = started + std::time::Duration::from_millis(5);
-            while finished.load(std::sync::atomic::Ordering::Acquire) < count
-                && std::time::Instant::now() < until
-            {
-                std::hint::spin_loop();
+            if spin {
+                let until = std::time::Instant::now() + (started.elapsed() / 5);
+                while finished.load(std::sync::atomic::Ordering::Acquire) < count
+                    && std::time::Instant::now() < until
+                {
+                    std::hint::spin_loop();
+                }
             }
         };
         let arrays = [
