@@ -24,7 +24,11 @@
 //! CPU/wall is the CPU time of the benchmark's threads over the wall
 //! time: below the thread count, other processes took the cores.
 //!
-//! First it prints the machine's streaming limit for the sweep's memory
+//! First it prints the kernel ceiling (`--kernels off` leaves it out): the
+//! two kernels of the fused linearised sweep alone on one thread over the
+//! interior of the paper's lattice (no faces, crack, skipping or
+//! bookkeeping), the most the whole step could reach per core as written.
+//! Then the machine's streaming limit for the sweep's memory
 //! traffic (`--stream off` leaves it out): the same arrays as the scene
 //! (u, v and the next u, two components, f64), touched as the sweep
 //! touches them (u read, v read and written, the next u written: 80 bytes
@@ -34,6 +38,9 @@
 //! rates.
 
 use mpscrack::engine::scene::{Formulation, GeometricForm};
+use mpscrack::engine::stencil::{
+    accelerate_laplacian_run, strain_laplacian_run, Moduli, SRows, Stencil, RING,
+};
 use mpscrack::engine::{Scene, Simulation};
 use std::time::Instant;
 
@@ -63,6 +70,97 @@ fn on_off(flag: &'static str) -> impl Fn(&str) -> bool {
         "off" => false,
         other => panic!("{flag} on,off: unknown {other}"),
     }
+}
+
+/// The two kernels of the fused linearised sweep alone
+/// (`strain_laplacian_run` two rows ahead into a ring,
+/// `accelerate_laplacian_run`), on one thread over the interior of an
+/// nx x nz lattice of the paper's stencil: no faces, no crack, no rows
+/// skipped, no bookkeeping. The ceiling of the whole step on one core.
+struct KernelsOnly<'a> {
+    st: Stencil,
+    m: Moduli,
+    u: [&'a [f64]; 2],
+    out: [&'a mut [f64]; 4],
+    ring: [&'a mut [f64]; 2],
+    nz: usize,
+}
+
+impl mpscrack::simd::Kernel for KernelsOnly<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let KernelsOnly {
+            st,
+            m,
+            u,
+            out,
+            ring,
+            nz,
+        } = self;
+        let ([u1, u3], [v1, v3, un1, un3], [r1, r3]) = (u, out, ring);
+        let nx = st.nx;
+        let (c0, c1) = (2, nx - 2);
+        let mut q = 2;
+        for r in 4..nz - 4 {
+            while q < r + 3 {
+                let (base, a) = ((q % RING) * nx, q * nx + c0);
+                let n = c1 - c0;
+                let (o1, o3) = (&mut r1[base + c0..base + c1], &mut r3[base + c0..base + c1]);
+                let (l1, l3) = (&mut un1[a..a + n], &mut un3[a..a + n]);
+                strain_laplacian_run(&st, &m, u1, u3, a, o1, o3, l1, l3);
+                q += 1;
+            }
+            let (a, b) = (r * nx + c0, r * nx + c1);
+            let s = (SRows::ring(r1, nx), SRows::ring(r3, nx));
+            let (w1, w3) = (&mut v1[a..b], &mut v3[a..b]);
+            let (n1, n3) = (&mut un1[a..b], &mut un3[a..b]);
+            accelerate_laplacian_run(&st, &m, 1e-9, s.0, s.1, u1, u3, a, w1, w3, n1, n3);
+        }
+    }
+}
+
+/// Interior particle updates per second of [`KernelsOnly`] on the paper's
+/// lattice at spacing l0 (the best of 5 rounds of 40 sweeps).
+fn kernel_rate(l0: f64) -> f64 {
+    let s = Scene::paper();
+    let nx = (s.geometry.width / l0).round() as usize + 1;
+    let nz = (s.geometry.height / l0).round() as usize + 1;
+    let n = nx * nz;
+    let n0 = mpscrack::engine::kernel::n0(s.mesh.radius, l0);
+    let st = Stencil::new(s.mesh.radius, l0, n0, nx).expect("twelve-neighbour stencil");
+    let rho = s.material.density;
+    let m = Moduli {
+        a11: (s.material.C11 - 2.0 * s.material.C55) / rho,
+        b13: s.material.C13 / rho,
+        a33: (s.material.C33 - 2.0 * s.material.C55) / rho,
+        g55: 2.0 * s.material.C55 / rho,
+    };
+    // A smooth field of nanometres (no subnormals).
+    let u1: Vec<f64> = (0..n).map(|i| 1e-9 * (i as f64 * 1e-3).sin()).collect();
+    let u3: Vec<f64> = (0..n).map(|i| 1e-9 * (i as f64 * 2e-3).cos()).collect();
+    let (mut v1, mut v3) = (vec![1e-3; n], vec![1e-3; n]);
+    let (mut un1, mut un3) = (vec![0.0; n], vec![0.0; n]);
+    let (mut r1, mut r3) = (vec![0.0; RING * nx], vec![0.0; RING * nx]);
+    // The best of 5 rounds (other load only ever slows a round down).
+    let sweeps = 40;
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        for _ in 0..sweeps {
+            mpscrack::simd::dispatch(KernelsOnly {
+                st,
+                m,
+                u: [&u1, &u3],
+                out: [&mut v1, &mut v3, &mut un1, &mut un3],
+                ring: [&mut r1, &mut r3],
+                nz,
+            });
+        }
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    std::hint::black_box(&v1);
+    ((nx - 4) * (nz - 8) * sweeps) as f64 / best
 }
 
 /// Particle updates per second of the bare memory traffic over `n`
@@ -168,6 +266,15 @@ fn main() {
     }
     let stop = model_description::DEFAULT_STOP_TIME;
     println!("SIMD level: {:?}", mpscrack::simd::level());
+    if list(&args, "--kernels", on_off("--kernels"), vec![true])[0] {
+        println!("\nKernel ceiling (the fused linearised sweep's two kernels alone, one thread, interior only):\n");
+        println!("| l0 [mm] | M interior updates/s |");
+        println!("|---|---|");
+        for &l0 in &spacings {
+            println!("| {} | {:.1} |", l0 * 1e3, kernel_rate(l0) / 1e6);
+        }
+        println!();
+    }
     if list(&args, "--stream", on_off("--stream"), vec![true])[0] {
         println!("\nStreaming limit (the sweep's memory traffic alone):\n");
         println!(
