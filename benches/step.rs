@@ -27,7 +27,9 @@
 //! First it prints the kernel ceiling (`--kernels off` leaves it out): the
 //! two kernels of the fused linearised sweep alone on one thread over the
 //! interior of the paper's lattice (no faces, crack, skipping or
-//! bookkeeping), the most the whole step could reach per core as written.
+//! bookkeeping), the most the whole step could reach per core as written,
+//! in f64 (the engine's precision) and f32 (what a single-precision state
+//! could reach; the engine has none).
 //! Then the machine's streaming limit for the sweep's memory
 //! traffic (`--stream off` leaves it out): the same arrays as the scene
 //! (u, v and the next u, two components, f64), touched as the sweep
@@ -39,7 +41,8 @@
 
 use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::stencil::{
-    accelerate_laplacian_run, strain_laplacian_run, Moduli, SRows, Stencil, RING,
+    accelerate_laplacian_run_in, strain_laplacian_run_in, Coefficients, Moduli, Real, SRows,
+    Stencil, RING,
 };
 use mpscrack::engine::{Scene, Simulation};
 use std::time::Instant;
@@ -76,30 +79,30 @@ fn on_off(flag: &'static str) -> impl Fn(&str) -> bool {
 /// (`strain_laplacian_run` two rows ahead into a ring,
 /// `accelerate_laplacian_run`), on one thread over the interior of an
 /// nx x nz lattice of the paper's stencil: no faces, no crack, no rows
-/// skipped, no bookkeeping. The ceiling of the whole step on one core.
-struct KernelsOnly<'a> {
-    st: Stencil,
-    m: Moduli,
-    u: [&'a [f64]; 2],
-    out: [&'a mut [f64]; 4],
-    ring: [&'a mut [f64]; 2],
+/// skipped, no bookkeeping. The ceiling of the whole step on one core, in
+/// precision T (f64 as the engine; f32 to see what single precision would
+/// give).
+struct KernelsOnly<'a, T> {
+    k: Coefficients<T>,
+    u: [&'a [T]; 2],
+    out: [&'a mut [T]; 4],
+    ring: [&'a mut [T]; 2],
     nz: usize,
 }
 
-impl mpscrack::simd::Kernel for KernelsOnly<'_> {
+impl<T: Real> mpscrack::simd::Kernel for KernelsOnly<'_, T> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
         let KernelsOnly {
-            st,
-            m,
+            k,
             u,
             out,
             ring,
             nz,
         } = self;
-        let ([u1, u3], [v1, v3, un1, un3], [r1, r3]) = (u, out, ring);
-        let nx = st.nx;
+        let ([v1, v3, un1, un3], [r1, r3]) = (out, ring);
+        let nx = k.nx;
         let (c0, c1) = (2, nx - 2);
         let mut q = 2;
         for r in 4..nz - 4 {
@@ -108,21 +111,23 @@ impl mpscrack::simd::Kernel for KernelsOnly<'_> {
                 let n = c1 - c0;
                 let (o1, o3) = (&mut r1[base + c0..base + c1], &mut r3[base + c0..base + c1]);
                 let (l1, l3) = (&mut un1[a..a + n], &mut un3[a..a + n]);
-                strain_laplacian_run(&st, &m, u1, u3, a, o1, o3, l1, l3);
+                strain_laplacian_run_in(&k, u[0], u[1], a, o1, o3, l1, l3);
                 q += 1;
             }
             let (a, b) = (r * nx + c0, r * nx + c1);
-            let s = (SRows::ring(r1, nx), SRows::ring(r3, nx));
+            let (s1, s3) = (SRows::ring(&r1[..], nx), SRows::ring(&r3[..], nx));
             let (w1, w3) = (&mut v1[a..b], &mut v3[a..b]);
             let (n1, n3) = (&mut un1[a..b], &mut un3[a..b]);
-            accelerate_laplacian_run(&st, &m, 1e-9, s.0, s.1, u1, u3, a, w1, w3, n1, n3);
+            let dt = T::of(1e-9);
+            accelerate_laplacian_run_in(&k, dt, s1, s3, u[0], u[1], a, w1, w3, n1, n3);
         }
     }
 }
 
-/// Interior particle updates per second of [`KernelsOnly`] on the paper's
-/// lattice at spacing l0 (the best of 5 rounds of 40 sweeps).
-fn kernel_rate(l0: f64) -> f64 {
+/// Interior particle updates per second of [`KernelsOnly`] in precision T
+/// on the paper's lattice at spacing l0 (the best of 5 rounds of 40
+/// sweeps).
+fn kernel_rate<T: Real>(l0: f64) -> f64 {
     let s = Scene::paper();
     let nx = (s.geometry.width / l0).round() as usize + 1;
     let nz = (s.geometry.height / l0).round() as usize + 1;
@@ -136,12 +141,17 @@ fn kernel_rate(l0: f64) -> f64 {
         a33: (s.material.C33 - 2.0 * s.material.C55) / rho,
         g55: 2.0 * s.material.C55 / rho,
     };
+    let k = Coefficients::<T>::new(&st, &m);
     // A smooth field of nanometres (no subnormals).
-    let u1: Vec<f64> = (0..n).map(|i| 1e-9 * (i as f64 * 1e-3).sin()).collect();
-    let u3: Vec<f64> = (0..n).map(|i| 1e-9 * (i as f64 * 2e-3).cos()).collect();
-    let (mut v1, mut v3) = (vec![1e-3; n], vec![1e-3; n]);
-    let (mut un1, mut un3) = (vec![0.0; n], vec![0.0; n]);
-    let (mut r1, mut r3) = (vec![0.0; RING * nx], vec![0.0; RING * nx]);
+    let u1: Vec<T> = (0..n)
+        .map(|i| T::of(1e-9 * (i as f64 * 1e-3).sin()))
+        .collect();
+    let u3: Vec<T> = (0..n)
+        .map(|i| T::of(1e-9 * (i as f64 * 2e-3).cos()))
+        .collect();
+    let (mut v1, mut v3) = (vec![T::of(1e-3); n], vec![T::of(1e-3); n]);
+    let (mut un1, mut un3) = (vec![T::of(0.0); n], vec![T::of(0.0); n]);
+    let (mut r1, mut r3) = (vec![T::of(0.0); RING * nx], vec![T::of(0.0); RING * nx]);
     // The best of 5 rounds (other load only ever slows a round down).
     let sweeps = 40;
     let mut best = f64::INFINITY;
@@ -149,8 +159,7 @@ fn kernel_rate(l0: f64) -> f64 {
         let t = Instant::now();
         for _ in 0..sweeps {
             mpscrack::simd::dispatch(KernelsOnly {
-                st,
-                m,
+                k,
                 u: [&u1, &u3],
                 out: [&mut v1, &mut v3, &mut un1, &mut un3],
                 ring: [&mut r1, &mut r3],
@@ -268,10 +277,11 @@ fn main() {
     println!("SIMD level: {:?}", mpscrack::simd::level());
     if list(&args, "--kernels", on_off("--kernels"), vec![true])[0] {
         println!("\nKernel ceiling (the fused linearised sweep's two kernels alone, one thread, interior only):\n");
-        println!("| l0 [mm] | M interior updates/s |");
-        println!("|---|---|");
+        println!("| l0 [mm] | f64 [M interior updates/s] | f32 [M interior updates/s] |");
+        println!("|---|---|---|");
         for &l0 in &spacings {
-            println!("| {} | {:.1} |", l0 * 1e3, kernel_rate(l0) / 1e6);
+            let (a, b) = (kernel_rate::<f64>(l0), kernel_rate::<f32>(l0));
+            println!("| {} | {:.1} | {:.1} |", l0 * 1e3, a / 1e6, b / 1e6);
         }
         println!();
     }

@@ -83,9 +83,73 @@ pub struct Moduli {
     pub g55: f64,
 }
 
+/// A floating-point type the stencil kernels run in: f64, the engine's,
+/// or f32 (the benchmark's single-precision kernel ceiling; the state is
+/// f64).
+pub trait Real:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::AddAssign
+    + 'static
+{
+    /// x rounded to this type.
+    fn of(x: f64) -> Self;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn of(x: f64) -> f64 {
+        x
+    }
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+}
+
+/// The coefficients of the linearised kernels ([`Stencil`], [`Moduli`])
+/// in precision T.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients<T> {
+    pub nx: usize,
+    pub c1: T,
+    pub c2: T,
+    pub cd: T,
+    pub l1: T,
+    pub ld: T,
+    pub l2: T,
+    pub a11: T,
+    pub b13: T,
+    pub a33: T,
+    pub g55: T,
+}
+
+impl<T: Real> Coefficients<T> {
+    pub fn new(st: &Stencil, m: &Moduli) -> Self {
+        Coefficients {
+            nx: st.nx,
+            c1: T::of(st.c1),
+            c2: T::of(st.c2),
+            cd: T::of(st.cd),
+            l1: T::of(st.l1),
+            ld: T::of(st.ld),
+            l2: T::of(st.l2),
+            a11: T::of(m.a11),
+            b13: T::of(m.b13),
+            a33: T::of(m.a33),
+            g55: T::of(m.g55),
+        }
+    }
+}
+
 /// The `n` values of `f` starting at index `a + off`.
 #[inline(always)]
-fn shifted(f: &[f64], a: usize, n: usize, off: isize) -> &[f64] {
+fn shifted<T>(f: &[T], a: usize, n: usize, off: isize) -> &[T] {
     let lo = (a as isize + off) as usize;
     &f[lo..lo + n]
 }
@@ -96,15 +160,15 @@ pub const RING: usize = 5;
 /// Where pass 2 reads a pass-1 field: the full array, or the ring of the
 /// fused sweep (row q of the lattice in ring row q mod [`RING`]).
 #[derive(Debug, Clone, Copy)]
-pub struct SRows<'a> {
-    pub data: &'a [f64],
+pub struct SRows<'a, T = f64> {
+    pub data: &'a [T],
     pub nx: usize,
     pub ring: bool,
 }
 
-impl<'a> SRows<'a> {
+impl<'a, T: Copy> SRows<'a, T> {
     /// The whole field.
-    pub fn full(data: &'a [f64], nx: usize) -> Self {
+    pub fn full(data: &'a [T], nx: usize) -> Self {
         SRows {
             data,
             nx,
@@ -112,7 +176,7 @@ impl<'a> SRows<'a> {
         }
     }
     /// A ring of [`RING`] rows.
-    pub fn ring(data: &'a [f64], nx: usize) -> Self {
+    pub fn ring(data: &'a [T], nx: usize) -> Self {
         SRows {
             data,
             nx,
@@ -122,7 +186,7 @@ impl<'a> SRows<'a> {
     /// The `n` values from particle `a` shifted by `dz` rows and `dx`
     /// columns (a run's neighbours, all inside the lattice).
     #[inline(always)]
-    pub fn shifted(&self, a: usize, n: usize, dz: isize, dx: isize) -> &'a [f64] {
+    pub fn shifted(&self, a: usize, n: usize, dz: isize, dx: isize) -> &'a [T] {
         let nx = self.nx as isize;
         if self.ring {
             let row = (a / self.nx) as isize + dz;
@@ -135,7 +199,7 @@ impl<'a> SRows<'a> {
     }
     /// The value at particle j (ring position `at` of j in the ring).
     #[inline(always)]
-    pub fn get(&self, j: usize, at: usize) -> f64 {
+    pub fn get(&self, j: usize, at: usize) -> T {
         if self.ring {
             self.data[at]
         } else {
@@ -150,17 +214,17 @@ impl<'a> SRows<'a> {
 /// with +a, +b the diagonal neighbours on the + side, -a, -b on the - side.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn difference(
-    st: &Stencil,
-    p1: f64,
-    m1: f64,
-    p2: f64,
-    m2: f64,
-    pa: f64,
-    pb: f64,
-    ma: f64,
-    mb: f64,
-) -> f64 {
+fn difference<T: Real>(
+    st: &Coefficients<T>,
+    p1: T,
+    m1: T,
+    p2: T,
+    m2: T,
+    pa: T,
+    pb: T,
+    ma: T,
+    mb: T,
+) -> T {
     st.c1 * (p1 - m1) + st.c2 * (p2 - m2) + st.cd * ((pa + pb) - (ma + mb))
 }
 
@@ -168,8 +232,8 @@ fn difference(
 /// c, the four nearest `n4`, the four diagonal `d4` and the four
 /// second-nearest `s4` neighbours.
 #[inline(always)]
-fn laplacian(st: &Stencil, c: f64, n4: [f64; 4], d4: [f64; 4], s4: [f64; 4]) -> f64 {
-    let c4 = 4.0 * c;
+fn laplacian<T: Real>(st: &Coefficients<T>, c: T, n4: [T; 4], d4: [T; 4], s4: [T; 4]) -> T {
+    let c4 = T::of(4.0) * c;
     st.l1 * (((n4[0] + n4[1]) + (n4[2] + n4[3])) - c4)
         + st.ld * (((d4[0] + d4[1]) + (d4[2] + d4[3])) - c4)
         + st.l2 * (((s4[0] + s4[1]) + (s4[2] + s4[3])) - c4)
@@ -194,7 +258,7 @@ const S2: usize = 12;
 /// The thirteen points of the stencil (in the order of the indices above)
 /// around the run of `n` particles from `a` in f.
 #[inline(always)]
-fn points(f: &[f64], a: usize, n: usize, nx: usize) -> [&[f64]; 13] {
+fn points<T>(f: &[T], a: usize, n: usize, nx: usize) -> [&[T]; 13] {
     let nx = nx as isize;
     let sl = |off| shifted(f, a, n, off);
     [
@@ -217,7 +281,7 @@ fn points(f: &[f64], a: usize, n: usize, nx: usize) -> [&[f64]; 13] {
 /// eq. (1)'s strains e11, e33 at run position k from the points of u1
 /// (`x`) and u3 (`z`).
 #[inline(always)]
-fn strains(st: &Stencil, x: &[&[f64]; 13], z: &[&[f64]; 13], k: usize) -> (f64, f64) {
+fn strains<T: Real>(st: &Coefficients<T>, x: &[&[T]; 13], z: &[&[T]; 13], k: usize) -> (T, T) {
     let e11 = difference(
         st, x[E1][k], x[W1][k], x[E2][k], x[W2][k], x[NE][k], x[SE][k], x[NW][k], x[SW][k],
     );
@@ -229,7 +293,7 @@ fn strains(st: &Stencil, x: &[&[f64]; 13], z: &[&[f64]; 13], k: usize) -> (f64, 
 
 /// The Laplacian at run position k from the points of f.
 #[inline(always)]
-fn laplacian_at(st: &Stencil, f: &[&[f64]; 13], k: usize) -> f64 {
+fn laplacian_at<T: Real>(st: &Coefficients<T>, f: &[&[T]; 13], k: usize) -> T {
     laplacian(
         st,
         f[C][k],
@@ -253,13 +317,14 @@ pub fn strain_run(
     s1: &mut [f64],
     s3: &mut [f64],
 ) {
+    let k = Coefficients::new(st, m);
     let n = s1.len();
     let s3 = &mut s3[..n];
-    let (x, z) = (points(u1, a, n, st.nx), points(u3, a, n, st.nx));
-    for k in 0..n {
-        let (e11, e33) = strains(st, &x, &z, k);
-        s1[k] = m.a11 * e11 + m.b13 * e33;
-        s3[k] = m.b13 * e11 + m.a33 * e33;
+    let (x, z) = (points(u1, a, n, k.nx), points(u3, a, n, k.nx));
+    for i in 0..n {
+        let (e11, e33) = strains(&k, &x, &z, i);
+        s1[i] = k.a11 * e11 + k.b13 * e33;
+        s3[i] = k.b13 * e11 + k.a33 * e33;
     }
 }
 
@@ -280,26 +345,46 @@ pub fn strain_laplacian_run(
     l1: &mut [f64],
     l3: &mut [f64],
 ) {
+    let k = Coefficients::new(st, m);
+    strain_laplacian_run_in(&k, u1, u3, a, s1, s3, l1, l3);
+}
+
+/// [`strain_laplacian_run`] in precision T. (The outputs are separate
+/// parameters: `&mut` slices packed in an array lose the no-alias
+/// guarantee that lets the loop vectorise without checks, measured 10 %
+/// slower.)
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn strain_laplacian_run_in<T: Real>(
+    k: &Coefficients<T>,
+    u1: &[T],
+    u3: &[T],
+    a: usize,
+    s1: &mut [T],
+    s3: &mut [T],
+    l1: &mut [T],
+    l3: &mut [T],
+) {
     let n = s1.len();
     let (s3, l1, l3) = (&mut s3[..n], &mut l1[..n], &mut l3[..n]);
-    let (x, z) = (points(u1, a, n, st.nx), points(u3, a, n, st.nx));
-    for k in 0..n {
-        let (e11, e33) = strains(st, &x, &z, k);
-        s1[k] = m.a11 * e11 + m.b13 * e33;
-        s3[k] = m.b13 * e11 + m.a33 * e33;
-        l1[k] = laplacian_at(st, &x, k);
-        l3[k] = laplacian_at(st, &z, k);
+    let (x, z) = (points(u1, a, n, k.nx), points(u3, a, n, k.nx));
+    for i in 0..n {
+        let (e11, e33) = strains(k, &x, &z, i);
+        s1[i] = k.a11 * e11 + k.b13 * e33;
+        s3[i] = k.b13 * e11 + k.a33 * e33;
+        l1[i] = laplacian_at(k, &x, i);
+        l3[i] = laplacian_at(k, &z, i);
     }
 }
 
 /// The stencil's Laplacian (without the factor 2 C55 / rho) of f over the
 /// run [a, a + out.len()) into `out`.
 #[inline(always)]
-fn laplacian_run(st: &Stencil, f: &[f64], a: usize, out: &mut [f64]) {
+fn laplacian_run(k: &Coefficients<f64>, f: &[f64], a: usize, out: &mut [f64]) {
     let n = out.len();
-    let p = points(f, a, n, st.nx);
-    for (k, o) in out.iter_mut().enumerate() {
-        *o = laplacian_at(st, &p, k);
+    let p = points(f, a, n, k.nx);
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = laplacian_at(k, &p, i);
     }
 }
 
@@ -321,11 +406,12 @@ pub fn accelerate_run(
     un1: &mut [f64],
     un3: &mut [f64],
 ) {
+    let k = Coefficients::new(st, m);
     let n = v1.len();
     // The Laplacians go through the output slices first (no allocation).
-    laplacian_run(st, u1, a, &mut un1[..n]);
-    laplacian_run(st, u3, a, &mut un3[..n]);
-    accelerate_laplacian_run(st, m, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
+    laplacian_run(&k, u1, a, &mut un1[..n]);
+    laplacian_run(&k, u3, a, &mut un3[..n]);
+    accelerate_laplacian_run_in(&k, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
 }
 
 /// [`accelerate_run`] with the Laplacians of u1, u3 already in `un1`,
@@ -347,6 +433,27 @@ pub fn accelerate_laplacian_run(
     un1: &mut [f64],
     un3: &mut [f64],
 ) {
+    let k = Coefficients::new(st, m);
+    accelerate_laplacian_run_in(&k, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
+}
+
+/// [`accelerate_laplacian_run`] in precision T (separate parameters, as
+/// [`strain_laplacian_run_in`]).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn accelerate_laplacian_run_in<T: Real>(
+    k: &Coefficients<T>,
+    dt: T,
+    s1: SRows<T>,
+    s3: SRows<T>,
+    u1: &[T],
+    u3: &[T],
+    a: usize,
+    v1: &mut [T],
+    v3: &mut [T],
+    un1: &mut [T],
+    un3: &mut [T],
+) {
     let n = v1.len();
     let (v3, un1, un3) = (&mut v3[..n], &mut un1[..n], &mut un3[..n]);
     let p = |dz, dx| s1.shifted(a, n, dz, dx);
@@ -357,19 +464,19 @@ pub fn accelerate_laplacian_run(
     let (qn1, qs1, qn2, qs2) = (q(1, 0), q(-1, 0), q(2, 0), q(-2, 0));
     let (qne, qnw, qse, qsw) = (q(1, 1), q(1, -1), q(-1, 1), q(-1, -1));
     let (c1, c3) = (shifted(u1, a, n, 0), shifted(u3, a, n, 0));
-    for k in 0..n {
+    for i in 0..n {
         let d1 = difference(
-            st, pe1[k], pw1[k], pe2[k], pw2[k], pne[k], pse[k], pnw[k], psw[k],
+            k, pe1[i], pw1[i], pe2[i], pw2[i], pne[i], pse[i], pnw[i], psw[i],
         );
         let d3 = difference(
-            st, qn1[k], qs1[k], qn2[k], qs2[k], qne[k], qnw[k], qse[k], qsw[k],
+            k, qn1[i], qs1[i], qn2[i], qs2[i], qne[i], qnw[i], qse[i], qsw[i],
         );
-        let a1 = d1 + m.g55 * un1[k];
-        let a3 = d3 + m.g55 * un3[k];
-        v1[k] += dt * a1;
-        v3[k] += dt * a3;
-        un1[k] = c1[k] + dt * v1[k];
-        un3[k] = c3[k] + dt * v3[k];
+        let a1 = d1 + k.g55 * un1[i];
+        let a3 = d3 + k.g55 * un3[i];
+        v1[i] += dt * a1;
+        v3[i] += dt * a3;
+        un1[i] = c1[i] + dt * v1[i];
+        un3[i] = c3[i] + dt * v3[i];
     }
 }
 
