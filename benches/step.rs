@@ -41,8 +41,8 @@
 
 use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::stencil::{
-    accelerate_laplacian_run_in, strain_laplacian_run_in, Coefficients, Moduli, Real, SRows,
-    Stencil, RING,
+    accelerate_laplacian_run, strain_laplacian_run, Coefficients, Moduli, Real, SRows, Stencil,
+    RING,
 };
 use mpscrack::engine::{Scene, Simulation};
 use std::time::Instant;
@@ -111,7 +111,7 @@ impl<T: Real> mpscrack::simd::Kernel for KernelsOnly<'_, T> {
                 let n = c1 - c0;
                 let (o1, o3) = (&mut r1[base + c0..base + c1], &mut r3[base + c0..base + c1]);
                 let (l1, l3) = (&mut un1[a..a + n], &mut un3[a..a + n]);
-                strain_laplacian_run_in(&k, u[0], u[1], a, o1, o3, l1, l3);
+                strain_laplacian_run(&k, u[0], u[1], a, o1, o3, l1, l3);
                 q += 1;
             }
             let (a, b) = (r * nx + c0, r * nx + c1);
@@ -119,7 +119,7 @@ impl<T: Real> mpscrack::simd::Kernel for KernelsOnly<'_, T> {
             let (w1, w3) = (&mut v1[a..b], &mut v3[a..b]);
             let (n1, n3) = (&mut un1[a..b], &mut un3[a..b]);
             let dt = T::of(1e-9);
-            accelerate_laplacian_run_in(&k, dt, s1, s3, u[0], u[1], a, w1, w3, n1, n3);
+            accelerate_laplacian_run(&k, dt, s1, s3, u[0], u[1], a, w1, w3, n1, n3);
         }
     }
 }

@@ -329,33 +329,15 @@ pub fn strain_run(
 }
 
 /// [`strain_run`] and the stencil's Laplacians of u1 and u3 (without the
-/// factor 2 C55 / rho) into `l1`, `l3`, in one loop: the Laplacian's
-/// thirteen points include the strains' eight, so the fused sweep loads
-/// u once for both ([`accelerate_laplacian_run`] then reads l1, l3).
+/// factor 2 C55 / rho) into `l1`, `l3`, in one loop, in precision T: the
+/// Laplacian's thirteen points include the strains' eight, so the fused
+/// sweep loads u once for both ([`accelerate_laplacian_run`] then reads
+/// l1, l3). (The outputs are separate parameters: `&mut` slices packed in
+/// an array lose the no-alias guarantee that lets the loop vectorise
+/// without checks, measured 10 % slower.)
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn strain_laplacian_run(
-    st: &Stencil,
-    m: &Moduli,
-    u1: &[f64],
-    u3: &[f64],
-    a: usize,
-    s1: &mut [f64],
-    s3: &mut [f64],
-    l1: &mut [f64],
-    l3: &mut [f64],
-) {
-    let k = Coefficients::new(st, m);
-    strain_laplacian_run_in(&k, u1, u3, a, s1, s3, l1, l3);
-}
-
-/// [`strain_laplacian_run`] in precision T. (The outputs are separate
-/// parameters: `&mut` slices packed in an array lose the no-alias
-/// guarantee that lets the loop vectorise without checks, measured 10 %
-/// slower.)
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn strain_laplacian_run_in<T: Real>(
+pub fn strain_laplacian_run<T: Real>(
     k: &Coefficients<T>,
     u1: &[T],
     u3: &[T],
@@ -411,37 +393,16 @@ pub fn accelerate_run(
     // The Laplacians go through the output slices first (no allocation).
     laplacian_run(&k, u1, a, &mut un1[..n]);
     laplacian_run(&k, u3, a, &mut un3[..n]);
-    accelerate_laplacian_run_in(&k, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
+    accelerate_laplacian_run(&k, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
 }
 
 /// [`accelerate_run`] with the Laplacians of u1, u3 already in `un1`,
 /// `un3` (from [`strain_laplacian_run`]): they are read, then overwritten
-/// by the next displacements.
+/// by the next displacements; in precision T (separate parameters, as
+/// [`strain_laplacian_run`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn accelerate_laplacian_run(
-    st: &Stencil,
-    m: &Moduli,
-    dt: f64,
-    s1: SRows,
-    s3: SRows,
-    u1: &[f64],
-    u3: &[f64],
-    a: usize,
-    v1: &mut [f64],
-    v3: &mut [f64],
-    un1: &mut [f64],
-    un3: &mut [f64],
-) {
-    let k = Coefficients::new(st, m);
-    accelerate_laplacian_run_in(&k, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
-}
-
-/// [`accelerate_laplacian_run`] in precision T (separate parameters, as
-/// [`strain_laplacian_run_in`]).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn accelerate_laplacian_run_in<T: Real>(
+pub fn accelerate_laplacian_run<T: Real>(
     k: &Coefficients<T>,
     dt: T,
     s1: SRows<T>,

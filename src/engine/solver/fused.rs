@@ -32,7 +32,7 @@ use super::{par_bands_with, Operator, Simulation};
 use crate::engine::irregular::Irregular;
 use crate::engine::stencil::{
     accelerate_laplacian_run, accelerate_run_current, inverse_lengths, strain_laplacian_run,
-    strain_run, strain_run_current, Bond, SRows, RING,
+    strain_run, strain_run_current, Bond, Coefficients, SRows, RING,
 };
 
 /// Two rows below and above for pass 1, four for both passes.
@@ -377,6 +377,8 @@ fn sweep_band(
     sc: &mut BandScratch,
 ) {
     let st = op.stencil.as_ref().expect("stencil path");
+    // The linearised kernels' coefficients, once per band.
+    let k = Coefficients::new(st, &op.m);
     let mps = op.current.then_some(&op.mps);
     let re = op.mps.re;
     let m = &op.m;
@@ -439,7 +441,7 @@ fn sweep_band(
                         &mut un1[run.start - b0..run.end - b0],
                         &mut un3[run.start - b0..run.end - b0],
                     );
-                    strain_laplacian_run(st, m, u1, u3, run.start, o1, o3, l1, l3);
+                    strain_laplacian_run(&k, u1, u3, run.start, o1, o3, l1, l3);
                 } else {
                     strain_run(st, m, u1, u3, run.start, o1, o3);
                 }
@@ -499,8 +501,7 @@ fn sweep_band(
                 );
             } else {
                 accelerate_laplacian_run(
-                    st,
-                    m,
+                    &k,
                     dt,
                     s1,
                     s3,
