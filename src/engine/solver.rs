@@ -1439,11 +1439,11 @@ impl Simulation {
     }
 
     /// Run `f` on a worker thread of the simulation's pool (directly
-    /// without one): the parallel sweeps inside then start on a worker,
-    /// and the pool's threads stay awake between the steps of a run. From
-    /// the calling thread each step's sweep was a job handed to a sleeping
-    /// pool: measured at 0.125 mm with 2 threads, about 170 us of the 1.1
-    /// ms step went to waking the workers (docs/performance.md).
+    /// without one): the parallel sweeps inside then start on a worker.
+    /// From the calling thread each step's sweep was a job handed to a
+    /// pool that had fallen asleep: measured at 0.125 mm with 2 threads,
+    /// the overhead of the parallel region fell from about 170 to 100 us
+    /// of the 1.1 ms step (docs/performance.md, change 14).
     fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
         match self.pool.clone() {
             Some(p) => p.install(|| f(self)),
