@@ -283,15 +283,13 @@ impl ExactOperator {
         s1: &mut [f64],
         s3: &mut [f64],
     ) {
-        let n = s1.len();
-        let mut k0 = 0;
-        while k0 + BLOCK <= n {
-            self.stress_block::<BLOCK>(sw, u1, u3, a + k0, &mut s1[k0..], &mut s3[k0..]);
-            k0 += BLOCK;
-        }
-        while k0 < n {
-            self.stress_block::<1>(sw, u1, u3, a + k0, &mut s1[k0..], &mut s3[k0..]);
-            k0 += 1;
+        for (k0, full) in blocks(s1.len()) {
+            let (o1, o3) = (&mut s1[k0..], &mut s3[k0..]);
+            if full {
+                self.stress_block::<BLOCK>(sw, u1, u3, a + k0, o1, o3);
+            } else {
+                self.stress_block::<1>(sw, u1, u3, a + k0, o1, o3);
+            }
         }
     }
 
@@ -345,16 +343,12 @@ impl ExactOperator {
         un1: &mut [f64],
         un3: &mut [f64],
     ) {
-        let n = v1.len();
-        let mut k0 = 0;
-        while k0 < n {
+        for (k0, full) in blocks(v1.len()) {
             let out = [&mut v1[k0..], &mut v3[k0..], &mut un1[k0..], &mut un3[k0..]];
-            if k0 + BLOCK <= n {
+            if full {
                 self.accelerate_block::<BLOCK>(sw, dt, u1, u3, s1, s3, a + k0, out);
-                k0 += BLOCK;
             } else {
                 self.accelerate_block::<1>(sw, dt, u1, u3, s1, s3, a + k0, out);
-                k0 += 1;
             }
         }
     }
@@ -533,9 +527,21 @@ impl ExactOperator {
     }
 }
 
-/// Particles of a regular run whose sums [`ExactOperator::stress_run`] and
-/// [`ExactOperator::accelerate_run`] keep in registers.
-const BLOCK: usize = 16;
+/// Particles of a regular run whose sums the sweeps of formulation 2
+/// ([`ExactOperator::stress_run`], [`ExactOperator::accelerate_run`] and
+/// the hyperelastic ones) keep in registers.
+pub(crate) const BLOCK: usize = 16;
+
+/// The blocks of a run of n particles: (start, true) for each full block
+/// of [`BLOCK`], then (start, false) for each particle left over.
+#[inline(always)]
+pub(crate) fn blocks(n: usize) -> impl Iterator<Item = (usize, bool)> {
+    let full = n / BLOCK * BLOCK;
+    (0..full)
+        .step_by(BLOCK)
+        .map(|k| (k, true))
+        .chain((full..n).map(|k| (k, false)))
+}
 
 /// The particles that share one stencil: a full neighbour list at fixed
 /// index offsets whose neighbours all have full lists too (so the reverse

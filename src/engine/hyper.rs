@@ -37,7 +37,7 @@
 //! particle the same arithmetic as [`stress_at`] and [`accel_at`], so the
 //! two paths agree to the last bit), the rest through their lists.
 
-use super::exact::{ExactOperator, ExactPair, Sweep};
+use super::exact::{blocks, ExactOperator, ExactPair, Sweep, BLOCK};
 use super::operators::Neighbours;
 
 /// The four first Piola stress components / rho [m^2/s^2] of the
@@ -173,10 +173,6 @@ pub fn apply(
     }
 }
 
-/// Particles of a regular run whose sums [`stress_run`] and
-/// [`accelerate_run`] keep in registers.
-const BLOCK: usize = 16;
-
 /// Pass 1 over the regular run [a, a + n) of the sweep: P into the four
 /// slices `p` of the run's length (P11, P13, P31, P33), in blocks of
 /// [`BLOCK`] particles whose H sums stay in registers (each in list order
@@ -191,21 +187,18 @@ pub fn stress_run(
     p: [&mut [f64]; 4],
 ) {
     let n = p[0].len();
-    let mut k0 = 0;
     let [p11, p13, p31, p33] = p;
-    while k0 < n {
+    for (k0, full) in blocks(n) {
         let out = [
             &mut p11[k0..],
             &mut p13[k0..],
             &mut p31[k0..],
             &mut p33[k0..],
         ];
-        if k0 + BLOCK <= n {
+        if full {
             stress_block::<BLOCK>(x, sw, u1, u3, a + k0, out);
-            k0 += BLOCK;
         } else {
             stress_block::<1>(x, sw, u1, u3, a + k0, out);
-            k0 += 1;
         }
     }
 }
@@ -258,16 +251,12 @@ pub fn accelerate_run(
     un1: &mut [f64],
     un3: &mut [f64],
 ) {
-    let n = v1.len();
-    let mut k0 = 0;
-    while k0 < n {
+    for (k0, full) in blocks(v1.len()) {
         let out = [&mut v1[k0..], &mut v3[k0..], &mut un1[k0..], &mut un3[k0..]];
-        if k0 + BLOCK <= n {
+        if full {
             accelerate_block::<BLOCK>(sw, r0, dt, u1, u3, p, a + k0, out);
-            k0 += BLOCK;
         } else {
             accelerate_block::<1>(sw, r0, dt, u1, u3, p, a + k0, out);
-            k0 += 1;
         }
     }
 }
