@@ -53,6 +53,7 @@
 
 use super::kernel::{lattice_offsets, weight};
 use super::operators::Neighbours;
+use super::stencil::advance;
 
 /// The split of the stiffness into bonds and remainder (all in Pa).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -382,10 +383,8 @@ impl ExactOperator {
         }
         let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
         for k in 0..W {
-            v1[k] += dt * a1[k];
-            v3[k] += dt * a3[k];
-            un1[k] = c1[k] + dt * v1[k];
-            un3[k] = c3[k] + dt * v3[k];
+            un1[k] = advance(dt, c1[k], &mut v1[k], a1[k]);
+            un3[k] = advance(dt, c3[k], &mut v3[k], a3[k]);
         }
     }
 

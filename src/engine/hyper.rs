@@ -39,6 +39,7 @@
 
 use super::exact::{blocks, ExactOperator, ExactPair, Sweep, BLOCK};
 use super::operators::Neighbours;
+use super::stencil::advance;
 
 /// The four first Piola stress components / rho [m^2/s^2] of the
 /// remainder per particle: P11, P13, P31, P33, each of the particle count.
@@ -297,10 +298,8 @@ fn accelerate_block<const W: usize>(
     }
     let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
     for k in 0..W {
-        v1[k] += dt * a1[k];
-        v3[k] += dt * a3[k];
-        un1[k] = c1[k] + dt * v1[k];
-        un3[k] = c3[k] + dt * v3[k];
+        un1[k] = advance(dt, c1[k], &mut v1[k], a1[k]);
+        un3[k] = advance(dt, c3[k], &mut v3[k], a3[k]);
     }
 }
 

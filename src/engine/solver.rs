@@ -46,8 +46,8 @@ use super::scene::{
     Crack, DriveMode, FieldError, Formulation, GeometricForm, Geometry, Scene, SceneError,
 };
 use super::stencil::{
-    accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
-    SRows, Stencil,
+    accelerate_run, accelerate_run_current, advance, bonds, strain_run, strain_run_current, Bond,
+    Moduli, SRows, Stencil,
 };
 use std::fmt;
 use std::sync::Arc;
@@ -1037,10 +1037,8 @@ impl Simulation {
     #[inline(always)]
     fn update(&mut self, i: usize) {
         let dt = self.dt;
-        self.v1[i] += dt * self.a1[i];
-        self.v3[i] += dt * self.a3[i];
-        self.un1[i] = self.u1[i] + dt * self.v1[i];
-        self.un3[i] = self.u3[i] + dt * self.v3[i];
+        self.un1[i] = advance(dt, self.u1[i], &mut self.v1[i], self.a1[i]);
+        self.un3[i] = advance(dt, self.u3[i], &mut self.v3[i], self.a3[i]);
     }
 
     /// One time step with the fixed stencil on the regular runs, in row

@@ -147,6 +147,15 @@ impl<T: Real> Coefficients<T> {
     }
 }
 
+/// eq. (7)-(8) at one particle: v += dt a, and the next displacement
+/// u + dt v (every sweep's update, so every path does the same
+/// arithmetic).
+#[inline(always)]
+pub fn advance<T: Real>(dt: T, u: T, v: &mut T, a: T) -> T {
+    *v += dt * a;
+    u + dt * *v
+}
+
 /// The `n` values of `f` starting at index `a + off`.
 #[inline(always)]
 fn shifted<T>(f: &[T], a: usize, n: usize, off: isize) -> &[T] {
@@ -434,10 +443,8 @@ pub fn accelerate_laplacian_run<T: Real>(
         );
         let a1 = d1 + k.g55 * un1[i];
         let a3 = d3 + k.g55 * un3[i];
-        v1[i] += dt * a1;
-        v3[i] += dt * a3;
-        un1[i] = c1[i] + dt * v1[i];
-        un3[i] = c3[i] + dt * v3[i];
+        un1[i] = advance(dt, c1[i], &mut v1[i], a1);
+        un3[i] = advance(dt, c3[i], &mut v3[i], a3);
     }
 }
 
@@ -622,9 +629,7 @@ pub fn accelerate_run_current<'s>(
     for k in 0..n {
         let a1 = d1[k] + m.g55 * un1[k];
         let a3 = d3[k] + m.g55 * un3[k];
-        v1[k] += dt * a1;
-        v3[k] += dt * a3;
-        un1[k] = c1[k] + dt * v1[k];
-        un3[k] = c3[k] + dt * v3[k];
+        un1[k] = advance(dt, c1[k], &mut v1[k], a1);
+        un3[k] = advance(dt, c3[k], &mut v3[k], a3);
     }
 }

@@ -5,6 +5,7 @@
 
 use super::{par_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
+use crate::engine::stencil::advance;
 
 /// Pass 1 over a band's regular runs, for [`crate::simd::dispatch`].
 struct Stress<'a, 'b> {
@@ -151,20 +152,26 @@ impl Simulation {
         }
         // Contact (eq. 9) acts on face particles, which are never regular.
         self.add_contact(super::Contact::Step);
-        // Eq. (7)-(8) off the regular runs (as Simulation::update).
-        let sw = self.op.exact.as_ref().and_then(|x| x.sweep.as_ref());
-        for &i in &sw.expect("sweep").irregular {
-            let i = i as usize;
-            self.v1[i] += dt * self.a1[i];
-            self.v3[i] += dt * self.a3[i];
-            self.un1[i] = self.u1[i] + dt * self.v1[i];
-            self.un3[i] = self.u3[i] + dt * self.v3[i];
-        }
+        self.update_off_runs();
         self.finish_step();
     }
 }
 
 impl Simulation {
+    /// eq. (7)-(8) at formulation 2's particles off the regular runs, after
+    /// the contact forces.
+    pub(super) fn update_off_runs(&mut self) {
+        let (sw, dt) = (
+            self.op.exact.as_ref().and_then(|x| x.sweep.as_ref()),
+            self.dt,
+        );
+        for &i in &sw.expect("sweep").irregular {
+            let i = i as usize;
+            self.un1[i] = advance(dt, self.u1[i], &mut self.v1[i], self.a1[i]);
+            self.un3[i] = advance(dt, self.u3[i], &mut self.v3[i], self.a3[i]);
+        }
+    }
+
     /// a = (formulation 2, linearised) / rho for the field (x1, x3) into
     /// a1, a3 by the sweep and the interaction lists (one thread, for the
     /// stability limit's power iteration): pass 2 runs with v = 0 and

@@ -31,8 +31,8 @@
 use super::{par_bands_with, Operator, Simulation};
 use crate::engine::irregular::Irregular;
 use crate::engine::stencil::{
-    accelerate_laplacian_run, accelerate_run_current, inverse_lengths, strain_laplacian_run,
-    strain_run, strain_run_current, Bond, Coefficients, SRows, RING,
+    accelerate_laplacian_run, accelerate_run_current, advance, inverse_lengths,
+    strain_laplacian_run, strain_run, strain_run_current, Bond, Coefficients, SRows, RING,
 };
 
 /// Two rows below and above for pass 1, four for both passes.
@@ -543,10 +543,8 @@ fn update_free(
 ) {
     for &i in ell.free_row(r) {
         let (i, k) = (i as usize, i as usize - b0);
-        v1[k] += dt * a1[k];
-        v3[k] += dt * a3[k];
-        un1[k] = u1[i] + dt * v1[k];
-        un3[k] = u3[i] + dt * v3[k];
+        un1[k] = advance(dt, u1[i], &mut v1[k], a1[k]);
+        un3[k] = advance(dt, u3[i], &mut v3[k], a3[k]);
     }
 }
 

@@ -177,15 +177,7 @@ impl Simulation {
         }
         // Contact (eq. 9) acts on face particles, which are never regular.
         self.add_contact(super::Contact::Step);
-        // Eq. (7)-(8) off the regular runs (as Simulation::update).
-        let sw = self.op.exact.as_ref().and_then(|x| x.sweep.as_ref());
-        for &i in &sw.expect("sweep").irregular {
-            let i = i as usize;
-            self.v1[i] += dt * self.a1[i];
-            self.v3[i] += dt * self.a3[i];
-            self.un1[i] = self.u1[i] + dt * self.v1[i];
-            self.un3[i] = self.u3[i] + dt * self.v3[i];
-        }
+        self.update_off_runs();
         self.finish_step();
     }
 }
