@@ -7,76 +7,65 @@ use super::{par_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
 use crate::engine::stencil::advance;
 
-/// Pass 1 over a band's regular runs, for [`crate::simd::dispatch`].
-struct Stress<'a, 'b> {
-    x: &'a ExactOperator,
-    sw: &'a Sweep,
-    runs: &'a [(usize, usize, bool)],
-    u1: &'a [f64],
-    u3: &'a [f64],
-    /// The band's first particle.
-    b0: usize,
-    /// The band's s1, s3.
-    out: [&'b mut [f64]; 2],
+/// One pass of formulation 2 over the regular run of particles from `a`,
+/// writing the run's slices of K arrays.
+pub(super) trait RunPass<const K: usize> {
+    fn run(&self, a: usize, out: [&mut [f64]; K]);
 }
 
-impl crate::simd::Kernel for Stress<'_, '_> {
+/// A [`RunPass`] over a band's regular runs, for [`crate::simd::dispatch`]
+/// (`out`: the band's arrays, from particle `b0`).
+pub(super) struct OverRuns<'a, 'b, P, const K: usize> {
+    pub pass: P,
+    pub runs: &'a [(usize, usize, bool)],
+    pub b0: usize,
+    pub out: [&'b mut [f64]; K],
+}
+
+impl<P: RunPass<K>, const K: usize> crate::simd::Kernel for OverRuns<'_, '_, P, K> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
-        let [s1, s3] = self.out;
+        let mut out = self.out;
         for &(a, b, _) in self.runs.iter().filter(|r| r.2) {
             let (lo, hi) = (a - self.b0, b - self.b0);
-            self.x.stress_run(
-                self.sw,
-                self.u1,
-                self.u3,
-                a,
-                &mut s1[lo..hi],
-                &mut s3[lo..hi],
-            );
+            self.pass.run(a, out.each_mut().map(|o| &mut o[lo..hi]));
         }
     }
 }
 
-/// Pass 2 and the update over a band's regular runs, for
-/// [`crate::simd::dispatch`].
-struct Accelerate<'a, 'b> {
+/// Pass 1: the remainder stresses s1, s3.
+struct Stress<'a> {
     x: &'a ExactOperator,
     sw: &'a Sweep,
-    runs: &'a [(usize, usize, bool)],
+    u1: &'a [f64],
+    u3: &'a [f64],
+}
+
+impl RunPass<2> for Stress<'_> {
+    #[inline(always)]
+    fn run(&self, a: usize, [s1, s3]: [&mut [f64]; 2]) {
+        self.x.stress_run(self.sw, self.u1, self.u3, a, s1, s3);
+    }
+}
+
+/// Pass 2 and the update into v1, v3, un1, un3 (`s`: s1, s3, whole).
+struct Accelerate<'a> {
+    x: &'a ExactOperator,
+    sw: &'a Sweep,
     dt: f64,
     u1: &'a [f64],
     u3: &'a [f64],
-    /// The pass-1 fields s1, s3 (whole).
     s: [&'a [f64]; 2],
-    b0: usize,
-    /// The band's v1, v3, un1, un3.
-    out: [&'b mut [f64]; 4],
 }
 
-impl crate::simd::Kernel for Accelerate<'_, '_> {
-    type Output = ();
+impl RunPass<4> for Accelerate<'_> {
     #[inline(always)]
-    fn run(self) {
-        let [v1, v3, un1, un3] = self.out;
-        let [s1, s3] = self.s;
-        for &(a, b, _) in self.runs.iter().filter(|r| r.2) {
-            let (lo, hi) = (a - self.b0, b - self.b0);
-            self.x.accelerate_run(
-                self.sw,
-                self.dt,
-                self.u1,
-                self.u3,
-                s1,
-                s3,
-                a,
-                &mut v1[lo..hi],
-                &mut v3[lo..hi],
-                &mut un1[lo..hi],
-                &mut un3[lo..hi],
-            );
-        }
+    fn run(&self, a: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]) {
+        let (x, [s1, s3]) = (self.x, self.s);
+        x.accelerate_run(
+            self.sw, self.dt, self.u1, self.u3, s1, s3, a, v1, v3, un1, un3,
+        );
     }
 }
 
@@ -93,12 +82,10 @@ impl Simulation {
             let runs = sw.runs_in(b0, b1);
             crate::simd::flushing(ftz, || {
                 let out = [&mut *s1, &mut *s3];
-                crate::simd::dispatch(Stress {
-                    x,
-                    sw,
+                let pass = Stress { x, sw, u1, u3 };
+                crate::simd::dispatch(OverRuns {
+                    pass,
                     runs,
-                    u1,
-                    u3,
                     b0,
                     out,
                 });
@@ -121,14 +108,17 @@ impl Simulation {
             let s = [s1, s3];
             crate::simd::flushing(ftz, || {
                 let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
-                crate::simd::dispatch(Accelerate {
+                let pass = Accelerate {
                     x,
                     sw,
-                    runs,
                     dt,
                     u1,
                     u3,
                     s,
+                };
+                crate::simd::dispatch(OverRuns {
+                    pass,
+                    runs,
                     b0,
                     out,
                 });
@@ -182,12 +172,15 @@ impl Simulation {
         let sw = x.sweep.as_ref().expect("sweep");
         let runs = &sw.runs[..];
         let out = [&mut self.s1[..], &mut self.s3[..]];
-        crate::simd::dispatch(Stress {
+        let pass = Stress {
             x,
             sw,
-            runs,
             u1: x1,
             u3: x3,
+        };
+        crate::simd::dispatch(OverRuns {
+            pass,
+            runs,
             b0: 0,
             out,
         });
@@ -204,16 +197,18 @@ impl Simulation {
             &mut self.un1[..],
             &mut self.un3[..],
         ];
-        let (u1, u3, s, b0) = (x1, x3, [s1, s3], 0);
-        crate::simd::dispatch(Accelerate {
+        let pass = Accelerate {
             x,
             sw,
-            runs,
             dt: 1.0,
-            u1,
-            u3,
-            s,
-            b0,
+            u1: x1,
+            u3: x3,
+            s: [s1, s3],
+        };
+        crate::simd::dispatch(OverRuns {
+            pass,
+            runs,
+            b0: 0,
             out,
         });
         for &i in &sw.irregular {

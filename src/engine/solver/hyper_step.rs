@@ -4,82 +4,44 @@
 //! interaction lists elsewhere; the same arithmetic per particle as
 //! [`Simulation::step_reference`] (tests/engine_hyper.rs).
 
+use super::exact_step::{OverRuns, RunPass};
 use super::{par_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
 use crate::engine::hyper;
 
-/// Pass 1 (the first Piola stresses) over a band's regular runs, for
-/// [`crate::simd::dispatch`].
-struct Stress<'a, 'b> {
+/// Pass 1: the first Piola stresses P11, P13, P31, P33.
+struct Stress<'a> {
     x: &'a ExactOperator,
     sw: &'a Sweep,
-    runs: &'a [(usize, usize, bool)],
     u1: &'a [f64],
     u3: &'a [f64],
-    /// The band's first particle.
-    b0: usize,
-    /// The band's P11, P13, P31, P33.
-    out: [&'b mut [f64]; 4],
 }
 
-impl crate::simd::Kernel for Stress<'_, '_> {
-    type Output = ();
+impl RunPass<4> for Stress<'_> {
     #[inline(always)]
-    fn run(self) {
-        let [p11, p13, p31, p33] = self.out;
-        for &(a, b, _) in self.runs.iter().filter(|r| r.2) {
-            let (lo, hi) = (a - self.b0, b - self.b0);
-            let p = [
-                &mut p11[lo..hi],
-                &mut p13[lo..hi],
-                &mut p31[lo..hi],
-                &mut p33[lo..hi],
-            ];
-            hyper::stress_run(self.x, self.sw, self.u1, self.u3, a, p);
-        }
+    fn run(&self, a: usize, p: [&mut [f64]; 4]) {
+        hyper::stress_run(self.x, self.sw, self.u1, self.u3, a, p);
     }
 }
 
-/// Pass 2 and the update over a band's regular runs, for
-/// [`crate::simd::dispatch`].
-struct Accelerate<'a, 'b> {
+/// Pass 2 and the update into v1, v3, un1, un3 (`r0` the stencil's
+/// initial offsets, `p` the stresses, whole).
+struct Accelerate<'a> {
     sw: &'a Sweep,
-    /// The stencil's initial offsets.
     r0: &'a [[f64; 2]],
-    runs: &'a [(usize, usize, bool)],
     dt: f64,
-    /// u1, u3.
-    u: [&'a [f64]; 2],
-    /// The first Piola stresses (whole).
+    u1: &'a [f64],
+    u3: &'a [f64],
     p: hyper::Piola<'a>,
-    /// The band's first particle.
-    b: usize,
-    /// The band's v1, v3, un1, un3.
-    out: [&'b mut [f64]; 4],
 }
 
-impl crate::simd::Kernel for Accelerate<'_, '_> {
-    type Output = ();
+impl RunPass<4> for Accelerate<'_> {
     #[inline(always)]
-    fn run(self) {
-        let [v1, v3, un1, un3] = self.out;
-        let [u1, u3] = self.u;
-        for &(a, e, _) in self.runs.iter().filter(|r| r.2) {
-            let (lo, hi) = (a - self.b, e - self.b);
-            hyper::accelerate_run(
-                self.sw,
-                self.r0,
-                self.dt,
-                u1,
-                u3,
-                self.p,
-                a,
-                &mut v1[lo..hi],
-                &mut v3[lo..hi],
-                &mut un1[lo..hi],
-                &mut un3[lo..hi],
-            );
-        }
+    fn run(&self, a: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]) {
+        let (u1, u3) = (self.u1, self.u3);
+        hyper::accelerate_run(
+            self.sw, self.r0, self.dt, u1, u3, self.p, a, v1, v3, un1, un3,
+        );
     }
 }
 
@@ -108,14 +70,11 @@ impl Simulation {
         let pass1 = |b0: usize, b1: usize, mut out: [&mut [f64]; 4]| {
             let runs = sw.runs_in(b0, b1);
             crate::simd::flushing(ftz, || {
-                let [p11, p13, p31, p33] = &mut out;
-                let band = [&mut **p11, &mut **p13, &mut **p31, &mut **p33];
-                crate::simd::dispatch(Stress {
-                    x,
-                    sw,
+                let band = out.each_mut().map(|p| &mut **p);
+                let pass = Stress { x, sw, u1, u3 };
+                crate::simd::dispatch(OverRuns {
+                    pass,
                     runs,
-                    u1,
-                    u3,
                     b0,
                     out: band,
                 });
@@ -144,17 +103,20 @@ impl Simulation {
         let dt = self.dt;
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             let runs = sw.runs_in(b0, b1);
-            let (u, b) = ([u1, u3], b0);
             crate::simd::flushing(ftz, || {
                 let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
-                crate::simd::dispatch(Accelerate {
+                let pass = Accelerate {
                     sw,
                     r0,
-                    runs,
                     dt,
-                    u,
+                    u1,
+                    u3,
                     p,
-                    b,
+                };
+                crate::simd::dispatch(OverRuns {
+                    pass,
+                    runs,
+                    b0,
                     out,
                 });
                 for &i in sw.irregular_in(b0, b1) {
