@@ -1439,9 +1439,7 @@ impl Simulation {
     /// Run `f` on a worker thread of the simulation's pool (directly
     /// without one): the parallel sweeps inside then start on a worker.
     /// From the calling thread each step's sweep was a job handed to a
-    /// pool that had fallen asleep: measured at 0.125 mm with 2 threads,
-    /// the overhead of the parallel region fell from about 170 to 100 us
-    /// of the 1.1 ms step (docs/performance.md, change 14).
+    /// pool that had fallen asleep (docs/performance.md, change 14).
     fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
         match self.pool.clone() {
             Some(p) => p.install(|| f(self)),
