@@ -1,10 +1,14 @@
 //! The time-step benchmark: particle updates per second for the paper's
 //! scene, each geometric form, 1 and 2 threads.
 //!
-//! `cargo bench --bench step [-- --steps N|full --spacings 0.25e-3,0.125e-3 --formulations 1,2 --forms linearised,current --threads 1,2 --ftz off,on --skip on,off --simd avx512]`
+//! `cargo bench --bench step [-- --steps N|full --spacings 0.25e-3,0.125e-3 --formulations 1,2 --forms linearised,current --threads 1,2 --precision 64,32 --ftz off,on --skip on,off --simd avx512]`
 //!
 //! `--formulations` picks the equations of motion (1: the paper's eq. 6,
 //! the default; 2: the exact orthotropic equations).
+//!
+//! `--precision 64,32` the state's precision (`solver.singlePrecision`;
+//! 32 applies to formulation 1 in the linearised form only, the other
+//! configurations are left out for it).
 //!
 //! `--simd baseline|avx2|avx512` caps the runtime dispatch level (default:
 //! the best the processor has).
@@ -28,8 +32,7 @@
 //! two kernels of the fused linearised sweep alone on one thread over the
 //! interior of the paper's lattice (no faces, crack, skipping or
 //! bookkeeping), the most the whole step could reach per core as written,
-//! in f64 (the engine's precision) and f32 (what a single-precision state
-//! could reach; the engine has none).
+//! in f64 and f32 (the two precisions of the state).
 //! Then the machine's streaming limit for the sweep's memory
 //! traffic (`--stream off` leaves it out): the same arrays as the scene
 //! (u, v and the next u, two components, f64), touched as the sweep
@@ -257,6 +260,16 @@ fn main() {
         |x| x.parse::<u32>().expect("--threads 1,2"),
         vec![1, 2],
     );
+    let precisions = list(
+        &args,
+        "--precision",
+        |p| match p {
+            "64" => false,
+            "32" => true,
+            other => panic!("--precision 64,32: unknown {other}"),
+        },
+        vec![false],
+    );
     let ftz = list(&args, "--ftz", on_off("--ftz"), vec![false]);
     let skip = list(&args, "--skip", on_off("--skip"), vec![true]);
     if let Some(level) = list(
@@ -314,18 +327,26 @@ fn main() {
         println!();
     }
     println!(
-        "| l0 [mm] | formulation | form | threads | ftz | skip | particles | setup [s] | dt [ns] | steps timed | wall [s] | CPU/wall | M updates/s | full run (55 us) [s] |"
+        "| l0 [mm] | formulation | form | threads | precision | ftz | skip | particles | setup [s] | dt [ns] | steps timed | wall [s] | CPU/wall | M updates/s | full run (55 us) [s] |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for &l0 in &spacings {
         for (&formulation, &form) in formulations
             .iter()
             .flat_map(|f| forms.iter().map(move |g| (f, g)))
         {
-            for &threads in &threads {
+            for (&threads, &single) in threads
+                .iter()
+                .flat_map(|t| precisions.iter().map(move |p| (t, p)))
+            {
+                if single && (formulation, form) != (Formulation::Paper, GeometricForm::Linearised)
+                {
+                    continue;
+                }
                 for &ftz in &ftz {
                     for &skip in &skip {
                         let mut s = Scene::paper();
+                        s.solver.single_precision = single;
                         s.mesh.spacing = l0;
                         s.solver.geometry = form;
                         s.solver.formulation = formulation;
@@ -355,7 +376,7 @@ fn main() {
                         let rate = sim.particles() as f64 * n as f64 / wall;
                         let on = |b: bool| if b { "on" } else { "off" };
                         println!(
-                            "| {} | {} | {:?} | {} | {} | {} | {} | {setup:.2} | {:.3} | {} | {:.3} | {:.2} | {:.1} | {:.1} |",
+                            "| {} | {} | {:?} | {} | {} | {} | {} | {} | {setup:.2} | {:.3} | {} | {:.3} | {:.2} | {:.1} | {:.1} |",
                             l0 * 1e3,
                             match formulation {
                                 Formulation::Paper => 1,
@@ -363,6 +384,7 @@ fn main() {
                             },
                             form,
                             threads,
+                            if single { "f32" } else { "f64" },
                             on(ftz),
                             on(skip),
                             sim.particles(),

@@ -77,7 +77,10 @@ fn run_sim(
         record.push(o.probe2[1]);
         if k % 50 == 0 {
             let (u1, u3) = sim.displacements();
-            max_u = u1.iter().chain(u3).fold(max_u, |a, b| a.max(b.abs()));
+            max_u = u1
+                .iter()
+                .chain(u3.iter())
+                .fold(max_u, |a, b| a.max(b.abs()));
             if t >= quiet {
                 let e = sim.energy().total();
                 if e0.is_nan() {

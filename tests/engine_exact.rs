@@ -616,7 +616,7 @@ fn random_noise_does_not_grow() {
                 sim.step();
             }
             let (a, b) = sim.displacements();
-            let m = a.iter().chain(b).fold(0.0f64, |m, x| m.max(x.abs()));
+            let m = a.iter().chain(b.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
             worst = worst.max(m);
             let e = sim.energy().total();
             edev = edev.max((e / e0 - 1.0).abs());
@@ -690,11 +690,14 @@ fn the_fixed_stencil_sweep_is_the_reference_to_round_off() {
         }
         let (a1, a3) = fast.displacements();
         let (b1, b3) = refr.displacements();
-        let scale = b1.iter().chain(b3).fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = b1
+            .iter()
+            .chain(b3.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         let diff = a1
             .iter()
-            .zip(b1)
-            .chain(a3.iter().zip(b3))
+            .zip(b1.iter())
+            .chain(a3.iter().zip(b3.iter()))
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         println!(
             "threads {threads}: max difference {:.2e} of max |u|, contact ratio reached {contact}",

@@ -65,10 +65,10 @@ fn compare_with_reference(form: GeometricForm) {
     assert!(closed > 0.0, "contact never engaged");
     let (fu1, fu3) = fast.displacements();
     let (ru1, ru3) = refr.displacements();
-    let scale = max_abs(ru3);
+    let scale = max_abs(&ru3);
     assert!(scale > 1e-9);
-    let d1: Vec<f64> = fu1.iter().zip(ru1).map(|(a, b)| a - b).collect();
-    let d3: Vec<f64> = fu3.iter().zip(ru3).map(|(a, b)| a - b).collect();
+    let d1: Vec<f64> = fu1.iter().zip(ru1.iter()).map(|(a, b)| a - b).collect();
+    let d3: Vec<f64> = fu3.iter().zip(ru3.iter()).map(|(a, b)| a - b).collect();
     let err = max_abs(&d1).max(max_abs(&d3)) / scale;
     println!("{form:?} sweep vs reference after 600 steps: {err:.3e} of max |u3|");
     assert!(err < 1e-10, "{err}");
@@ -292,8 +292,8 @@ fn skipping_the_rows_at_rest_is_bit_identical_to_the_full_update() {
     for _ in 0..300 {
         b.step();
     }
-    assert_eq!(bits(a.displacements().1), bits(b.displacements().1));
-    assert_eq!(bits(a.velocities().0), bits(b.velocities().0));
+    assert_eq!(bits(&a.displacements().1), bits(&b.displacements().1));
+    assert_eq!(bits(&a.velocities().0), bits(&b.velocities().0));
 }
 
 /// Goal: formulation 2's sweep is bit-identical for any thread count too.
@@ -309,7 +309,7 @@ fn formulation_2_is_bit_identical_for_any_thread_count() {
             sim.step();
         }
         let (u1, u3) = sim.displacements();
-        (bits(u1), bits(u3), sim.outputs())
+        (bits(&u1), bits(&u3), sim.outputs())
     };
     let one = run(1);
     for t in [2, 3] {

@@ -319,11 +319,14 @@ fn the_fixed_stencil_sweep_is_the_reference() {
         }
         let (a1, a3) = fast.displacements();
         let (b1, b3) = refr.displacements();
-        let scale = b1.iter().chain(b3).fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = b1
+            .iter()
+            .chain(b3.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         let diff = a1
             .iter()
-            .zip(b1)
-            .chain(a3.iter().zip(b3))
+            .zip(b1.iter())
+            .chain(a3.iter().zip(b3.iter()))
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         println!(
             "threads {threads}: max difference {:.2e} of max |u| ({scale:.2e} m), contact ratio reached {contact}",

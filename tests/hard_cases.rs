@@ -130,7 +130,10 @@ fn measure_sim(
         ];
         assert!(all.iter().all(|x| x.is_finite()), "outputs at {t:e}: {o:?}");
         let (u1, u3) = sim.displacements();
-        let m = u1.iter().chain(u3).fold(0.0f64, |a, b| a.max(b.abs()));
+        let m = u1
+            .iter()
+            .chain(u3.iter())
+            .fold(0.0f64, |a, b| a.max(b.abs()));
         assert!(m.is_finite());
         st.max_u = st.max_u.max(m);
         st.opening = (st.opening.0.min(o.opening), st.opening.1.max(o.opening));
@@ -752,9 +755,9 @@ fn contact_driven_blow_up_is_reported() {
     let beyond_l0 = loop {
         sim.step();
         let (u1, u3) = sim.displacements();
-        let u = largest(u1).max(largest(u3));
+        let u = largest(&u1).max(largest(&u3));
         let (v1, v3) = sim.velocities();
-        let v = largest(v1).max(largest(v3));
+        let v = largest(&v1).max(largest(&v3));
         assert!(
             u.is_finite() && v.is_finite(),
             "non-finite before step {}",

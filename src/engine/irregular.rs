@@ -11,7 +11,7 @@
 //! with the row (on the row band's thread).
 
 use super::operators::{Mps, Neighbours, PairCoefficients};
-use super::stencil::{Moduli, SRows, RING};
+use super::stencil::{Moduli, Real, SRows, RING};
 
 /// The irregular particles' interactions, slot-major within row groups.
 #[derive(Debug, Clone)]
@@ -168,16 +168,17 @@ impl Irregular {
 
     /// Pass 1, eq. (1), at the irregular particles of row q: `put(i, ring
     /// position of i, s1, s3)` for each. `mps` selects the
-    /// current-configuration form.
+    /// current-configuration form. The fields may be single precision; the
+    /// sums are formed in f64 either way.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn strain_row(
+    pub fn strain_row<T: Real>(
         &self,
         q: usize,
         m: &Moduli,
         mps: Option<&Mps>,
-        u1: &[f64],
-        u3: &[f64],
+        u1: &[T],
+        u3: &[T],
         mut put: impl FnMut(usize, usize, f64, f64),
     ) {
         let (g0, g1) = (self.rows[q], self.rows[q + 1]);
@@ -189,7 +190,7 @@ impl Irregular {
             for k in 0..self.len[g0 + p] as usize {
                 let at = base + k * np + p;
                 let j = self.nbr[at] as usize;
-                let du = [u1[j] - u1[i], u3[j] - u3[i]];
+                let du = [u1[j].wide() - u1[i].wide(), u3[j].wide() - u3[i].wide()];
                 let c = self.coefficients(at, mps, du);
                 e11 += du[0] * c.gx;
                 e33 += du[1] * c.gz;
@@ -207,15 +208,15 @@ impl Irregular {
     /// pass-1 fields from `s1`, `s3`: `put(i, a1, a3)` for each.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn accel_row(
+    pub fn accel_row<T: Real>(
         &self,
         q: usize,
         m: &Moduli,
         mps: Option<&Mps>,
-        u1: &[f64],
-        u3: &[f64],
-        s1: SRows,
-        s3: SRows,
+        u1: &[T],
+        u3: &[T],
+        s1: SRows<T>,
+        s3: SRows<T>,
         mut put: impl FnMut(usize, f64, f64),
     ) {
         let (g0, g1) = (self.rows[q], self.rows[q + 1]);
@@ -224,15 +225,15 @@ impl Irregular {
         for p in 0..np {
             let i = self.particles[g0 + p] as usize;
             let ri = self.ring_self[g0 + p] as usize;
-            let (s1i, s3i) = (s1.get(i, ri), s3.get(i, ri));
+            let (s1i, s3i) = (s1.get(i, ri).wide(), s3.get(i, ri).wide());
             let (mut d1, mut d3, mut l1, mut l3) = (0.0, 0.0, 0.0, 0.0);
             for k in 0..self.len[g0 + p] as usize {
                 let at = base + k * np + p;
                 let (j, rj) = (self.nbr[at] as usize, self.ring_at[at] as usize);
-                let du = [u1[j] - u1[i], u3[j] - u3[i]];
+                let du = [u1[j].wide() - u1[i].wide(), u3[j].wide() - u3[i].wide()];
                 let c = self.coefficients(at, mps, du);
-                d1 += (s1.get(j, rj) + s1i) * c.gx;
-                d3 += (s3.get(j, rj) + s3i) * c.gz;
+                d1 += (s1.get(j, rj).wide() + s1i) * c.gx;
+                d3 += (s3.get(j, rj).wide() + s3i) * c.gz;
                 l1 += du[0] * c.lap;
                 l3 += du[1] * c.lap;
             }

@@ -269,6 +269,15 @@ pub struct Solver {
     /// default: the results are then bit-identical to the reference path.
     #[serde(rename = "flushSubnormals")]
     pub flush_subnormals: bool,
+    /// Hold the state (displacements, velocities, accelerations) in single
+    /// precision: the sweeps then move twice the particles per vector
+    /// instruction and half the bytes. Formulation 1 in the linearised form
+    /// only (the fused sweep); positions, coefficients, contact, the drive
+    /// and the probes stay in double precision. Its error against double
+    /// precision is far below the discretisation error
+    /// (docs/performance.md, "Single precision"). Off by default.
+    #[serde(rename = "singlePrecision")]
+    pub single_precision: bool,
 }
 
 impl Default for Solver {
@@ -282,6 +291,7 @@ impl Default for Solver {
             formulation: Formulation::Paper,
             threads: 0,
             flush_subnormals: false,
+            single_precision: false,
         }
     }
 }
@@ -450,6 +460,7 @@ params! {
     "solver.formulation" => form solver.formulation,
     "solver.threads" => int solver.threads,
     "solver.flushSubnormals" => bool solver.flush_subnormals,
+    "solver.singlePrecision" => bool solver.single_precision,
 }
 
 /// Fewer particles per wavelength than this at the drive frequency (slowest
@@ -726,6 +737,22 @@ impl Scene {
                     "{} m: beyond the small-strain range of the model; allowed |A| <= {MAX_DRIVE_FRACTION} l0 = {:.4e} m",
                     d.amplitude,
                     MAX_DRIVE_FRACTION * l0
+                )
+            );
+        }
+        let sv = &self.solver;
+        if sv.single_precision
+            && (sv.formulation != Formulation::Paper
+                || sv.geometry != GeometricForm::Linearised
+                || g.periodic_x3)
+        {
+            err!(
+                "solver.singlePrecision",
+                format!(
+                    "true needs solver.formulation = 1, solver.geometry = 1 (linearised) and no periodicity along x3; this scene has formulation {}, geometry {}{}",
+                    match sv.formulation { Formulation::Paper => 1, Formulation::Exact => 2 },
+                    match sv.geometry { GeometricForm::Linearised => 1, GeometricForm::Current => 2 },
+                    if g.periodic_x3 { ", periodic along x3" } else { "" }
                 )
             );
         }

@@ -47,8 +47,9 @@ use super::scene::{
 };
 use super::stencil::{
     accelerate_run, accelerate_run_current, advance, bonds, strain_run, strain_run_current, Bond,
-    Moduli, SRows, Stencil,
+    Moduli, Real, SRows, Stencil,
 };
+use std::borrow::Cow;
 use std::fmt;
 use std::sync::Arc;
 
@@ -207,11 +208,11 @@ impl ProbeStencil {
     }
 
     #[inline]
-    fn read(&self, f: &[f64]) -> f64 {
+    fn read<T: Real>(&self, f: &[T]) -> f64 {
         let mut s = 0.0;
         for k in 0..4 {
             if self.w[k] != 0.0 {
-                s += self.w[k] * f[self.idx[k] as usize];
+                s += self.w[k] * f[self.idx[k] as usize].wide();
             }
         }
         s
@@ -421,14 +422,14 @@ where
 
 /// As [`par_bands`], each band also getting its own element of `scratch`
 /// (one per band).
-fn par_bands_with<const K: usize, S: Send, F>(
+fn par_bands_with<const K: usize, E: Send, S: Send, F>(
     bands: &[usize],
     base: usize,
-    arrays: [&mut [f64]; K],
+    arrays: [&mut [E]; K],
     scratch: &mut [S],
     f: &F,
 ) where
-    F: Fn(usize, usize, [&mut [f64]; K], &mut S) + Sync,
+    F: Fn(usize, usize, [&mut [E]; K], &mut S) + Sync,
 {
     if bands.len() <= 2 {
         f(bands[0], bands[bands.len() - 1], arrays, &mut scratch[0]);
@@ -436,8 +437,8 @@ fn par_bands_with<const K: usize, S: Send, F>(
     }
     let mid = bands.len() / 2;
     let cut = bands[mid] - base;
-    let mut left: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
-    let mut right: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
+    let mut left: [&mut [E]; K] = [(); K].map(|_| <&mut [E]>::default());
+    let mut right: [&mut [E]; K] = [(); K].map(|_| <&mut [E]>::default());
     for (k, a) in arrays.into_iter().enumerate() {
         let (l, r) = a.split_at_mut(cut);
         left[k] = l;
@@ -448,6 +449,24 @@ fn par_bands_with<const K: usize, S: Send, F>(
         || par_bands_with(&bands[..=mid], base, left, sl, f),
         || par_bands_with(&bands[mid..], bands[mid], right, sr, f),
     );
+}
+
+/// f32 values in f64 (exact).
+fn widened(f: &[f32]) -> Vec<f64> {
+    f.iter().map(|&x| x as f64).collect()
+}
+
+fn widen(from: &[f32], to: &mut [f64]) {
+    for (t, &x) in to.iter_mut().zip(from) {
+        *t = x as f64;
+    }
+}
+
+/// f64 values rounded to f32.
+fn narrow(from: &[f64], to: &mut [f32]) {
+    for (t, &x) in to.iter_mut().zip(from) {
+        *t = x as f32;
+    }
 }
 
 /// How the drive is given.
@@ -486,6 +505,10 @@ pub struct Simulation {
     /// its pass 2 still reads the current ones).
     un1: Vec<f64>,
     un3: Vec<f64>,
+    /// The state in single precision (`solver.singlePrecision`): then the
+    /// state itself, and the f64 fields above only scratch and a copy for
+    /// the diagnostics ([`Simulation::sync_double`]).
+    single: Option<Box<Fields<f32>>>,
     /// The irregular particles in slot-major layout (the stencil path).
     ell: Irregular,
     /// Worker threads (None: one thread).
@@ -546,6 +569,37 @@ struct Transition {
     d1: f64,
     d2: f64,
     dir: [f64; 2],
+}
+
+/// The fields that evolve in time, in precision T: displacements u_k,
+/// velocities v_{k-1/2}, accelerations and the next displacements (the
+/// fast path writes them while its pass 2 still reads the current ones).
+#[derive(Debug, Clone, Default)]
+struct Fields<T> {
+    u1: Vec<T>,
+    u3: Vec<T>,
+    v1: Vec<T>,
+    v3: Vec<T>,
+    a1: Vec<T>,
+    a3: Vec<T>,
+    un1: Vec<T>,
+    un3: Vec<T>,
+}
+
+impl<T: Real> Fields<T> {
+    fn zeros(n: usize) -> Self {
+        let z = || vec![T::default(); n];
+        Fields {
+            u1: z(),
+            u3: z(),
+            v1: z(),
+            v3: z(),
+            a1: z(),
+            a3: z(),
+            un1: z(),
+            un3: z(),
+        }
+    }
 }
 
 /// The state that evolves in time (what get/set state saves).
@@ -711,7 +765,14 @@ impl Simulation {
             slotted, &op.nb, &op.r0, &op.coef, l0, lattice.nx, lattice.nz,
         );
         let scratch = (0..bands.len() - 1)
-            .map(|_| BandScratch::new(lattice.nx, lattice.nz, op.current))
+            .map(|_| {
+                BandScratch::new(
+                    lattice.nx,
+                    lattice.nz,
+                    op.current,
+                    s.solver.single_precision,
+                )
+            })
             .collect();
         // The fused sweep keeps pass-1 rows in a ring, so a row's
         // neighbours must be the rows next to it (no wrap along x3).
@@ -785,6 +846,17 @@ impl Simulation {
                 ));
             }
         }
+        if s.solver.single_precision && op.stencil.is_none() {
+            return Err(SceneError(vec![FieldError {
+                field: "solver.singlePrecision",
+                message: format!(
+                    "true needs the fixed stencil of twelve neighbours (2 < mesh.radius < sqrt 5); mesh.radius = {} gives {}",
+                    s.mesh.radius,
+                    offs.len()
+                ),
+            }])
+            .into());
+        }
         let faces_pairs = faces.as_ref().map_or(0, |f| f.pairs.len());
         let mut sim = Simulation {
             lattice,
@@ -807,6 +879,7 @@ impl Simulation {
             a3: vec![0.0; n],
             un1: vec![0.0; n],
             un3: vec![0.0; n],
+            single: None,
             ell,
             pool,
             bands,
@@ -843,6 +916,9 @@ impl Simulation {
                 ),
             }])
             .into());
+        }
+        if sim.scene.solver.single_precision {
+            sim.single = Some(Box::new(Fields::zeros(n)));
         }
         sim.cur = sim.measure();
         sim.prev = sim.cur;
@@ -923,20 +999,33 @@ impl Simulation {
     pub fn faces(&self) -> Option<&CrackFaces> {
         self.faces.as_ref()
     }
-    /// Displacements (u1, u3) of every particle [m].
-    pub fn displacements(&self) -> (&[f64], &[f64]) {
-        (&self.u1, &self.u3)
+    /// Displacements (u1, u3) of every particle [m] (a copy in f64 when
+    /// the state is single precision).
+    pub fn displacements(&self) -> (Cow<'_, [f64]>, Cow<'_, [f64]>) {
+        match &self.single {
+            Some(f) => (Cow::Owned(widened(&f.u1)), Cow::Owned(widened(&f.u3))),
+            None => (Cow::Borrowed(&self.u1), Cow::Borrowed(&self.u3)),
+        }
     }
     /// Velocities (v1, v3) [m/s] (at t_k - dt/2 in the leapfrog sense).
-    pub fn velocities(&self) -> (&[f64], &[f64]) {
-        (&self.v1, &self.v3)
+    pub fn velocities(&self) -> (Cow<'_, [f64]>, Cow<'_, [f64]>) {
+        match &self.single {
+            Some(f) => (Cow::Owned(widened(&f.v1)), Cow::Owned(widened(&f.v3))),
+            None => (Cow::Borrowed(&self.v1), Cow::Borrowed(&self.v3)),
+        }
     }
-    /// Set every displacement and velocity (for tests and initial conditions).
+    /// Whether the state is held in single precision.
+    pub fn single_precision(&self) -> bool {
+        self.single.is_some()
+    }
+    /// Set every displacement and velocity (for tests and initial
+    /// conditions; rounded to single precision if the state is).
     pub fn set_fields(&mut self, u1: &[f64], u3: &[f64], v1: &[f64], v3: &[f64]) {
         self.u1.copy_from_slice(u1);
         self.u3.copy_from_slice(u3);
         self.v1.copy_from_slice(v1);
         self.v3.copy_from_slice(v3);
+        self.narrow();
         self.live.unknown();
         self.cur = self.measure();
         self.prev = self.cur;
@@ -982,7 +1071,11 @@ impl Simulation {
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
-        if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
+        if self.single.is_some() {
+            // The scene check admits single precision only where the fused
+            // sweep applies.
+            self.step_fused();
+        } else if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
             if self.op.current {
                 self.step_hyper();
             } else {
@@ -1018,7 +1111,7 @@ impl Simulation {
     /// returns whether the fused sweep is used.
     #[doc(hidden)]
     pub fn set_fused(&mut self, on: bool) -> bool {
-        self.fused = on && !self.lattice.periodic[1];
+        self.fused = (on || self.single.is_some()) && !self.lattice.periodic[1];
         self.fused
     }
 
@@ -1039,6 +1132,28 @@ impl Simulation {
         let dt = self.dt;
         self.un1[i] = advance(dt, self.u1[i], &mut self.v1[i], self.a1[i]);
         self.un3[i] = advance(dt, self.u3[i], &mut self.v3[i], self.a3[i]);
+    }
+
+    /// The fields of the state in double precision, taken out of the
+    /// simulation for the steps written for either precision
+    /// ([`Simulation::put_fields`] puts them back).
+    fn take_fields(&mut self) -> Fields<f64> {
+        use std::mem::take;
+        Fields {
+            u1: take(&mut self.u1),
+            u3: take(&mut self.u3),
+            v1: take(&mut self.v1),
+            v3: take(&mut self.v3),
+            a1: take(&mut self.a1),
+            a3: take(&mut self.a3),
+            un1: take(&mut self.un1),
+            un3: take(&mut self.un3),
+        }
+    }
+
+    fn put_fields(&mut self, f: Fields<f64>) {
+        (self.u1, self.u3, self.v1, self.v3) = (f.u1, f.u3, f.v1, f.v3);
+        (self.a1, self.a3, self.un1, self.un3) = (f.a1, f.a3, f.un1, f.un3);
     }
 
     /// One time step with the fixed stencil on the regular runs, in row
@@ -1152,21 +1267,28 @@ impl Simulation {
     /// The drive constraint on the new displacements, then they become the
     /// current ones.
     fn finish_step(&mut self) {
+        let mut f = self.take_fields();
+        self.finish_step_in(&mut f);
+        self.put_fields(f);
+    }
+
+    /// [`Simulation::finish_step`] on the fields `f` (either precision).
+    fn finish_step_in<T: Real>(&mut self, f: &mut Fields<T>) {
         let dt = self.dt;
         let ud = self.drive_at(self.step + 1);
         for &i in &self.driven {
             let i = i as usize;
             // The face lands on u_in(t_{k+1}); its velocity is the one that
             // takes it there.
-            self.v3[i] = (ud - self.u3[i]) / dt;
-            self.un3[i] = ud;
+            f.v3[i] = T::of((ud - f.u3[i].wide()) / dt);
+            f.un3[i] = T::of(ud);
         }
-        std::mem::swap(&mut self.u1, &mut self.un1);
-        std::mem::swap(&mut self.u3, &mut self.un3);
+        std::mem::swap(&mut f.u1, &mut f.un1);
+        std::mem::swap(&mut f.u3, &mut f.un3);
         self.live.advance();
         self.step += 1;
         self.prev = self.cur;
-        self.cur = self.measure();
+        self.cur = self.measure_in(&f.u1, &f.u3);
         self.cur.drive_u3 = ud;
     }
 
@@ -1174,6 +1296,7 @@ impl Simulation {
     /// plus eq. (9), before the drive constraint [m/s^2] (a diagnostic: it
     /// allocates).
     pub fn acceleration(&mut self) -> (Vec<f64>, Vec<f64>) {
+        self.sync_double();
         self.reference_acceleration(Contact::Probe);
         (self.a1.clone(), self.a3.clone())
     }
@@ -1225,6 +1348,14 @@ impl Simulation {
     /// consistent). Called with a1, a3 holding every other acceleration of
     /// the face particles and v1, v3 their v_{k+1/2}.
     fn add_contact(&mut self, mode: Contact) {
+        let mut f = self.take_fields();
+        self.add_contact_in(&mut f, mode);
+        self.put_fields(f);
+    }
+
+    /// [`Simulation::add_contact`] on the fields `f` (either precision; the
+    /// arithmetic in f64).
+    fn add_contact_in<T: Real>(&mut self, f: &mut Fields<T>, mode: Contact) {
         let Some(faces) = &self.faces else { return };
         let all = mode == Contact::Linear;
         let mass = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
@@ -1239,7 +1370,10 @@ impl Simulation {
         };
         for (k, p) in faces.pairs.iter().enumerate() {
             let (i, j) = (p.i as usize, p.j as usize);
-            let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+            let du = [
+                f.u1[j].wide() - f.u1[i].wide(),
+                f.u3[j].wide() - f.u3[i].wide(),
+            ];
             let (g, mu) = (p.gain, p.mu);
             if mu > 0.0 && !all {
                 // Coulomb friction: a tangential spring of the normal
@@ -1270,10 +1404,10 @@ impl Simulation {
                     }
                     0.0
                 };
-                self.a1[i] += ft * t[0];
-                self.a3[i] += ft * t[1];
-                self.a1[j] -= ft * t[0];
-                self.a3[j] -= ft * t[1];
+                f.a1[i] = T::of(f.a1[i].wide() + ft * t[0]);
+                f.a3[i] = T::of(f.a3[i].wide() + ft * t[1]);
+                f.a1[j] = T::of(f.a1[j].wide() - ft * t[0]);
+                f.a3[j] = T::of(f.a3[j].wide() - ft * t[1]);
             }
             let (delta, dir) = if all {
                 (p.n[0] * du[0] + p.n[1] * du[1], p.n)
@@ -1290,11 +1424,11 @@ impl Simulation {
                 } else {
                     contact_law(g, delta, p.offset).1
                 };
-                let f = [a * dir[0], a * dir[1]];
-                self.a1[i] += f[0];
-                self.a3[i] += f[1];
-                self.a1[j] -= f[0];
-                self.a3[j] -= f[1];
+                let force = [a * dir[0], a * dir[1]];
+                f.a1[i] = T::of(f.a1[i].wide() + force[0]);
+                f.a3[i] = T::of(f.a3[i].wide() + force[1]);
+                f.a1[j] = T::of(f.a1[j].wide() - force[0]);
+                f.a3[j] = T::of(f.a3[j].wide() - force[1]);
             }
         }
         if all {
@@ -1302,21 +1436,30 @@ impl Simulation {
         }
         // Transitions: the previous displacement is u - dt v_{k+1/2}; the
         // pair's delta at t_{k+2} from v_{k+3/2} without a correction.
-        let predicted = |a1: &[f64], a3: &[f64], p: &ContactPair| {
+        let predicted = |a1: &[T], a3: &[T], p: &ContactPair| {
             let (i, j) = (p.i as usize, p.j as usize);
-            let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
-            let dv = [self.v1[j] - self.v1[i], self.v3[j] - self.v3[i]];
+            let du = [
+                f.u1[j].wide() - f.u1[i].wide(),
+                f.u3[j].wide() - f.u3[i].wide(),
+            ];
+            let dv = [
+                f.v1[j].wide() - f.v1[i].wide(),
+                f.v3[j].wide() - f.v3[i].wide(),
+            ];
             let (d1, dir) = stretch(p, du);
-            let dw = [dv[0] + dt * (a1[j] - a1[i]), dv[1] + dt * (a3[j] - a3[i])];
+            let dw = [
+                dv[0] + dt * (a1[j].wide() - a1[i].wide()),
+                dv[1] + dt * (a3[j].wide() - a3[i].wide()),
+            ];
             (d1, dir, dv, d1 + dt * (dir[0] * dw[0] + dir[1] * dw[1]))
         };
         let mut moved = std::mem::take(&mut self.transitions);
         moved.clear();
         for (k, p) in faces.pairs.iter().enumerate() {
-            let (d1, dir, dv, d2) = predicted(&self.a1, &self.a3, p);
+            let (d1, dir, dv, d2) = predicted(&f.a1, &f.a3, p);
             let du = [
-                self.u1[p.j as usize] - self.u1[p.i as usize] - dt * dv[0],
-                self.u3[p.j as usize] - self.u3[p.i as usize] - dt * dv[1],
+                f.u1[p.j as usize].wide() - f.u1[p.i as usize].wide() - dt * dv[0],
+                f.u3[p.j as usize].wide() - f.u3[p.i as usize].wide() - dt * dv[1],
             ];
             let (d0, _) = stretch(p, du);
             if (d0 + p.offset < 0.0) != (d1 + p.offset < 0.0) {
@@ -1334,17 +1477,25 @@ impl Simulation {
         for t in &moved {
             let p = &faces.pairs[t.pair];
             let (i, j) = (p.i as usize, p.j as usize);
-            let d2 = predicted(&self.a1, &self.a3, p).3;
+            let d2 = predicted(&f.a1, &f.a3, p).3;
             let eta = transition_correction(p.gain, p.offset, dt, t.d0, t.d1, t.d2, d2);
-            self.a1[i] -= eta * t.dir[0];
-            self.a3[i] -= eta * t.dir[1];
-            self.a1[j] += eta * t.dir[0];
-            self.a3[j] += eta * t.dir[1];
+            f.a1[i] = T::of(f.a1[i].wide() - eta * t.dir[0]);
+            f.a3[i] = T::of(f.a3[i].wide() - eta * t.dir[1]);
+            f.a1[j] = T::of(f.a1[j].wide() + eta * t.dir[0]);
+            f.a3[j] = T::of(f.a3[j].wide() + eta * t.dir[1]);
         }
         self.transitions = moved;
     }
 
     fn measure(&self) -> Outputs {
+        match &self.single {
+            Some(f) => self.measure_in(&f.u1, &f.u3),
+            None => self.measure_in(&self.u1, &self.u3),
+        }
+    }
+
+    /// The outputs of the displacements u1, u3 (either precision).
+    fn measure_in<T: Real>(&self, u1: &[T], u3: &[T]) -> Outputs {
         let (mut opening, mut ratio) = (0.0, 0.0);
         if let Some(f) = &self.faces {
             if !f.pairs.is_empty() {
@@ -1352,7 +1503,7 @@ impl Simulation {
                 let mut closed = 0usize;
                 for p in &f.pairs {
                     let (i, j) = (p.i as usize, p.j as usize);
-                    let du = [self.u1[j] - self.u1[i], self.u3[j] - self.u3[i]];
+                    let du = [u1[j].wide() - u1[i].wide(), u3[j].wide() - u3[i].wide()];
                     let delta = if current {
                         pair_stretch(p.n, p.rest, du).0
                     } else {
@@ -1366,10 +1517,10 @@ impl Simulation {
                 ratio = closed as f64 / f.pairs.len() as f64;
             }
         }
-        let drive_u3 = self.driven.first().map_or(0.0, |&d| self.u3[d as usize]);
+        let drive_u3 = self.driven.first().map_or(0.0, |&d| u3[d as usize].wide());
         Outputs {
-            probe: [self.probes[0].read(&self.u1), self.probes[0].read(&self.u3)],
-            probe2: [self.probes[1].read(&self.u1), self.probes[1].read(&self.u3)],
+            probe: [self.probes[0].read(u1), self.probes[0].read(u3)],
+            probe2: [self.probes[1].read(u1), self.probes[1].read(u3)],
             opening,
             contact_ratio: ratio,
             drive_u3,
@@ -1471,45 +1622,62 @@ impl Simulation {
     }
 
     fn check_blowup(&self) -> Result<(), EngineError> {
+        match &self.single {
+            Some(f) => self.check_blowup_in(&f.u1, &f.u3, &f.v1, &f.v3),
+            None => self.check_blowup_in(&self.u1, &self.u3, &self.v1, &self.v3),
+        }
+    }
+
+    /// [`Simulation::check_blowup`] of the fields u1, u3, v1, v3 (either
+    /// precision).
+    fn check_blowup_in<T: Real>(
+        &self,
+        u1: &[T],
+        u3: &[T],
+        v1: &[T],
+        v3: &[T],
+    ) -> Result<(), EngineError> {
         let vmax = BLOWUP_VELOCITY * self.scene.c_max();
         let umax = BLOWUP_DISPLACEMENT * self.lattice.l0;
         // The common case, nothing wrong, by a branch-free pass that
         // vectorises (this runs at the end of every communication step);
         // the particle is looked for only when something is.
-        let clean = |f: &[f64], limit: f64| {
+        let clean = |f: &[T], limit: f64| {
             f.chunks(256).all(|c| {
-                !c.iter()
-                    .fold(false, |b, &x| b | x.is_nan() | (x.abs() > limit))
+                !c.iter().fold(false, |b, &x| {
+                    let x = x.wide();
+                    b | x.is_nan() | (x.abs() > limit)
+                })
             })
         };
-        let v3_clean = clean(&self.v3, vmax) || {
+        let v3_clean = clean(v3, vmax) || {
             // The driven face may move at any speed (below).
-            let v3 = &self.v3;
-            (0..v3.len())
-                .all(|i| v3[i].abs() <= vmax || self.driven.binary_search(&(i as u32)).is_ok())
+            (0..v3.len()).all(|i| {
+                v3[i].wide().abs() <= vmax || self.driven.binary_search(&(i as u32)).is_ok()
+            })
         };
-        if clean(&self.v1, vmax) && v3_clean && clean(&self.u1, umax) && clean(&self.u3, umax) {
+        if clean(v1, vmax) && v3_clean && clean(u1, umax) && clean(u3, umax) {
             return Ok(());
         }
         let bad = |x: f64, limit: f64| x.is_nan() || x.abs() > limit;
-        let over = |f: &[f64], limit: f64| f.iter().position(|&x| bad(x, limit));
+        let over = |f: &[T], limit: f64| f.iter().position(|&x| bad(x.wide(), limit));
         // The driven face's velocity is the importer's (a step in a direct
         // drive is legal): it is checked through its displacement.
         let driven = |i: &usize| self.driven.binary_search(&(*i as u32)).is_ok();
-        let over_v3 = || (0..self.v3.len()).find(|i| bad(self.v3[*i], vmax) && !driven(i));
-        let (what, i) = if let Some(i) = over(&self.v1, vmax).or_else(over_v3) {
+        let over_v3 = || (0..v3.len()).find(|i| bad(v3[*i].wide(), vmax) && !driven(i));
+        let (what, i) = if let Some(i) = over(v1, vmax).or_else(over_v3) {
             (
                 format!(
                     "velocity ({:.3e}, {:.3e}) m/s exceeds {BLOWUP_VELOCITY} c_max = {vmax:.3e} m/s or is not finite",
-                    self.v1[i], self.v3[i]
+                    v1[i].wide(), v3[i].wide()
                 ),
                 i,
             )
-        } else if let Some(i) = over(&self.u1, umax).or_else(|| over(&self.u3, umax)) {
+        } else if let Some(i) = over(u1, umax).or_else(|| over(u3, umax)) {
             (
                 format!(
                     "displacement ({:.3e}, {:.3e}) m exceeds {BLOWUP_DISPLACEMENT} l0 = {umax:.3e} m or is not finite",
-                    self.u1[i], self.u3[i]
+                    u1[i].wide(), u3[i].wide()
                 ),
                 i,
             )
@@ -1530,6 +1698,7 @@ impl Simulation {
     /// the pairs' m Phi(delta) (1/2 k delta^2 in penetration for the paper's
     /// touching faces; `contact_law`).
     pub fn energy(&mut self) -> Energy {
+        self.sync_double();
         let m = self.scene.material.density * self.lattice.l0 * self.lattice.l0;
         self.elastic_acceleration();
         let mut strain = 0.0;
@@ -1798,19 +1967,41 @@ impl Simulation {
         best / (l0 * l0)
     }
 
+    /// Single precision: the state rounded from the f64 fields u, v.
+    fn narrow(&mut self) {
+        if let Some(f) = &mut self.single {
+            narrow(&self.u1, &mut f.u1);
+            narrow(&self.u3, &mut f.u3);
+            narrow(&self.v1, &mut f.v1);
+            narrow(&self.v3, &mut f.v3);
+        }
+    }
+
+    /// Single precision: the f64 fields u, v set to the state (exactly),
+    /// for the diagnostics written in f64 (energy, acceleration).
+    fn sync_double(&mut self) {
+        if let Some(f) = &self.single {
+            widen(&f.u1, &mut self.u1);
+            widen(&f.u3, &mut self.u3);
+            widen(&f.v1, &mut self.v1);
+            widen(&f.v3, &mut self.v3);
+        }
+    }
+
     /// Save the evolving state.
     pub fn state(&self) -> State {
         let (amplitude, direct) = match self.drive {
             DriveState::Burst { amplitude } => (amplitude, [0.0; 3]),
             DriveState::Direct { value, slope, t0 } => (f64::NAN, [value, slope, t0]),
         };
+        let ((u1, u3), (v1, v3)) = (self.displacements(), self.velocities());
         State {
             step: self.step,
             t_start: self.t_start,
-            u1: self.u1.clone(),
-            u3: self.u3.clone(),
-            v1: self.v1.clone(),
-            v3: self.v3.clone(),
+            u1: u1.into_owned(),
+            u3: u3.into_owned(),
+            v1: v1.into_owned(),
+            v3: v3.into_owned(),
             prev: self.prev,
             cur: self.cur,
             amplitude,
@@ -1844,6 +2035,7 @@ impl Simulation {
         self.u3.copy_from_slice(&s.u3);
         self.v1.copy_from_slice(&s.v1);
         self.v3.copy_from_slice(&s.v3);
+        self.narrow();
         self.live.unknown();
         self.prev = s.prev;
         self.cur = s.cur;

@@ -92,10 +92,18 @@ pub trait Real:
     + std::ops::Sub<Output = Self>
     + std::ops::Mul<Output = Self>
     + std::ops::AddAssign
+    + Send
+    + Sync
+    + Default
+    + std::fmt::Debug
     + 'static
 {
     /// x rounded to this type.
     fn of(x: f64) -> Self;
+    /// The value in f64 (exact).
+    fn wide(self) -> f64;
+    /// The bit pattern (zero exactly for +0).
+    fn bits(self) -> u64;
 }
 
 impl Real for f64 {
@@ -103,12 +111,28 @@ impl Real for f64 {
     fn of(x: f64) -> f64 {
         x
     }
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        self.to_bits()
+    }
 }
 
 impl Real for f32 {
     #[inline(always)]
     fn of(x: f64) -> f32 {
         x as f32
+    }
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        self.to_bits() as u64
     }
 }
 
@@ -326,12 +350,24 @@ pub fn strain_run(
     s1: &mut [f64],
     s3: &mut [f64],
 ) {
-    let k = Coefficients::new(st, m);
+    strain_run_with(&Coefficients::new(st, m), u1, u3, a, s1, s3);
+}
+
+/// [`strain_run`] with the coefficients in precision T.
+#[inline(always)]
+pub fn strain_run_with<T: Real>(
+    k: &Coefficients<T>,
+    u1: &[T],
+    u3: &[T],
+    a: usize,
+    s1: &mut [T],
+    s3: &mut [T],
+) {
     let n = s1.len();
     let s3 = &mut s3[..n];
     let (x, z) = (points(u1, a, n, k.nx), points(u3, a, n, k.nx));
     for i in 0..n {
-        let (e11, e33) = strains(&k, &x, &z, i);
+        let (e11, e33) = strains(k, &x, &z, i);
         s1[i] = k.a11 * e11 + k.b13 * e33;
         s3[i] = k.b13 * e11 + k.a33 * e33;
     }

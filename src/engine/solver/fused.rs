@@ -28,11 +28,12 @@
 //! (the unfused sweeps), so the two are bit-identical
 //! (tests/engine_fastpath.rs).
 
-use super::{par_bands_with, Operator, Simulation};
+use super::{par_bands_with, Fields, Operator, Simulation};
 use crate::engine::irregular::Irregular;
 use crate::engine::stencil::{
     accelerate_laplacian_run, accelerate_run_current, advance, inverse_lengths,
-    strain_laplacian_run, strain_run, strain_run_current, Bond, Coefficients, SRows, RING,
+    strain_laplacian_run, strain_run_current, strain_run_with, Bond, Coefficients, Real, SRows,
+    RING,
 };
 
 /// Two rows below and above for pass 1, four for both passes.
@@ -42,8 +43,7 @@ const REACH: usize = 2;
 /// next [`Live`] flags.
 #[derive(Debug, Clone)]
 pub(super) struct BandScratch {
-    s1: Vec<f64>,
-    s3: Vec<f64>,
+    rings: Rings,
     live: Vec<bool>,
     /// Current-configuration form: 1 / |r| of the forward bonds (j > i),
     /// [`FORWARD`] rings of rows.
@@ -55,12 +55,30 @@ pub(super) struct BandScratch {
 /// Bonds with j > i among the twelve.
 const FORWARD: usize = 6;
 
+/// The ring of pass-1 rows (s1, s3) in the precision of the state.
+#[derive(Debug, Clone)]
+pub(super) struct Rings {
+    d1: Vec<f64>,
+    d3: Vec<f64>,
+    s1: Vec<f32>,
+    s3: Vec<f32>,
+}
+
 impl BandScratch {
-    pub(super) fn new(nx: usize, nz: usize, current: bool) -> Self {
+    pub(super) fn new(nx: usize, nz: usize, current: bool, single: bool) -> Self {
+        let (d, s) = if single {
+            (0, RING * nx)
+        } else {
+            (RING * nx, 0)
+        };
         BandScratch {
             inv: vec![0.0; if current { FORWARD * RING * nx } else { 0 }],
-            s1: vec![0.0; RING * nx],
-            s3: vec![0.0; RING * nx],
+            rings: Rings {
+                d1: vec![0.0; d],
+                d3: vec![0.0; d],
+                s1: vec![0.0; s],
+                s3: vec![0.0; s],
+            },
             live: vec![true; nz],
             busy: 0.0,
         }
@@ -199,15 +217,30 @@ fn near(live: &[bool], r: usize, reach: usize) -> bool {
 
 /// Whether any value is other than +0.
 #[inline(always)]
-fn moved(f: &[f64]) -> bool {
-    f.iter().fold(0u64, |a, x| a | x.to_bits()) != 0
+fn moved<T: Real>(f: &[T]) -> bool {
+    f.iter().fold(0u64, |a, x| a | x.bits()) != 0
 }
 
 impl Simulation {
     /// One time step by the fused sweep (formulation 1, either geometric
-    /// form), then contact, the update of the irregular particles and the
-    /// drive.
+    /// form; the linearised one in either precision), then contact, the
+    /// update of the irregular particles and the drive.
     pub(super) fn step_fused(&mut self) {
+        match self.single.take() {
+            Some(mut f) => {
+                self.step_fused_in(&mut f);
+                self.single = Some(f);
+            }
+            None => {
+                let mut f = self.take_fields();
+                self.step_fused_in(&mut f);
+                self.put_fields(f);
+            }
+        }
+    }
+
+    /// [`Simulation::step_fused`] on the fields `f`.
+    fn step_fused_in<T: Precision>(&mut self, f: &mut Fields<T>) {
         let (nx, nz) = (self.lattice.nx, self.lattice.nz);
         // Bands of equal work: rows at rest cost next to nothing, so the
         // bands split the rows to compute, in shares adapted to the
@@ -217,20 +250,18 @@ impl Simulation {
         let op = &self.op;
         let ell = &self.ell;
         let dt = self.dt;
-        let (u1, u3) = (&self.u1[..], &self.u3[..]);
+        let (u1, u3) = (&f.u1[..], &f.u3[..]);
         let (skip, live, buf) = (self.live.on, &self.live.cur[..], &self.live.buf[..]);
         let ftz = self.live.flush_subnormals;
         let (finished, count) = (std::sync::atomic::AtomicUsize::new(0), bands.len() - 1);
         let spin = count <= self.cores;
-        let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
+        let band = |b0: usize, b1: usize, arrays: [&mut [T]; 6], sc: &mut BandScratch| {
             let started = std::time::Instant::now();
             crate::simd::flushing(ftz, || {
                 crate::simd::dispatch(Band {
                     op,
                     ell,
-                    skip,
-                    live,
-                    buf,
+                    rest: Rest { skip, live, buf },
                     nx,
                     nz,
                     dt,
@@ -261,12 +292,12 @@ impl Simulation {
             }
         };
         let arrays = [
-            &mut self.v1[..],
-            &mut self.v3[..],
-            &mut self.un1[..],
-            &mut self.un3[..],
-            &mut self.a1[..],
-            &mut self.a3[..],
+            &mut f.v1[..],
+            &mut f.v3[..],
+            &mut f.un1[..],
+            &mut f.un3[..],
+            &mut f.a1[..],
+            &mut f.a3[..],
         ];
         let n = u1.len();
         match &self.pool {
@@ -285,14 +316,13 @@ impl Simulation {
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for them (the other irregular particles were
         // updated with their rows).
-        self.add_contact(super::Contact::Step);
-        for k in 0..self.ell.held().len() {
-            let i = self.ell.held()[k] as usize;
-            self.update(i);
-            let bits = self.v1[i].to_bits()
-                | self.v3[i].to_bits()
-                | self.un1[i].to_bits()
-                | self.un3[i].to_bits();
+        self.add_contact_in(f, super::Contact::Step);
+        let dt = T::of(self.dt);
+        for &i in self.ell.held() {
+            let i = i as usize;
+            f.un1[i] = advance(dt, f.u1[i], &mut f.v1[i], f.a1[i]);
+            f.un3[i] = advance(dt, f.u3[i], &mut f.v3[i], f.a3[i]);
+            let bits = f.v1[i].bits() | f.v3[i].bits() | f.un1[i].bits() | f.un3[i].bits();
             next[i / nx] |= bits != 0;
         }
         for &i in &self.driven {
@@ -301,51 +331,128 @@ impl Simulation {
         self.live.next = next;
         self.live.bands = bands;
         self.live.known = true;
-        self.finish_step();
+        self.finish_step_in(f);
+    }
+}
+
+/// The precision of the fused sweep's state.
+pub(super) trait Precision: Real {
+    /// The band's rings of pass-1 rows in this precision.
+    fn rings(r: &mut Rings) -> (&mut [Self], &mut [Self]);
+    /// The band's sweep.
+    fn sweep(b: Band<Self>);
+}
+
+impl Precision for f64 {
+    #[inline(always)]
+    fn rings(r: &mut Rings) -> (&mut [f64], &mut [f64]) {
+        (&mut r.d1, &mut r.d3)
+    }
+    /// Either geometric form.
+    #[inline(always)]
+    fn sweep(b: Band<f64>) {
+        let BandScratch {
+            rings, live, inv, ..
+        } = b.sc;
+        let (ring1, ring3) = Self::rings(rings);
+        let (op, nx) = (b.op, b.nx);
+        let parts = Parts {
+            op,
+            ell: b.ell,
+            rest: b.rest,
+            nx,
+            nz: b.nz,
+            dt: b.dt,
+            u1: b.u1,
+            u3: b.u3,
+            b0: b.b0,
+            b1: b.b1,
+        };
+        if op.current {
+            let form = Current {
+                op,
+                ends: bond_ends(&op.bonds),
+                inv,
+                ring_len: RING * nx,
+                nx,
+                nz: b.nz,
+                dt: b.dt,
+                p: (b.b0 / nx).saturating_sub(2 * REACH),
+            };
+            sweep_band(parts, b.arrays, ring1, ring3, live, form);
+        } else {
+            let form = Linear::new(op, b.dt);
+            sweep_band(parts, b.arrays, ring1, ring3, live, form);
+        }
+    }
+}
+
+impl Precision for f32 {
+    #[inline(always)]
+    fn rings(r: &mut Rings) -> (&mut [f32], &mut [f32]) {
+        (&mut r.s1, &mut r.s3)
+    }
+    /// The linearised form (the scene check refuses single precision in
+    /// the current configuration).
+    #[inline(always)]
+    fn sweep(b: Band<f32>) {
+        debug_assert!(!b.op.current, "single precision in the current form");
+        let BandScratch { rings, live, .. } = b.sc;
+        let (ring1, ring3) = Self::rings(rings);
+        let parts = Parts {
+            op: b.op,
+            ell: b.ell,
+            rest: b.rest,
+            nx: b.nx,
+            nz: b.nz,
+            dt: b.dt,
+            u1: b.u1,
+            u3: b.u3,
+            b0: b.b0,
+            b1: b.b1,
+        };
+        let form = Linear::new(b.op, b.dt);
+        sweep_band(parts, b.arrays, ring1, ring3, live, form);
     }
 }
 
 /// One band's sweep, for [`crate::simd::dispatch`].
-struct Band<'a, 'b> {
+pub(super) struct Band<'a, 'b, T> {
     op: &'a Operator,
     ell: &'a Irregular,
-    skip: bool,
-    live: &'a [bool],
-    buf: &'a [bool],
+    rest: Rest<'a>,
     nx: usize,
     nz: usize,
     dt: f64,
-    u1: &'a [f64],
-    u3: &'a [f64],
+    u1: &'a [T],
+    u3: &'a [T],
     b0: usize,
     b1: usize,
-    arrays: [&'b mut [f64]; 6],
+    arrays: [&'b mut [T]; 6],
     sc: &'b mut BandScratch,
 }
 
-impl crate::simd::Kernel for Band<'_, '_> {
+impl<T: Precision> crate::simd::Kernel for Band<'_, '_, T> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
-        let Band {
-            op,
-            ell,
-            skip,
-            live,
-            buf,
-            nx,
-            nz,
-            dt,
-            u1,
-            u3,
-            b0,
-            b1,
-            arrays,
-            sc,
-        } = self;
-        let rest = Rest { skip, live, buf };
-        sweep_band(op, ell, rest, nx, nz, dt, u1, u3, b0, b1, arrays, sc);
+        T::sweep(self)
     }
+}
+
+/// What a band's sweep reads: the operator, the band [b0, b1) (whole
+/// rows) and the displacements.
+struct Parts<'a, T> {
+    op: &'a Operator,
+    ell: &'a Irregular,
+    rest: Rest<'a>,
+    nx: usize,
+    nz: usize,
+    dt: f64,
+    u1: &'a [T],
+    u3: &'a [T],
+    b0: usize,
+    b1: usize,
 }
 
 /// Which rows a band may skip.
@@ -356,168 +463,272 @@ struct Rest<'a> {
     buf: &'a [bool],
 }
 
-/// The band of particles [b0, b1) (whole rows): pass 1 into the ring two
-/// rows ahead, pass 2 and the update of the regular runs, pass 2 of the
-/// irregular particles into a1, a3 (the arrays are the band's slices of
-/// v1, v3, un1, un3, a1, a3).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn sweep_band(
-    op: &Operator,
-    ell: &Irregular,
-    rest: Rest,
+/// What a geometric form computes on the regular runs of a row.
+trait Form<T: Real> {
+    /// Pass 1 writes the Laplacians of the band's own rows to un (pass 2
+    /// reads them there).
+    const LAPLACIANS: bool;
+    /// Before pass 1 at row q.
+    fn prepare(&mut self, q: usize, rest: Rest, u1: &[T], u3: &[T]);
+    /// Pass 1, eq. (1), on the regular run from particle a into the ring
+    /// slices o1, o3 (and with `l` the Laplacians into it).
+    #[allow(clippy::too_many_arguments)]
+    fn strain(
+        &self,
+        a: usize,
+        u1: &[T],
+        u3: &[T],
+        o1: &mut [T],
+        o3: &mut [T],
+        l: Option<(&mut [T], &mut [T])>,
+    );
+    /// Pass 2, eq. (2)-(3), and the update, eq. (7)-(8), on the regular
+    /// run from particle a (the slices of the run of v1, v3, un1, un3,
+    /// a1, a3).
+    fn accelerate(
+        &self,
+        a: usize,
+        s1: SRows<T>,
+        s3: SRows<T>,
+        u1: &[T],
+        u3: &[T],
+        out: [&mut [T]; 6],
+    );
+}
+
+/// The linearised form: the fixed stencil's coefficients in precision T.
+struct Linear<T> {
+    k: Coefficients<T>,
+    dt: T,
+}
+
+impl<T: Real> Linear<T> {
+    #[inline(always)]
+    fn new(op: &Operator, dt: f64) -> Self {
+        let st = op.stencil.as_ref().expect("stencil path");
+        Linear {
+            k: Coefficients::new(st, &op.m),
+            dt: T::of(dt),
+        }
+    }
+}
+
+impl<T: Real> Form<T> for Linear<T> {
+    const LAPLACIANS: bool = true;
+    #[inline(always)]
+    fn prepare(&mut self, _: usize, _: Rest, _: &[T], _: &[T]) {}
+    #[inline(always)]
+    fn strain(
+        &self,
+        a: usize,
+        u1: &[T],
+        u3: &[T],
+        o1: &mut [T],
+        o3: &mut [T],
+        l: Option<(&mut [T], &mut [T])>,
+    ) {
+        match l {
+            Some((l1, l3)) => strain_laplacian_run(&self.k, u1, u3, a, o1, o3, l1, l3),
+            None => strain_run_with(&self.k, u1, u3, a, o1, o3),
+        }
+    }
+    #[inline(always)]
+    fn accelerate(
+        &self,
+        a: usize,
+        s1: SRows<T>,
+        s3: SRows<T>,
+        u1: &[T],
+        u3: &[T],
+        out: [&mut [T]; 6],
+    ) {
+        let [v1, v3, un1, un3, _, _] = out;
+        accelerate_laplacian_run(&self.k, self.dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
+    }
+}
+
+/// The current-configuration form: the bonds' inverse lengths in a ring
+/// of rows ([`inverse_lengths`]), one square root and division per bond
+/// shared by its two ends and both passes.
+struct Current<'a> {
+    op: &'a Operator,
+    /// Each bond's forward bond and whether it is its other end.
+    ends: [(usize, bool); 12],
+    inv: &'a mut [f64],
+    ring_len: usize,
     nx: usize,
     nz: usize,
     dt: f64,
-    u1: &[f64],
-    u3: &[f64],
-    b0: usize,
-    b1: usize,
-    [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6],
-    sc: &mut BandScratch,
+    /// The next row whose inverse lengths are due.
+    p: usize,
+}
+
+impl Current<'_> {
+    /// The inverse lengths of bond k for the run of n particles from a.
+    #[inline(always)]
+    fn at(&self, a: usize, n: usize, k: usize) -> Option<&[f64]> {
+        Some(ring_inv(
+            &self.op.bonds,
+            &self.ends,
+            self.inv,
+            self.ring_len,
+            self.nx,
+            a,
+            n,
+            k,
+        ))
+    }
+}
+
+impl Form<f64> for Current<'_> {
+    const LAPLACIANS: bool = false;
+    /// The inverse lengths of rows up to q (pass 2 at row r reads rows
+    /// r - 2..=r, pass 1 at q rows q - 2..=q).
+    #[inline(always)]
+    fn prepare(&mut self, q: usize, rest: Rest, u1: &[f64], u3: &[f64]) {
+        while self.p <= q {
+            if !rest.skip || near(rest.live, self.p, 3 * REACH) {
+                let (bonds, ends) = (&self.op.bonds, &self.ends);
+                inverse_row(bonds, ends, u1, u3, self.nx, self.nz, self.p, self.inv);
+            }
+            self.p += 1;
+        }
+    }
+    #[inline(always)]
+    fn strain(
+        &self,
+        a: usize,
+        u1: &[f64],
+        u3: &[f64],
+        o1: &mut [f64],
+        o3: &mut [f64],
+        _: Option<(&mut [f64], &mut [f64])>,
+    ) {
+        let (op, n) = (self.op, o1.len());
+        let at = |k| self.at(a, n, k);
+        strain_run_current(&op.bonds, op.mps.re, &op.m, u1, u3, a, o1, o3, at);
+    }
+    #[inline(always)]
+    fn accelerate(
+        &self,
+        a: usize,
+        s1: SRows<f64>,
+        s3: SRows<f64>,
+        u1: &[f64],
+        u3: &[f64],
+        [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6],
+    ) {
+        let (op, n) = (self.op, v1.len());
+        let at = |k| self.at(a, n, k);
+        accelerate_run_current(
+            &op.bonds, op.mps.re, &op.m, self.dt, s1, s3, u1, u3, a, v1, v3, un1, un3, a1, a3, at,
+        );
+    }
+}
+
+/// The band of particles [b0, b1) (whole rows): pass 1 into the ring two
+/// rows ahead, pass 2 and the update of the regular runs, pass 2 of the
+/// irregular particles into a1, a3 (the arrays are the band's slices of
+/// v1, v3, un1, un3, a1, a3), in the geometric form `form`.
+#[inline(always)]
+fn sweep_band<T: Real, F: Form<T>>(
+    parts: Parts<T>,
+    [v1, v3, un1, un3, a1, a3]: [&mut [T]; 6],
+    ring1: &mut [T],
+    ring3: &mut [T],
+    next: &mut [bool],
+    mut form: F,
 ) {
-    let st = op.stencil.as_ref().expect("stencil path");
-    // The linearised kernels' coefficients, once per band.
-    let k = Coefficients::new(st, &op.m);
+    let Parts {
+        op,
+        ell,
+        rest,
+        nx,
+        nz,
+        dt,
+        u1,
+        u3,
+        b0,
+        b1,
+    } = parts;
     let mps = op.current.then_some(&op.mps);
-    let re = op.mps.re;
     let m = &op.m;
+    let zero = T::default();
     let (r0, r1) = (b0 / nx, b1 / nx);
     let q_end = (r1 + 2).min(nz);
     let mut q = r0.saturating_sub(2);
-    let BandScratch {
-        s1: ring1,
-        s3: ring3,
-        live: next,
-        inv,
-        ..
-    } = sc;
-    // Current form: bond k's forward bond and whether k is its other end.
-    let ends = bond_ends(&op.bonds);
-    let ring_len = RING * nx;
-    let mut p = r0.saturating_sub(2 * REACH);
     #[allow(clippy::needless_range_loop)] // r also indexes the lattice rows
     for r in r0..r1 {
         // Pass 1 up to row r + 2.
         while q < (r + 3).min(q_end) {
             let (base, row0) = ((q % RING) * nx, q * nx);
-            // The inverse lengths of rows up to q (pass 2 at row r reads
-            // rows r - 2..=r, pass 1 at q rows q - 2..=q).
-            while op.current && p <= q {
-                if !rest.skip || near(rest.live, p, 3 * REACH) {
-                    inverse_row(&op.bonds, &ends, u1, u3, nx, nz, p, inv);
-                }
-                p += 1;
-            }
+            form.prepare(q, rest, u1, u3);
             // The linearised form's Laplacians of the band's own rows go
             // to un (pass 2 reads them there): pass 1 loads their points.
-            let own = !op.current && (r0..r1).contains(&q);
+            let own = F::LAPLACIANS && (r0..r1).contains(&q);
             if rest.skip && !near(rest.live, q, REACH) {
-                ring1[base..base + nx].fill(0.0);
-                ring3[base..base + nx].fill(0.0);
+                ring1[base..base + nx].fill(zero);
+                ring3[base..base + nx].fill(zero);
                 // At rest the Laplacians are +0; pass 2 computes the row
                 // when anything is within its reach.
                 if own && near(rest.live, q, 2 * REACH) {
-                    un1[row0 - b0..row0 + nx - b0].fill(0.0);
-                    un3[row0 - b0..row0 + nx - b0].fill(0.0);
+                    un1[row0 - b0..row0 + nx - b0].fill(zero);
+                    un3[row0 - b0..row0 + nx - b0].fill(zero);
                 }
                 q += 1;
                 continue;
             }
-            let inv = &inv[..];
             for run in op.regular_runs(q) {
                 let (lo, hi) = (base + run.start - row0, base + run.end - row0);
                 let (o1, o3) = (&mut ring1[lo..hi], &mut ring3[lo..hi]);
-                if op.current {
-                    let n = hi - lo;
-                    let at = |k| {
-                        Some(ring_inv(
-                            &op.bonds, &ends, inv, ring_len, nx, run.start, n, k,
-                        ))
-                    };
-                    strain_run_current(&op.bonds, re, m, u1, u3, run.start, o1, o3, at);
-                } else if own {
-                    let (l1, l3) = (
+                let l = own.then(|| {
+                    (
                         &mut un1[run.start - b0..run.end - b0],
                         &mut un3[run.start - b0..run.end - b0],
-                    );
-                    strain_laplacian_run(&k, u1, u3, run.start, o1, o3, l1, l3);
-                } else {
-                    strain_run(st, m, u1, u3, run.start, o1, o3);
-                }
+                    )
+                });
+                form.strain(run.start, u1, u3, o1, o3, l);
             }
             ell.strain_row(q, m, mps, u1, u3, |_, at, a, b| {
-                ring1[at] = a;
-                ring3[at] = b;
+                ring1[at] = T::of(a);
+                ring3[at] = T::of(b);
             });
             q += 1;
         }
         // Pass 2 at row r.
-        let (s1, s3) = (SRows::ring(ring1, nx), SRows::ring(ring3, nx));
+        let (s1, s3) = (SRows::ring(&ring1[..], nx), SRows::ring(&ring3[..], nx));
         let row0 = r * nx;
         let (lo, hi) = (row0 - b0, row0 + nx - b0);
         if rest.skip && !near(rest.live, r, 2 * REACH) {
             // At rest: v stays +0, u_next is +0, a is 0 (the irregular
             // particles' update reads it).
             if rest.buf[r] {
-                un1[lo..hi].fill(0.0);
-                un3[lo..hi].fill(0.0);
+                un1[lo..hi].fill(zero);
+                un3[lo..hi].fill(zero);
             }
             for &i in ell.row(r) {
-                a1[i as usize - b0] = 0.0;
-                a3[i as usize - b0] = 0.0;
+                a1[i as usize - b0] = zero;
+                a3[i as usize - b0] = zero;
             }
             update_free(ell, r, dt, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
             next[r] = false;
             continue;
         }
-        let inv = &inv[..];
         for run in op.regular_runs(r) {
             let (lo, hi) = (run.start - b0, run.end - b0);
-            let n = hi - lo;
-            let at = |k| {
-                Some(ring_inv(
-                    &op.bonds, &ends, inv, ring_len, nx, run.start, n, k,
-                ))
-            };
-            if op.current {
-                accelerate_run_current(
-                    &op.bonds,
-                    re,
-                    m,
-                    dt,
-                    s1,
-                    s3,
-                    u1,
-                    u3,
-                    run.start,
-                    &mut v1[lo..hi],
-                    &mut v3[lo..hi],
-                    &mut un1[lo..hi],
-                    &mut un3[lo..hi],
-                    &mut a1[lo..hi],
-                    &mut a3[lo..hi],
-                    at,
-                );
-            } else {
-                accelerate_laplacian_run(
-                    &k,
-                    dt,
-                    s1,
-                    s3,
-                    u1,
-                    u3,
-                    run.start,
-                    &mut v1[lo..hi],
-                    &mut v3[lo..hi],
-                    &mut un1[lo..hi],
-                    &mut un3[lo..hi],
-                );
-            }
+            let out = [
+                &mut v1[lo..hi],
+                &mut v3[lo..hi],
+                &mut un1[lo..hi],
+                &mut un3[lo..hi],
+                &mut a1[lo..hi],
+                &mut a3[lo..hi],
+            ];
+            form.accelerate(run.start, s1, s3, u1, u3, out);
         }
         ell.accel_row(r, m, mps, u1, u3, s1, s3, |i, a, b| {
-            a1[i - b0] = a;
-            a3[i - b0] = b;
+            a1[i - b0] = T::of(a);
+            a3[i - b0] = T::of(b);
         });
         update_free(ell, r, dt, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
         // (The row's particles in contact are still the last step's here:
@@ -532,15 +743,16 @@ fn sweep_band(
 /// `Simulation::update`; the band's slices of v1, v3, un1, un3, a1, a3
 /// from particle b0).
 #[inline(always)]
-fn update_free(
+fn update_free<T: Real>(
     ell: &Irregular,
     r: usize,
     dt: f64,
-    u1: &[f64],
-    u3: &[f64],
+    u1: &[T],
+    u3: &[T],
     b0: usize,
-    [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6],
+    [v1, v3, un1, un3, a1, a3]: [&mut [T]; 6],
 ) {
+    let dt = T::of(dt);
     for &i in ell.free_row(r) {
         let (i, k) = (i as usize, i as usize - b0);
         un1[k] = advance(dt, u1[i], &mut v1[k], a1[k]);

@@ -1,0 +1,209 @@
+//! The single-precision state (`solver.singlePrecision`) against the
+//! double-precision one, and its own invariants (thread count, SIMD level,
+//! rows at rest, save and restore).
+
+use mpscrack::engine::scene::{Formulation, GeometricForm};
+use mpscrack::engine::{EngineError, Outputs, Scene, Simulation};
+
+/// The small scene of tests/engine_fastpath.rs: free surfaces, a crack
+/// near the driven top face, contact that engages within the run.
+fn scene(threads: u32, single: bool) -> Scene {
+    let mut s = Scene::paper();
+    s.geometry.width = 0.012;
+    s.geometry.height = 0.012;
+    s.mesh.spacing = 0.25e-3;
+    s.crack.x1 = 0.006;
+    s.crack.x3 = 0.009;
+    s.crack.length = 0.004;
+    s.drive.x1 = 0.006;
+    s.drive.width = 0.008;
+    s.probe.x1 = 0.006;
+    s.probe.x3 = 0.0;
+    s.probe2.x1 = 0.006;
+    s.probe2.x3 = 0.006;
+    s.solver.threads = threads;
+    s.solver.single_precision = single;
+    s
+}
+
+/// The probe outputs of every step.
+fn trace(
+    s: &Scene,
+    steps: usize,
+    setup: impl FnOnce(&mut Simulation),
+) -> (Simulation, Vec<Outputs>) {
+    let mut sim = Simulation::new(s, 0.0).unwrap();
+    setup(&mut sim);
+    let mut out = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        sim.step();
+        out.push(sim.outputs());
+    }
+    (sim, out)
+}
+
+fn probes(o: &Outputs) -> [f64; 4] {
+    [o.probe[0], o.probe[1], o.probe2[0], o.probe2[1]]
+}
+
+fn bits(f: &[f64]) -> Vec<u64> {
+    f.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Goal: the single-precision state follows the double-precision one to
+/// round-off of f32 (unit round-off 6e-8), far below the discretisation
+/// error (percent-level phase errors at these spacings, docs/accuracy.md).
+/// Setup: the scene above, 1,200 steps (the burst passes the crack, which
+/// claps, and reaches the bottom probe), both precisions.
+/// Reference: double precision. Tolerance: every probe sample within 1e-4
+/// of the largest probe amplitude, the crack opening within 1e-3 of its
+/// largest value, the contact ratio within 0.05 (a pair at the contact
+/// threshold may switch a step earlier or later); measured 2.5e-6, 2.3e-6
+/// and 0.
+#[test]
+fn single_precision_follows_double_precision() {
+    let (_, d) = trace(&scene(1, false), 1200, |_| {});
+    let (sim, f) = trace(&scene(1, true), 1200, |_| {});
+    assert!(sim.single_precision());
+    let peak = d
+        .iter()
+        .flat_map(probes)
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    let open = d.iter().fold(0.0f64, |m, o| m.max(o.opening.abs()));
+    assert!(peak > 1e-10 && open > 1e-12, "the wave did not arrive");
+    assert!(d.iter().any(|o| o.contact_ratio > 0.0), "no contact");
+    let (mut ep, mut eo, mut ec) = (0.0f64, 0.0f64, 0.0f64);
+    for (a, b) in d.iter().zip(&f) {
+        for (x, y) in probes(a).iter().zip(probes(b)) {
+            ep = ep.max((x - y).abs());
+        }
+        eo = eo.max((a.opening - b.opening).abs());
+        ec = ec.max((a.contact_ratio - b.contact_ratio).abs());
+    }
+    println!(
+        "probe error {:.2e} of the peak, opening {:.2e} of its peak, contact ratio {ec}",
+        ep / peak,
+        eo / open
+    );
+    assert!(
+        ep / peak < 1e-4,
+        "probe error {:.3e} of the peak",
+        ep / peak
+    );
+    assert!(eo / open < 1e-3, "opening error {:.3e}", eo / open);
+    assert!(ec <= 0.05, "contact ratio error {ec}");
+}
+
+/// Goal: in single precision too the results do not depend on the thread
+/// count, the SIMD level or the skipping of rows at rest.
+/// Setup: the scene above, 600 steps; 1 thread at the baseline level with
+/// every row computed, against 2 and 3 threads at each level the
+/// processor has with rows at rest skipped.
+/// Reference: the first. Tolerance: bit-identical displacements,
+/// velocities and outputs.
+#[test]
+fn single_precision_is_bit_identical_for_threads_levels_and_skipping() {
+    use mpscrack::simd::{detected, set_max_level, Level};
+    let state = |sim: &Simulation| {
+        let ((u1, u3), (v1, v3)) = (sim.displacements(), sim.velocities());
+        (bits(&u1), bits(&u3), bits(&v1), bits(&v3), sim.outputs())
+    };
+    set_max_level(Level::Baseline);
+    let (sim, _) = trace(&scene(1, true), 600, |s| s.set_skip_at_rest(false));
+    let base = state(&sim);
+    for level in [Level::Baseline, Level::Avx2, Level::Avx512] {
+        if level > detected() {
+            continue;
+        }
+        set_max_level(level);
+        for threads in [2, 3] {
+            let (sim, _) = trace(&scene(threads, true), 600, |_| {});
+            assert!(state(&sim) == base, "{threads} threads at {level:?}");
+        }
+    }
+    set_max_level(Level::Avx512);
+}
+
+/// Goal: a saved single-precision state restores exactly (f32 values are
+/// exact in the saved f64 arrays).
+/// Setup: 100 steps, save, 50 steps, restore, 200 steps; against 300
+/// steps straight.
+/// Reference: the straight run. Tolerance: bit-identical.
+#[test]
+fn single_precision_state_restores_exactly() {
+    let s = scene(2, true);
+    let mut a = Simulation::new(&s, 0.0).unwrap();
+    let mut b = Simulation::new(&s, 0.0).unwrap();
+    for _ in 0..100 {
+        a.step();
+    }
+    let saved = a.state();
+    for _ in 0..50 {
+        a.step();
+    }
+    a.restore(&saved).unwrap();
+    for _ in 0..200 {
+        a.step();
+    }
+    for _ in 0..300 {
+        b.step();
+    }
+    assert_eq!(bits(&a.displacements().0), bits(&b.displacements().0));
+    assert_eq!(bits(&a.velocities().1), bits(&b.velocities().1));
+    assert_eq!(a.outputs(), b.outputs());
+    assert_eq!(a.state(), b.state());
+}
+
+/// Goal: the energy of the single-precision run stays what the double
+/// run's is, to f32 round-off (the scheme conserves it exactly in exact
+/// arithmetic while no contact pair changes sides).
+/// Setup: the scene above without the crack, 800 steps (the burst is
+/// over at about 400).
+/// Reference: the double-precision energy at the same step. Tolerance:
+/// 1e-4 relative; measured 7.8e-8.
+#[test]
+fn single_precision_energy_follows_double_precision() {
+    let energy = |single| {
+        let mut s = scene(1, single);
+        s.crack.enabled = false;
+        let mut sim = Simulation::new(&s, 0.0).unwrap();
+        for _ in 0..800 {
+            sim.step();
+        }
+        sim.energy().total()
+    };
+    let (d, f) = (energy(false), energy(true));
+    println!(
+        "energy {d:.6e} J/m double, {f:.6e} single, relative {:.2e}",
+        (f - d).abs() / d
+    );
+    assert!(d > 0.0);
+    assert!((f - d).abs() < 1e-4 * d, "{f} vs {d}");
+}
+
+/// Goal: single precision where the fused linearised sweep does not apply
+/// is refused with an error naming the parameter, not run in double
+/// precision silently.
+/// Setup: formulation 2, the current form, periodic along x3.
+/// Reference: the message. Tolerance: exact field name.
+#[test]
+fn single_precision_is_refused_outside_the_linearised_sweep() {
+    let refuse = |edit: &dyn Fn(&mut Scene)| {
+        let mut s = scene(1, true);
+        edit(&mut s);
+        match Simulation::new(&s, 0.0) {
+            Err(EngineError::Scene(e)) => {
+                assert_eq!(e.0[0].field, "solver.singlePrecision", "{e}");
+                e.to_string()
+            }
+            Err(e) => panic!("unexpected error {e}"),
+            Ok(_) => panic!("accepted"),
+        }
+    };
+    let m = refuse(&|s| s.solver.formulation = Formulation::Exact);
+    assert!(m.contains("formulation 2"), "{m}");
+    let m = refuse(&|s| s.solver.geometry = GeometricForm::Current);
+    assert!(m.contains("geometry 2"), "{m}");
+    let m = refuse(&|s| s.geometry.periodic_x3 = true);
+    assert!(m.contains("periodic along x3"), "{m}");
+}
