@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{21c2580e-1d10-6c81-0d53-fea5d310a40c}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{4680c957-c50b-61b5-ff06-dfc327b09a88}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -172,6 +172,9 @@
     <ScalarVariable name="solver.flushSubnormals" valueReference="264" description="Flush subnormal numbers (below 2.2e-308) to zero in the sweeps (either solver.formulation): the numerical precursor ahead of the wave decays through that range, which the processor computes slowly. About 10 % faster over the paper's run; the outputs then differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the reference implementation." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
+    <ScalarVariable name="solver.singlePrecision" valueReference="265" description="Hold the state (displacements, velocities, accelerations) in single precision: about 1.6 times the particle updates per second on the paper's scene. Positions, coefficients, contact, drive and probes stay in double precision. On the paper's scene the probe signals differ from double precision by about 1e-5 of their peak and the harmonic levels by under 0.01 dB, far below the discretisation error (docs/performance.md, &quot;Single precision&quot;). Only with solver.formulation = 1 and solver.geometry = 1; otherwise refused at initialization." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
     <ScalarVariable name="scene.file" valueReference="270" description="Path of a TOML or JSON scene file, relative to the FMU resources directory or absolute; empty = none." causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
@@ -208,9 +211,9 @@
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
-      <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
+      <Unknown index="50"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1549,3 +1549,55 @@ fn flush_subnormals_through_the_fmu() {
     assert!(peak > 1e-10, "the wave reached probe A");
     assert!(worst < 1e-250, "{worst:e}");
 }
+
+/// Goal: `solver.singlePrecision` through the FMU: accepted as a Boolean
+/// parameter, read back, the outputs those of double precision to f32
+/// round-off; with formulation 2 refused at initialization by an
+/// fmi2Error whose logged message names the parameter, the instance then
+/// usable after a reset.
+/// Setup: the small scene, 300 communication steps of 50 ns, the
+/// parameter false (the default) and true.
+/// Reference: the run with the parameter false. Tolerance: the probe
+/// outputs within 1e-4 of probe A's peak (f32's unit round-off is 6e-8;
+/// tests/engine_single.rs measures 2.5e-6).
+#[test]
+fn single_precision_through_the_fmu() {
+    let off = solo(&Setup::small(1.5e-5), 1e-8, 5e-8, 300);
+    let inst = instantiate("single");
+    inst.init(&Setup::small(1.5e-5).boolean(vr::SOLVER_SINGLE_PRECISION, true));
+    assert_eq!(
+        inst.get_booleans(&[vr::SOLVER_SINGLE_PRECISION]),
+        (fmi2OK, vec![fmi2True])
+    );
+    assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[1e-8]), fmi2OK);
+    let on = inst.run(0.0, 5e-8, 300);
+    let peak = off.iter().map(|(_, o)| o[1].abs()).fold(0.0f64, f64::max);
+    let worst = off
+        .iter()
+        .zip(&on)
+        .flat_map(|((_, a), (_, b))| a[..4].iter().zip(&b[..4]).map(|(x, y)| (x - y).abs()))
+        .fold(0.0f64, f64::max);
+    println!(
+        "largest probe difference {:.2e} of probe A's peak {peak:e} m",
+        worst / peak
+    );
+    assert!(peak > 1e-10, "the wave reached probe A");
+    assert!(worst < 1e-4 * peak, "{worst:e}");
+    // Refused where the single-precision sweep does not apply.
+    let bad = instantiate("single-f2");
+    assert_eq!(bad.setup_experiment(0.0, Some(1.5e-5)), fmi2OK);
+    assert_eq!(bad.enter_init(), fmi2OK);
+    let setup = Setup::small(1.5e-5)
+        .boolean(vr::SOLVER_SINGLE_PRECISION, true)
+        .integer(vr::SOLVER_FORMULATION, 2);
+    bad.set_parameters(&setup);
+    let s = bad.exit_init();
+    assert_error_logged(
+        &bad,
+        s,
+        &["solver.singlePrecision", "solver.formulation = 1"],
+    );
+    assert_eq!(bad.reset(), fmi2OK);
+    bad.init(&Setup::small(1.5e-5));
+    assert_eq!(bad.step(0.0, 5e-8), fmi2OK);
+}

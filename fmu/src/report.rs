@@ -185,6 +185,8 @@ struct Spec {
     /// `mesh.spacing = 0`: the engine chooses l0 (`l0` is then what
     /// [`verify::auto_spacing`] says it chooses, for the tables).
     auto: bool,
+    /// `solver.singlePrecision`.
+    single: bool,
 }
 
 impl Spec {
@@ -194,6 +196,7 @@ impl Spec {
         s.crack.enabled = self.crack;
         s.solver.courant = self.courant;
         s.crack.penalty = self.penalty;
+        s.solver.single_precision = self.single;
         s
     }
 }
@@ -741,6 +744,7 @@ pub fn report(opts: &Options) -> Result<()> {
         penalty: default_penalty,
         skip: true,
         auto: false,
+        single: false,
     };
     for &f in &formulations {
         let t_ladder = Instant::now();
@@ -777,6 +781,20 @@ pub fn report(opts: &Options) -> Result<()> {
         }
     }
     let finest_run = *ladder_run.last().expect("at least one rung");
+
+    // The same rungs of formulation 1's linearised form in single precision.
+    let mut single_runs: Vec<PaperRun> = Vec::new();
+    for &l0 in &ladder_run {
+        for crack in [true, false] {
+            let spec = Spec {
+                single: true,
+                ..spec(l0, crack, GeometricForm::Linearised, f1)
+            };
+            let r = run_paper(&spec, stop)
+                .map_err(|e| anyhow::anyhow!("single precision, l0 = {l0}: {e}"))?;
+            single_runs.push(r);
+        }
+    }
 
     // The Courant study at the FMU default's spacing if run, else the finest.
     let courant_l0 = if ladder_run.iter().any(|&l| (l - default_l0).abs() < 1e-12) {
@@ -1248,6 +1266,14 @@ pub fn report(opts: &Options) -> Result<()> {
         md.push('\n');
     }
 
+    md.push_str(&single_precision_md(
+        &ladder_of(f1, GeometricForm::Linearised, true),
+        &ladder_of(f1, GeometricForm::Linearised, false),
+        &single_runs,
+        &refs[0].1,
+        probe2_gate(&paper, stop),
+    ));
+
     // plots of the ladder, per formulation
     let rf1 = &refs[0].1;
     for (f, (_, rf)) in formulations.iter().copied().zip(&refs) {
@@ -1560,7 +1586,7 @@ pub fn report(opts: &Options) -> Result<()> {
                     );
                 }
             }
-            let _ = writeln!(d, "\n{}", before_after(r, rf1, opts, stop));
+            let _ = writeln!(d, "\n{}", before_after(r, rf1, &single_runs, opts, stop));
         }
         Some(r) => {
             let _ = writeln!(
@@ -1570,7 +1596,11 @@ pub fn report(opts: &Options) -> Result<()> {
                  `--finest`.",
                 mm(r.spec.l0)
             );
-            let _ = writeln!(d, "\nAt that rung:\n\n{}", before_after(r, rf1, opts, stop));
+            let _ = writeln!(
+                d,
+                "\nAt that rung:\n\n{}",
+                before_after(r, rf1, &single_runs, opts, stop)
+            );
         }
         None => {
             let _ = writeln!(
@@ -1645,7 +1675,13 @@ fn observed_order(pts: &[(f64, f64)]) -> f64 {
 /// "Before and after" at the chosen rung `r`: the reference path (timed
 /// over a few steps), the fused sweep computing every row, the default
 /// (rows at rest skipped), and the automatic spacing (`mesh.spacing = 0`).
-fn before_after(r: &PaperRun, rf: &Reference, opts: &Options, stop: f64) -> String {
+fn before_after(
+    r: &PaperRun,
+    rf: &Reference,
+    single: &[PaperRun],
+    opts: &Options,
+    stop: f64,
+) -> String {
     let mut d = String::new();
     let steps = if opts.quick {
         QUICK_REFERENCE_STEPS
@@ -1724,11 +1760,25 @@ fn before_after(r: &PaperRun, rf: &Reference, opts: &Options, stop: f64) -> Stri
         "the same, rows at rest skipped (the default; bit-identical)",
         r,
     );
+    let mut after = r.total();
+    // The same in single precision (the single-precision ladder's run).
+    if let Some(x) = single
+        .iter()
+        .find(|x| x.spec.crack && x.spec.l0 == r.spec.l0)
+    {
+        row(
+            &mut d,
+            "the same in single precision (`solver.singlePrecision`)",
+            x,
+        );
+        if within(x) {
+            after = after.min(x.total());
+        }
+    }
     // The automatic spacing at the default accuracy and harmonics.
     let mut auto_scene = r.spec.scene();
     auto_scene.mesh.spacing = 0.0;
     let auto = verify::auto_spacing(&auto_scene);
-    let mut after = r.total();
     match auto {
         Ok(a) if !opts.quick => {
             let spec = Spec {
@@ -1749,7 +1799,7 @@ fn before_after(r: &PaperRun, rf: &Reference, opts: &Options, stop: f64) -> Stri
                     );
                     let _ = writeln!(d, "\nThe automatic spacing's choice: {}", a.note);
                     if within(&x) {
-                        after = x.total();
+                        after = after.min(x.total());
                     } else {
                         let _ = writeln!(
                             d,
@@ -1784,6 +1834,102 @@ fn before_after(r: &PaperRun, rf: &Reference, opts: &Options, stop: f64) -> Stri
              too; it is not reproduced here.)",
             f / after
         );
+    }
+    d
+}
+
+/// The single-precision section: each rung of formulation 1's linearised
+/// ladder in both precisions (`double_crack`, `double_free` coarsest
+/// first, `single` the same rungs), the precision's effect on the levels
+/// and the probe 2 waveform beside the discretisation error (the level's
+/// distance from the reference, the waveform's from the finest rung).
+fn single_precision_md(
+    double_crack: &[&PaperRun],
+    double_free: &[&PaperRun],
+    single: &[PaperRun],
+    rf: &Reference,
+    gate: Gate,
+) -> String {
+    let mut d = String::new();
+    let _ = writeln!(
+        d,
+        "### Single precision
+"
+    );
+    let _ = writeln!(
+        d,
+        "Formulation 1's linearised form with the state in single precision \
+         (`solver.singlePrecision = true`: displacements, velocities and accelerations in \
+         f32; positions, coefficients, contact, drive and probes in f64) on the same rungs. \
+         *precision*: the single-precision run against the double-precision run at the same \
+         spacing (largest level difference over h2, h3 at probe 2 and probe A; relative L2 of \
+         probe 2 u3 over its gate). *discretisation*: the double-precision run against the \
+         reference levels (with the crack; largest |Δ| over the same four) and against the \
+         finest rung's waveform.\n"
+    );
+    let _ = writeln!(
+        d,
+        "| l0 [mm] | crack | M updates/s f64 | f32 | speed-up | h2 p2 f64 / f32 [dB] | h3 p2 f64 / f32 [dB] | precision: largest level difference [dB] | discretisation: largest |Δ| [dB] | precision: waveform p2 | discretisation: waveform p2 |"
+    );
+    let _ = writeln!(d, "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut worst: Option<(f64, f64)> = None; // (precision / discretisation) of levels, waveform
+    for (ladder, crack) in [(double_crack, true), (double_free, false)] {
+        let Some(finest) = ladder.last() else {
+            continue;
+        };
+        for r in ladder.iter() {
+            let Some(x) = single
+                .iter()
+                .find(|x| x.spec.crack == crack && x.spec.l0 == r.spec.l0)
+            else {
+                continue;
+            };
+            let (a, b) = (measures(r), measures(x));
+            let level = (0..4).map(|m| (a[m] - b[m]).abs()).fold(0.0, f64::max);
+            let disc = crack.then(|| {
+                (0..4)
+                    .map(|m| (a[m] - rf.values[m]).abs())
+                    .fold(0.0, f64::max)
+            });
+            let wave = waveform_error(&x.probe2, &r.probe2, gate);
+            let wave_disc = (r.spec.l0 != finest.spec.l0)
+                .then(|| waveform_error(&r.probe2, &finest.probe2, gate));
+            if let (Some(dl), Some(dw)) = (disc, wave_disc) {
+                let ratio = (level / dl, wave / dw);
+                worst = Some(worst.map_or(ratio, |w| (w.0.max(ratio.0), w.1.max(ratio.1))));
+            }
+            let _ = writeln!(
+                d,
+                "| {} | {} | {:.1} | {:.1} | {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {level:.1e} | {} | {wave:.1e} | {} |",
+                mm(r.spec.l0),
+                if crack { "yes" } else { "no" },
+                r.updates_per_second() * 1e-6,
+                x.updates_per_second() * 1e-6,
+                x.updates_per_second() / r.updates_per_second(),
+                a[0],
+                b[0],
+                a[1],
+                b[1],
+                disc.map_or("-".into(), |v| format!("{v:.2}")),
+                wave_disc.map_or("- (finest)".into(), |v| format!("{v:.1e}")),
+            );
+        }
+    }
+    match worst {
+        Some((l, w)) => {
+            let _ = writeln!(
+                d,
+                "\nOn the rungs that have both (with the crack, coarser than the finest), the \
+                 precision's effect is at most {l:.1e} of the discretisation error on the \
+                 levels and {w:.1e} on the waveform.\n"
+            );
+        }
+        None => {
+            let _ = writeln!(
+                d,
+                "\n(No rung has both a reference and a finer rung: no ratio.)\n"
+            );
+        }
     }
     d
 }

@@ -256,6 +256,7 @@ pub mod vr {
     pub const SOLVER_THREADS: u32 = 262;
     pub const SOLVER_COURANT: u32 = 263;
     pub const SOLVER_FLUSH_SUBNORMALS: u32 = 264;
+    pub const SOLVER_SINGLE_PRECISION: u32 = 265;
     // parameters: scene
     pub const SCENE_FILE: u32 = 270;
 
@@ -829,6 +830,21 @@ pub const VARIABLES: &[Variable] = &[
          processor computes slowly. About 10 % faster over the paper's run; the outputs then \
          differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the \
          reference implementation.",
+    ),
+    param(
+        "solver.singlePrecision",
+        vr::SOLVER_SINGLE_PRECISION,
+        Kind::Boolean,
+        Start::Boolean(false),
+        None,
+        None,
+        "Hold the state (displacements, velocities, accelerations) in single precision: \
+         about 1.6 times the particle updates per second on the paper's scene. Positions, \
+         coefficients, contact, drive and probes stay in double precision. On the paper's \
+         scene the probe signals differ from double precision by about 1e-5 of their peak and \
+         the harmonic levels by under 0.01 dB, far below the discretisation error \
+         (docs/performance.md, \"Single precision\"). Only with solver.formulation = 1 and \
+         solver.geometry = 1; otherwise refused at initialization.",
     ),
     // ---- parameters: scene ----
     param(
