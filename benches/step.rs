@@ -270,7 +270,9 @@ fn main() {
         },
         vec![false],
     );
-    let ftz = list(&args, "--ftz", on_off("--ftz"), vec![false]);
+    // Flush-to-zero: the engine's choice for the configuration unless
+    // given (off in double precision, on in single).
+    let ftz: Vec<Option<bool>> = list(&args, "--ftz", |s| Some(on_off("--ftz")(s)), vec![None]);
     let skip = list(&args, "--skip", on_off("--skip"), vec![true]);
     if let Some(level) = list(
         &args,
@@ -354,7 +356,9 @@ fn main() {
                         let setup = Instant::now();
                         let mut sim = Simulation::new(&s, 0.0).expect("paper scene");
                         let setup = setup.elapsed().as_secs_f64();
-                        sim.set_flush_subnormals(ftz);
+                        if let Some(on) = ftz {
+                            sim.set_flush_subnormals(on);
+                        }
                         sim.set_skip_at_rest(skip);
                         let full_steps = (stop / sim.dt()).ceil() as u64;
                         let n = match steps {
@@ -385,7 +389,7 @@ fn main() {
                             form,
                             threads,
                             if single { "f32" } else { "f64" },
-                            on(ftz),
+                            on(sim.flush_subnormals()),
                             on(skip),
                             sim.particles(),
                             sim.dt() * 1e9,

@@ -54,7 +54,8 @@ fn bits(f: &[f64]) -> Vec<u64> {
 /// round-off of f32 (unit round-off 6e-8), far below the discretisation
 /// error (percent-level phase errors at these spacings, docs/accuracy.md).
 /// Setup: the scene above, 1,200 steps (the burst passes the crack, which
-/// claps, and reaches the bottom probe), both precisions.
+/// claps, and reaches the bottom probe), both precisions (single precision
+/// with its subnormals flushed to zero, as it always runs).
 /// Reference: double precision. Tolerance: every probe sample within 1e-4
 /// of the largest probe amplitude, the crack opening within 1e-3 of its
 /// largest value, the contact ratio within 0.05 (a pair at the contact
@@ -65,6 +66,8 @@ fn single_precision_follows_double_precision() {
     let (_, d) = trace(&scene(1, false), 1200, |_| {});
     let (sim, f) = trace(&scene(1, true), 1200, |_| {});
     assert!(sim.single_precision());
+    // Single precision flushes f32's subnormals (below 1.2e-38) always.
+    assert!(sim.flush_subnormals());
     let peak = d
         .iter()
         .flat_map(probes)

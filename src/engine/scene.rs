@@ -275,7 +275,8 @@ pub struct Solver {
     /// only (the fused sweep); positions, coefficients, contact, the drive
     /// and the probes stay in double precision. Its error against double
     /// precision is far below the discretisation error
-    /// (docs/performance.md, "Single precision"). Off by default.
+    /// (docs/accuracy-speed.md, "Single precision"). Subnormal numbers are
+    /// then always flushed to zero (`flush_subnormals`). Off by default.
     #[serde(rename = "singlePrecision")]
     pub single_precision: bool,
 }

@@ -898,7 +898,12 @@ impl Simulation {
             piola: Default::default(),
             scene: s,
         };
-        sim.live.flush_subnormals = sim.scene.solver.flush_subnormals;
+        // In single precision always: f32's subnormals (below 1.2e-38) are
+        // some 22 orders of magnitude below the state's own round-off at
+        // any drive of the scene, and computing them costs about a sixth
+        // of the run (docs/performance.md, "Single precision").
+        sim.live.flush_subnormals =
+            sim.scene.solver.flush_subnormals || sim.scene.solver.single_precision;
         sim.stability_limit = sim.compute_stability_limit();
         let limit = sim.stability_limit * (1.0 - STABILITY_MARGIN);
         if check_stability && dt > limit {
@@ -1096,6 +1101,12 @@ impl Simulation {
     /// the rest, at a change of the fields below 1e-307 m.
     pub fn set_flush_subnormals(&mut self, on: bool) {
         self.live.flush_subnormals = on;
+    }
+
+    /// Whether the sweeps flush subnormal numbers to zero
+    /// (`solver.flushSubnormals`, or single precision).
+    pub fn flush_subnormals(&self) -> bool {
+        self.live.flush_subnormals
     }
 
     /// Let the fused sweep skip the rows whose neighbourhood is exactly at

@@ -42,6 +42,21 @@ def level_db(t, x, f, f0):
     return 20 * np.log10(amp(f) / amp(f0))
 
 
+def paper_probe2(fmu_path, start):
+    """probe2.u3 of the paper's scene at l0 = 0.25 mm through simulate_fmu,
+    to 40.5 us (one period before the bottom echo reaches the probe), with
+    the start values `start`: (time, record)."""
+    r = simulate_fmu(
+        fmu_path,
+        fmi_type="CoSimulation",
+        stop_time=40.5e-6,
+        output_interval=2e-8,
+        start_values={"mesh.spacing": 0.25e-3, **start},
+        output=["probe2.u3"],
+    )
+    return r["time"], r["probe2.u3"]
+
+
 def test_validate_fmu_finds_no_problems(fmu_path):
     assert validate_fmu(fmu_path) == []
 
@@ -57,20 +72,31 @@ def test_simulate_fmu_reproduces_the_harmonics(fmu_path):
     """
     levels = {}
     for crack in (True, False):
-        r = simulate_fmu(
-            fmu_path,
-            fmi_type="CoSimulation",
-            stop_time=40.5e-6,
-            output_interval=2e-8,
-            start_values={"mesh.spacing": 0.25e-3, "crack.enabled": crack},
-            output=["probe2.u3"],
-        )
-        t, x = r["time"], r["probe2.u3"]
+        t, x = paper_probe2(fmu_path, {"crack.enabled": crack})
         assert np.all(np.isfinite(x))
         levels[crack] = (level_db(t, x, 2e6, 1e6), level_db(t, x, 3e6, 1e6))
     print("levels with / without crack [dB]:", levels)
     assert levels[True][0] - levels[False][0] > 25
     assert levels[True][1] - levels[False][1] > 25
+
+
+def test_single_precision_gives_the_double_precision_harmonics(fmu_path):
+    """Goal: solver.singlePrecision through simulate_fmu changes the paper's
+    harmonic levels by far less than anything a user reads.
+
+    Setup: the scene of the test above with the crack, both precisions.
+    Reference: double precision. Tolerance: the levels at 2 and 3 MHz within
+    0.01 dB, every sample within 1e-4 of the peak (the engine's tests
+    measure about 1e-6).
+    """
+    (t, d), (_, f) = (paper_probe2(fmu_path, {"solver.singlePrecision": s}) for s in (False, True))
+    peak = np.max(np.abs(d))
+    assert peak > 1e-10
+    assert np.max(np.abs(f - d)) < 1e-4 * peak
+    for h in (2e6, 3e6):
+        a, b = level_db(t, d, h, 1e6), level_db(t, f, h, 1e6)
+        print(f"{h / 1e6:.0f} MHz: {a:.4f} dB double, {b:.4f} dB single")
+        assert abs(a - b) < 0.01
 
 
 def test_direct_mode_follows_the_input_signal(fmu_path):
