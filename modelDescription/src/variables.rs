@@ -829,7 +829,7 @@ pub const VARIABLES: &[Variable] = &[
          solver.formulation): the numerical precursor ahead of the wave decays through that range, which the \
          processor computes slowly. About 10 % faster over the paper's run; the outputs then \
          differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the \
-         reference implementation.",
+         reference implementation. Always on with solver.singlePrecision.",
     ),
     param(
         "solver.singlePrecision",
@@ -838,13 +838,14 @@ pub const VARIABLES: &[Variable] = &[
         Start::Boolean(false),
         None,
         None,
-        "Hold the state (displacements, velocities, accelerations) in single precision: \
-         about 1.6 times the particle updates per second on the paper's scene. Positions, \
-         coefficients, contact, drive and probes stay in double precision. On the paper's \
-         scene the probe signals differ from double precision by about 1e-5 of their peak and \
-         the harmonic levels by under 0.01 dB, far below the discretisation error \
-         (docs/performance.md, \"Single precision\"). Only with solver.formulation = 1 and \
-         solver.geometry = 1; otherwise refused at initialization.",
+        "Hold the state (displacements, velocities, accelerations) in single precision, \
+         subnormal numbers flushed to zero: about 2.4 times the particle updates per second \
+         (the paper's scene at 0.125 mm on 2 cores: 664 against 278 million per second, \
+         docs/performance.md). Positions, coefficients, contact, drive and probes stay in \
+         double precision. On the paper's scene from 0.5 to 0.0625 mm the harmonic levels move \
+         by at most 0.007 dB and the probe 2 waveform by at most 4e-5 (relative L2): at most \
+         2e-5 of the discretisation error (docs/accuracy-speed.md, \"Single precision\"). \
+         Only with solver.formulation = 1 and solver.geometry = 1; otherwise refused at initialization.",
     ),
     // ---- parameters: scene ----
     param(
