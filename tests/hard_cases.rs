@@ -719,6 +719,65 @@ fn stiff_penalty_keeps_the_energy_bounded_on_a_long_run() {
     }
 }
 
+/// Goal: the single-precision state (`solver.singlePrecision`) on the
+/// hardest stable cases: the time step at the stability limit, the stiffest
+/// penalty the check accepts, the inclined crack whose face particles
+/// belong to several pairs; no instability from f32 round-off, and the
+/// energy behaving as in double precision.
+/// Setup: the paper's scene at l0 = 1 mm, 550 us: Courant 0.98 of the
+/// limit (1.910) with k' scaled to hold k; k' = 1.9 at Courant 0.3;
+/// the 30-degree crack at k' = 1.1; each in both precisions.
+/// Reference: the double-precision run's energy drift after the burst.
+/// Tolerance: every output finite at every sample (measure); the
+/// single-precision drift no worse than the double-precision one by more
+/// than 1e-3 on either side, and within 5e-2 (no growth). Measured: at the
+/// Courant edge (dt 0.98 of the limit with the springs, k' = 1.66) the
+/// leapfrog energy of the double-precision run itself swings within
+/// [-1.5e-3, +1.3e-2] (the contact transitions near the limit), single
+/// precision within [-1.5e-3, +1.1e-2]; k' = 1.9: [-7.5e-4, +1.6e-3] and
+/// [-7.5e-4, +3.8e-4]; 30 degrees: [-4.5e-4, +3.3e-4] and [-4.5e-4,
+/// +3.1e-4] (which pairs change sides in which step is sensitive to
+/// round-off, so the swings differ while their envelope does not grow).
+#[test]
+fn single_precision_on_the_hard_cases() {
+    let mut cases = Vec::new();
+    let mut s = paper_1mm();
+    let limit = 0.3 * Simulation::new(&s, 0.0).unwrap().stability_limit()
+        / Simulation::new(&s, 0.0).unwrap().dt();
+    s.solver.courant = 0.98 * limit * (1.0 - 1e-6);
+    s.crack.penalty = 0.1 * (s.solver.courant / 0.3).powi(2);
+    cases.push((format!("Courant {:.3}", s.solver.courant), s));
+    let mut s = paper_1mm();
+    s.crack.penalty = 1.9;
+    cases.push(("k' = 1.9".into(), s));
+    let mut s = paper_1mm();
+    s.crack.angle = 30f64.to_radians();
+    s.crack.penalty = 1.1;
+    cases.push(("30 deg, k' = 1.1".into(), s));
+    for (name, s) in cases {
+        let d = measure(&s, 550e-6, 5e-6).unwrap();
+        let mut f32_scene = s.clone();
+        f32_scene.solver.single_precision = true;
+        let f = measure(&f32_scene, 550e-6, 5e-6).unwrap();
+        println!(
+            "{name}: drift f64 [{:+.3e}, {:+.3e}], f32 [{:+.3e}, {:+.3e}]; max |u| {:.3} / {:.3} A",
+            d.drift.0,
+            d.drift.1,
+            f.drift.0,
+            f.drift.1,
+            d.max_u / s.drive.amplitude,
+            f.max_u / s.drive.amplitude
+        );
+        assert!(f.drift.0 > -5e-2 && f.drift.1 < 5e-2, "{name}: {f:?}");
+        assert!(
+            f.drift.0 > d.drift.0 - 1e-3 && f.drift.1 < d.drift.1 + 1e-3,
+            "{name}: f32 {:?} against f64 {:?}",
+            f.drift,
+            d.drift
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Blow-ups that do happen
 // ---------------------------------------------------------------------------
