@@ -127,6 +127,44 @@ fn single_precision_is_bit_identical_for_threads_levels_and_skipping() {
     set_max_level(Level::Avx512);
 }
 
+/// Goal: the reference step (per-interaction lists, f64) may be mixed into
+/// a single-precision run: it steps the single-precision state, computed
+/// in f64 and rounded back.
+/// Setup: the scene above, 600 steps, every seventh by `step_reference`.
+/// Reference: the double-precision run. Tolerance: the probes within 1e-4
+/// of the largest probe amplitude (as the test above).
+#[test]
+fn reference_steps_in_a_single_precision_run() {
+    let (_, d) = trace(&scene(1, false), 600, |_| {});
+    let mut sim = Simulation::new(&scene(1, true), 0.0).unwrap();
+    let mut f = Vec::new();
+    for k in 0..600 {
+        if k % 7 == 6 {
+            sim.step_reference();
+        } else {
+            sim.step();
+        }
+        f.push(sim.outputs());
+    }
+    let peak = d
+        .iter()
+        .flat_map(probes)
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    let err = d
+        .iter()
+        .zip(&f)
+        .flat_map(|(a, b)| {
+            probes(a)
+                .into_iter()
+                .zip(probes(b))
+                .map(|(x, y)| (x - y).abs())
+        })
+        .fold(0.0f64, f64::max);
+    println!("mixed steps: probe error {:.2e} of the peak", err / peak);
+    assert!(peak > 1e-10);
+    assert!(err < 1e-4 * peak, "{:.3e}", err / peak);
+}
+
 /// Goal: a saved single-precision state restores exactly (f32 values are
 /// exact in the saved f64 arrays).
 /// Setup: 100 steps, save, 50 steps, restore, 200 steps; against 300

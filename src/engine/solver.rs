@@ -1128,12 +1128,16 @@ impl Simulation {
 
     /// One time step by the plain interaction lists of every particle: the
     /// reference implementation of eq. (1)-(10).
+    /// In single precision the step is computed in f64 from the state and
+    /// rounded back to it.
     pub fn step_reference(&mut self) {
+        self.sync_double();
         self.reference_acceleration(Contact::Step);
         for i in 0..self.u1.len() {
             self.update(i);
         }
         self.finish_step();
+        self.narrow();
     }
 
     /// Eq. (7) and (8), symplectic Euler, at particle i: v += dt a, then the
