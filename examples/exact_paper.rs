@@ -24,11 +24,7 @@ fn main() {
             continue;
         }
         for crack in [true, false] {
-            let mut s = Scene::paper();
-            // The time step and contact of the figures in docs/: Courant 0.3
-            // with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-            s.solver.courant = 0.3;
-            s.crack.penalty = 0.1;
+            let mut s = Scene::paper_at_courant_0_3();
             s.mesh.spacing = l0;
             s.solver.formulation = form;
             s.crack.enabled = crack;

@@ -12,11 +12,7 @@ fn main() {
         .nth(1)
         .map_or(0.25e-3, |s| s.parse().expect("spacing [m]"));
     let run = |ftz: bool, skip: bool| {
-        let mut s = Scene::paper();
-        // The time step and contact of the figures in docs/: Courant 0.3
-        // with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-        s.solver.courant = 0.3;
-        s.crack.penalty = 0.1;
+        let mut s = Scene::paper_at_courant_0_3();
         s.mesh.spacing = l0;
         let mut sim = Simulation::new(&s, 0.0).expect("paper scene");
         sim.set_flush_subnormals(ftz);

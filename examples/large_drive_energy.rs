@@ -22,11 +22,7 @@ use mpscrack::engine::{Scene, Simulation};
 use std::time::Instant;
 
 fn box_quarter_mm() -> Scene {
-    let mut s = Scene::paper();
-    // The time step and contact of the figures in docs/: Courant 0.3
-    // with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-    s.solver.courant = 0.3;
-    s.crack.penalty = 0.1;
+    let mut s = Scene::paper_at_courant_0_3();
     s.geometry.width = 0.012;
     s.geometry.height = 0.012;
     s.mesh.spacing = 0.25e-3;
@@ -52,11 +48,7 @@ fn main() {
         .unwrap_or(if paper { 55.0 } else { 30.0 })
         * 1e-6;
     let base = if paper {
-        let mut s = Scene::paper();
-        // The time step and contact of the figures in docs/: Courant 0.3
-        // with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-        s.solver.courant = 0.3;
-        s.crack.penalty = 0.1;
+        let mut s = Scene::paper_at_courant_0_3();
         s.mesh.spacing = 0.25e-3;
         s.solver.threads = 1;
         s

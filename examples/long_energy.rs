@@ -13,11 +13,7 @@ fn main() {
         .collect();
     let l0 = args.first().copied().unwrap_or(0.5e-3);
     let stop = args.get(1).copied().unwrap_or(450e-6);
-    let mut s = Scene::paper();
-    // The time step and contact of the figures in docs/: Courant 0.3
-    // with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-    s.solver.courant = 0.3;
-    s.crack.penalty = 0.1;
+    let mut s = Scene::paper_at_courant_0_3();
     s.mesh.spacing = l0;
     let mut sim = Simulation::new(&s, 0.0).expect("paper scene");
     let every = 25e-6;

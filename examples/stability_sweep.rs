@@ -15,11 +15,7 @@ fn main() {
     for l0 in [0.5e-3, 0.25e-3] {
         for crack in [true, false] {
             for c in [0.3, 0.6, 1.0, 1.5, 1.9, 2.0] {
-                let mut s = Scene::paper();
-                // The time step and contact of the figures in docs/: Courant 0.3
-                // with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-                s.solver.courant = 0.3;
-                s.crack.penalty = 0.1;
+                let mut s = Scene::paper_at_courant_0_3();
                 s.mesh.spacing = l0;
                 s.crack.enabled = crack;
                 s.solver.courant = c;

@@ -41,11 +41,7 @@ use mpscrack::engine::{Scene, Simulation};
 const L0: f64 = 0.125e-3;
 
 fn column() -> Scene {
-    let mut s = Scene::paper();
-    // The time step and contact these figures were measured at: Courant
-    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-    s.solver.courant = 0.3;
-    s.crack.penalty = 0.1;
+    let mut s = Scene::paper_at_courant_0_3();
     s.mesh.spacing = L0;
     s.geometry.width = 4.0 * L0;
     s.geometry.height = 50e-3;

@@ -6,7 +6,7 @@ use mpscrack::engine::{Scene, Simulation};
 /// A small scene with free surfaces, a crack near the driven top face and
 /// contact that engages within the run.
 fn scene(threads: u32) -> Scene {
-    let mut s = Scene::paper();
+    let mut s = Scene::paper_at_courant_0_3();
     s.geometry.width = 0.012;
     s.geometry.height = 0.012;
     s.mesh.spacing = 0.25e-3;
@@ -20,10 +20,6 @@ fn scene(threads: u32) -> Scene {
     s.probe2.x1 = 0.006;
     s.probe2.x3 = 0.006;
     s.solver.threads = threads;
-    // The time step and contact these figures were measured at: Courant
-    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-    s.solver.courant = 0.3;
-    s.crack.penalty = 0.1;
     s
 }
 

@@ -5,8 +5,9 @@
 use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{EngineError, Outputs, Scene, Simulation};
 
-/// The small scene of tests/engine_fastpath.rs: free surfaces, a crack
-/// near the driven top face, contact that engages within the run.
+/// The small scene of tests/engine_fastpath.rs (at the default time step):
+/// free surfaces, a crack near the driven top face, contact that engages
+/// within the run.
 fn scene(threads: u32, single: bool) -> Scene {
     let mut s = Scene::paper();
     s.geometry.width = 0.012;

@@ -20,13 +20,9 @@ use proptest::prelude::*;
 
 /// The paper's scene at l0 = 1 mm (51 x 101 particles), one thread.
 fn paper_1mm() -> Scene {
-    let mut s = Scene::paper();
+    let mut s = Scene::paper_at_courant_0_3();
     s.mesh.spacing = 1e-3;
     s.solver.threads = 1;
-    // The time step and contact these figures were measured at: Courant
-    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-    s.solver.courant = 0.3;
-    s.crack.penalty = 0.1;
     s
 }
 
@@ -47,7 +43,7 @@ fn scaled_harmonic_scene() -> Scene {
 /// A 12 mm x 12 mm box at l0 = 0.25 mm (49 x 49 particles): a 4 mm crack
 /// 3 mm below the driven 8 mm aperture, probe A under it on the bottom face.
 fn box_quarter_mm() -> Scene {
-    let mut s = Scene::paper();
+    let mut s = Scene::paper_at_courant_0_3();
     s.geometry.width = 0.012;
     s.geometry.height = 0.012;
     s.mesh.spacing = 0.25e-3;
@@ -61,10 +57,6 @@ fn box_quarter_mm() -> Scene {
     s.probe2.x1 = 0.006;
     s.probe2.x3 = 0.006;
     s.solver.threads = 1;
-    // The time step and contact these figures were measured at: Courant
-    // 0.3 with the paper's k' = 0.1 (the defaults are the same k at 0.6).
-    s.solver.courant = 0.3;
-    s.crack.penalty = 0.1;
     s
 }
 

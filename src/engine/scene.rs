@@ -517,6 +517,18 @@ impl Scene {
         Scene::default()
     }
 
+    /// The paper's scene at Courant 0.3 with the paper's k' = 0.1: the time
+    /// step and contact at which the figures of the hard cases, the
+    /// interface tests and the examples were measured (the defaults,
+    /// Courant 0.6 with k' = 0.4, are the same contact stiffness k at twice
+    /// the step).
+    pub fn paper_at_courant_0_3() -> Self {
+        let mut s = Scene::paper();
+        s.solver.courant = 0.3;
+        s.crack.penalty = 0.1;
+        s
+    }
+
     /// Read a scene from a TOML (`.toml`) or JSON (any other extension)
     /// file; fields not given keep the paper's values.
     pub fn from_file(path: &Path) -> Result<Scene, String> {
