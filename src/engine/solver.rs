@@ -900,8 +900,8 @@ impl Simulation {
         };
         // In single precision always: f32's subnormals (below 1.2e-38) are
         // some 22 orders of magnitude below the state's own round-off at
-        // any drive of the scene, and computing them costs about a sixth
-        // of the run (docs/performance.md, "Single precision").
+        // any drive of the scene, and computing them costs about a fifth
+        // of the run (docs/performance.md, flush-to-zero table).
         sim.live.flush_subnormals =
             sim.scene.solver.flush_subnormals || sim.scene.solver.single_precision;
         sim.stability_limit = sim.compute_stability_limit();
