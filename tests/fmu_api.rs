@@ -1554,7 +1554,7 @@ fn flush_subnormals_through_the_fmu() {
 /// parameter, read back, the outputs those of double precision to f32
 /// round-off; with formulation 2 refused at initialization by an
 /// fmi2Error whose logged message names the parameter, the instance then
-/// usable after a reset.
+/// usable after a reset; the scene log says which precision runs.
 /// Setup: the small scene, 300 communication steps of 50 ns, the
 /// parameter false (the default) and true.
 /// Reference: the run with the parameter false. Tolerance: the probe
@@ -1564,10 +1564,16 @@ fn flush_subnormals_through_the_fmu() {
 fn single_precision_through_the_fmu() {
     let off = solo(&Setup::small(1.5e-5), 1e-8, 5e-8, 300);
     let inst = instantiate("single");
+    assert_eq!(inst.set_debug_logging(true, &["logScene"]), fmi2OK);
     inst.init(&Setup::small(1.5e-5).boolean(vr::SOLVER_SINGLE_PRECISION, true));
     assert_eq!(
         inst.get_booleans(&[vr::SOLVER_SINGLE_PRECISION]),
         (fmi2OK, vec![fmi2True])
+    );
+    assert!(
+        inst.logged(&["state in single precision"]),
+        "{:?}",
+        inst.records()
     );
     assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[1e-8]), fmi2OK);
     let on = inst.run(0.0, 5e-8, 300);

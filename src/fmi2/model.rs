@@ -340,7 +340,7 @@ impl Fmi2Model for MpsCrack {
                 Status::Ok,
                 SCENE,
                 &format!(
-                    "{} x {} = {} particles (l0 = {} m), dt = {:.4e} s (stability limit {:.4e} s), crack: {}, {} face pairs, drive: {:?}",
+                    "{} x {} = {} particles (l0 = {} m), dt = {:.4e} s (stability limit {:.4e} s), crack: {}, {} face pairs, drive: {:?}, state in {} precision",
                     sim.lattice().nx,
                     sim.lattice().nz,
                     sim.particles(),
@@ -349,7 +349,8 @@ impl Fmi2Model for MpsCrack {
                     sim.stability_limit(),
                     if scene.crack.enabled { "yes" } else { "no" },
                     faces,
-                    scene.drive.mode
+                    scene.drive.mode,
+                    if sim.single_precision() { "single" } else { "double" }
                 ),
             );
         }
