@@ -24,7 +24,7 @@ fn main() {
             continue;
         }
         for crack in [true, false] {
-            let mut s = Scene::paper_at_courant_0_3();
+            let mut s = Scene::paper().at_courant_0_3();
             s.mesh.spacing = l0;
             s.solver.formulation = form;
             s.crack.enabled = crack;

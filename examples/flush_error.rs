@@ -12,7 +12,7 @@ fn main() {
         .nth(1)
         .map_or(0.25e-3, |s| s.parse().expect("spacing [m]"));
     let run = |ftz: bool, skip: bool| {
-        let mut s = Scene::paper_at_courant_0_3();
+        let mut s = Scene::paper().at_courant_0_3();
         s.mesh.spacing = l0;
         let mut sim = Simulation::new(&s, 0.0).expect("paper scene");
         sim.set_flush_subnormals(ftz);

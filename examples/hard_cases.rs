@@ -41,7 +41,7 @@ struct Ran {
 }
 
 fn paper(l0: f64) -> Scene {
-    let mut s = Scene::paper_at_courant_0_3();
+    let mut s = Scene::paper().at_courant_0_3();
     s.mesh.spacing = l0;
     s
 }

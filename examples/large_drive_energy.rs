@@ -22,19 +22,7 @@ use mpscrack::engine::{Scene, Simulation};
 use std::time::Instant;
 
 fn box_quarter_mm() -> Scene {
-    let mut s = Scene::paper_at_courant_0_3();
-    s.geometry.width = 0.012;
-    s.geometry.height = 0.012;
-    s.mesh.spacing = 0.25e-3;
-    s.crack.x1 = 0.006;
-    s.crack.x3 = 0.009;
-    s.crack.length = 0.004;
-    s.drive.x1 = 0.006;
-    s.drive.width = 0.008;
-    s.probe.x1 = 0.006;
-    s.probe.x3 = 0.0;
-    s.probe2.x1 = 0.006;
-    s.probe2.x3 = 0.006;
+    let mut s = Scene::small_box().at_courant_0_3();
     s.solver.threads = 1;
     s
 }
@@ -48,7 +36,7 @@ fn main() {
         .unwrap_or(if paper { 55.0 } else { 30.0 })
         * 1e-6;
     let base = if paper {
-        let mut s = Scene::paper_at_courant_0_3();
+        let mut s = Scene::paper().at_courant_0_3();
         s.mesh.spacing = 0.25e-3;
         s.solver.threads = 1;
         s

@@ -13,7 +13,7 @@ fn main() {
         .collect();
     let l0 = args.first().copied().unwrap_or(0.5e-3);
     let stop = args.get(1).copied().unwrap_or(450e-6);
-    let mut s = Scene::paper_at_courant_0_3();
+    let mut s = Scene::paper().at_courant_0_3();
     s.mesh.spacing = l0;
     let mut sim = Simulation::new(&s, 0.0).expect("paper scene");
     let every = 25e-6;

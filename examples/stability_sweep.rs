@@ -15,7 +15,7 @@ fn main() {
     for l0 in [0.5e-3, 0.25e-3] {
         for crack in [true, false] {
             for c in [0.3, 0.6, 1.0, 1.5, 1.9, 2.0] {
-                let mut s = Scene::paper_at_courant_0_3();
+                let mut s = Scene::paper().at_courant_0_3();
                 s.mesh.spacing = l0;
                 s.crack.enabled = crack;
                 s.solver.courant = c;

@@ -41,7 +41,7 @@ use mpscrack::engine::{Scene, Simulation};
 const L0: f64 = 0.125e-3;
 
 fn column() -> Scene {
-    let mut s = Scene::paper_at_courant_0_3();
+    let mut s = Scene::paper().at_courant_0_3();
     s.mesh.spacing = L0;
     s.geometry.width = 4.0 * L0;
     s.geometry.height = 50e-3;

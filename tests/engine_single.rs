@@ -9,19 +9,7 @@ use mpscrack::engine::{EngineError, Outputs, Scene, Simulation};
 /// free surfaces, a crack near the driven top face, contact that engages
 /// within the run.
 fn scene(threads: u32, single: bool) -> Scene {
-    let mut s = Scene::paper();
-    s.geometry.width = 0.012;
-    s.geometry.height = 0.012;
-    s.mesh.spacing = 0.25e-3;
-    s.crack.x1 = 0.006;
-    s.crack.x3 = 0.009;
-    s.crack.length = 0.004;
-    s.drive.x1 = 0.006;
-    s.drive.width = 0.008;
-    s.probe.x1 = 0.006;
-    s.probe.x3 = 0.0;
-    s.probe2.x1 = 0.006;
-    s.probe2.x3 = 0.006;
+    let mut s = Scene::small_box();
     s.solver.threads = threads;
     s.solver.single_precision = single;
     s

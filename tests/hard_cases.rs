@@ -20,7 +20,7 @@ use proptest::prelude::*;
 
 /// The paper's scene at l0 = 1 mm (51 x 101 particles), one thread.
 fn paper_1mm() -> Scene {
-    let mut s = Scene::paper_at_courant_0_3();
+    let mut s = Scene::paper().at_courant_0_3();
     s.mesh.spacing = 1e-3;
     s.solver.threads = 1;
     s
@@ -43,19 +43,7 @@ fn scaled_harmonic_scene() -> Scene {
 /// A 12 mm x 12 mm box at l0 = 0.25 mm (49 x 49 particles): a 4 mm crack
 /// 3 mm below the driven 8 mm aperture, probe A under it on the bottom face.
 fn box_quarter_mm() -> Scene {
-    let mut s = Scene::paper_at_courant_0_3();
-    s.geometry.width = 0.012;
-    s.geometry.height = 0.012;
-    s.mesh.spacing = 0.25e-3;
-    s.crack.x1 = 0.006;
-    s.crack.x3 = 0.009;
-    s.crack.length = 0.004;
-    s.drive.x1 = 0.006;
-    s.drive.width = 0.008;
-    s.probe.x1 = 0.006;
-    s.probe.x3 = 0.0;
-    s.probe2.x1 = 0.006;
-    s.probe2.x3 = 0.006;
+    let mut s = Scene::small_box().at_courant_0_3();
     s.solver.threads = 1;
     s
 }

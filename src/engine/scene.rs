@@ -517,15 +517,36 @@ impl Scene {
         Scene::default()
     }
 
-    /// The paper's scene at Courant 0.3 with the paper's k' = 0.1: the time
-    /// step and contact at which the figures of the hard cases, the
-    /// interface tests and the examples were measured (the defaults,
-    /// Courant 0.6 with k' = 0.4, are the same contact stiffness k at twice
-    /// the step).
-    pub fn paper_at_courant_0_3() -> Self {
+    /// This scene at Courant 0.3 with the paper's k' = 0.1: the time step
+    /// and contact at which the figures of the hard cases, the interface
+    /// tests and the examples were measured (the defaults, Courant 0.6 with
+    /// k' = 0.4, are the same contact stiffness k at twice the step).
+    pub fn at_courant_0_3(mut self) -> Self {
+        self.solver.courant = 0.3;
+        self.crack.penalty = 0.1;
+        self
+    }
+
+    /// A 12 mm x 12 mm box of the paper's material at l0 = 0.25 mm (49 x 49
+    /// particles): a 4 mm crack 3 mm below the driven 8 mm aperture, probe
+    /// A under it on the bottom face, probe 2 at mid-height; the paper's
+    /// drive and solver otherwise. The burst claps the crack within a few
+    /// hundred steps: the scene of the fast-path, single-precision and
+    /// hard-case tests.
+    pub fn small_box() -> Self {
         let mut s = Scene::paper();
-        s.solver.courant = 0.3;
-        s.crack.penalty = 0.1;
+        s.geometry.width = 0.012;
+        s.geometry.height = 0.012;
+        s.mesh.spacing = 0.25e-3;
+        s.crack.x1 = 0.006;
+        s.crack.x3 = 0.009;
+        s.crack.length = 0.004;
+        s.drive.x1 = 0.006;
+        s.drive.width = 0.008;
+        s.probe.x1 = 0.006;
+        s.probe.x3 = 0.0;
+        s.probe2.x1 = 0.006;
+        s.probe2.x3 = 0.006;
         s
     }
 

@@ -259,16 +259,18 @@ impl Simulation {
             let started = std::time::Instant::now();
             crate::simd::flushing(ftz, || {
                 crate::simd::dispatch(Band {
-                    op,
-                    ell,
-                    rest: Rest { skip, live, buf },
-                    nx,
-                    nz,
-                    dt,
-                    u1,
-                    u3,
-                    b0,
-                    b1,
+                    parts: Parts {
+                        op,
+                        ell,
+                        rest: Rest { skip, live, buf },
+                        nx,
+                        nz,
+                        dt,
+                        u1,
+                        u3,
+                        b0,
+                        b1,
+                    },
                     arrays,
                     sc,
                 })
@@ -350,24 +352,14 @@ impl Precision for f64 {
     }
     /// Either geometric form.
     #[inline(always)]
-    fn sweep(b: Band<f64>) {
+    fn sweep(Band { parts, arrays, sc }: Band<f64>) {
         let BandScratch {
             rings, live, inv, ..
-        } = b.sc;
+        } = sc;
         let (ring1, ring3) = Self::rings(rings);
-        let (op, nx) = (b.op, b.nx);
-        let parts = Parts {
-            op,
-            ell: b.ell,
-            rest: b.rest,
-            nx,
-            nz: b.nz,
-            dt: b.dt,
-            u1: b.u1,
-            u3: b.u3,
-            b0: b.b0,
-            b1: b.b1,
-        };
+        let Parts {
+            op, nx, nz, dt, b0, ..
+        } = parts;
         if op.current {
             let form = Current {
                 op,
@@ -375,14 +367,14 @@ impl Precision for f64 {
                 inv,
                 ring_len: RING * nx,
                 nx,
-                nz: b.nz,
-                dt: b.dt,
-                p: (b.b0 / nx).saturating_sub(2 * REACH),
+                nz,
+                dt,
+                p: (b0 / nx).saturating_sub(2 * REACH),
             };
-            sweep_band(parts, b.arrays, ring1, ring3, live, form);
+            sweep_band(parts, arrays, ring1, ring3, live, form);
         } else {
-            let form = Linear::new(op, b.dt);
-            sweep_band(parts, b.arrays, ring1, ring3, live, form);
+            let form = Linear::new(op, dt);
+            sweep_band(parts, arrays, ring1, ring3, live, form);
         }
     }
 }
@@ -395,39 +387,19 @@ impl Precision for f32 {
     /// The linearised form (the scene check refuses single precision in
     /// the current configuration).
     #[inline(always)]
-    fn sweep(b: Band<f32>) {
-        debug_assert!(!b.op.current, "single precision in the current form");
-        let BandScratch { rings, live, .. } = b.sc;
+    fn sweep(Band { parts, arrays, sc }: Band<f32>) {
+        debug_assert!(!parts.op.current, "single precision in the current form");
+        let BandScratch { rings, live, .. } = sc;
         let (ring1, ring3) = Self::rings(rings);
-        let parts = Parts {
-            op: b.op,
-            ell: b.ell,
-            rest: b.rest,
-            nx: b.nx,
-            nz: b.nz,
-            dt: b.dt,
-            u1: b.u1,
-            u3: b.u3,
-            b0: b.b0,
-            b1: b.b1,
-        };
-        let form = Linear::new(b.op, b.dt);
-        sweep_band(parts, b.arrays, ring1, ring3, live, form);
+        let form = Linear::new(parts.op, parts.dt);
+        sweep_band(parts, arrays, ring1, ring3, live, form);
     }
 }
 
-/// One band's sweep, for [`crate::simd::dispatch`].
+/// One band's sweep, for [`crate::simd::dispatch`]: what it reads, the
+/// band's slices of v1, v3, un1, un3, a1, a3 and its scratch.
 pub(super) struct Band<'a, 'b, T> {
-    op: &'a Operator,
-    ell: &'a Irregular,
-    rest: Rest<'a>,
-    nx: usize,
-    nz: usize,
-    dt: f64,
-    u1: &'a [T],
-    u3: &'a [T],
-    b0: usize,
-    b1: usize,
+    parts: Parts<'a, T>,
     arrays: [&'b mut [T]; 6],
     sc: &'b mut BandScratch,
 }
@@ -442,7 +414,8 @@ impl<T: Precision> crate::simd::Kernel for Band<'_, '_, T> {
 
 /// What a band's sweep reads: the operator, the band [b0, b1) (whole
 /// rows) and the displacements.
-struct Parts<'a, T> {
+#[derive(Clone, Copy)]
+pub(super) struct Parts<'a, T> {
     op: &'a Operator,
     ell: &'a Irregular,
     rest: Rest<'a>,
