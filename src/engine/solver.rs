@@ -28,7 +28,10 @@
 //!
 //! Formulation 1's default sweep (passes 1 and 2 fused over the rows, rows
 //! at rest skipped, AVX2 / AVX-512 by runtime dispatch) is in
-//! `solver/fused.rs`.
+//! `solver/fused.rs`. In its linearised form the state may be held in
+//! single precision (`solver.singlePrecision`, `Fields<f32>`): the sweep,
+//! contact, drive, probes and blow-up check are written for either
+//! precision, everything else reads the state through f64 copies.
 //!
 //! The top face inside the transducer aperture has its u3 prescribed at
 //! every step: the burst of eq. (10) while it lasts, then 0 (the transducer
@@ -453,19 +456,13 @@ fn par_bands_with<const K: usize, E: Send, S: Send, F>(
 
 /// f32 values in f64 (exact).
 fn widened(f: &[f32]) -> Vec<f64> {
-    f.iter().map(|&x| x as f64).collect()
+    f.iter().map(|x| x.wide()).collect()
 }
 
-fn widen(from: &[f32], to: &mut [f64]) {
-    for (t, &x) in to.iter_mut().zip(from) {
-        *t = x as f64;
-    }
-}
-
-/// f64 values rounded to f32.
-fn narrow(from: &[f64], to: &mut [f32]) {
-    for (t, &x) in to.iter_mut().zip(from) {
-        *t = x as f32;
+/// `from` into `to` in its precision (exact to f64, rounded to f32).
+fn convert<A: Real, B: Real>(from: &[A], to: &mut [B]) {
+    for (t, x) in to.iter_mut().zip(from) {
+        *t = B::of(x.wide());
     }
 }
 
@@ -1985,10 +1982,10 @@ impl Simulation {
     /// Single precision: the state rounded from the f64 fields u, v.
     fn narrow(&mut self) {
         if let Some(f) = &mut self.single {
-            narrow(&self.u1, &mut f.u1);
-            narrow(&self.u3, &mut f.u3);
-            narrow(&self.v1, &mut f.v1);
-            narrow(&self.v3, &mut f.v3);
+            convert(&self.u1, &mut f.u1);
+            convert(&self.u3, &mut f.u3);
+            convert(&self.v1, &mut f.v1);
+            convert(&self.v3, &mut f.v3);
         }
     }
 
@@ -1996,10 +1993,10 @@ impl Simulation {
     /// for the diagnostics written in f64 (energy, acceleration).
     fn sync_double(&mut self) {
         if let Some(f) = &self.single {
-            widen(&f.u1, &mut self.u1);
-            widen(&f.u3, &mut self.u3);
-            widen(&f.v1, &mut self.v1);
-            widen(&f.v3, &mut self.v3);
+            convert(&f.u1, &mut self.u1);
+            convert(&f.u3, &mut self.u3);
+            convert(&f.v1, &mut self.v1);
+            convert(&f.v3, &mut self.v3);
         }
     }
 

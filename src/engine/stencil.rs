@@ -83,9 +83,8 @@ pub struct Moduli {
     pub g55: f64,
 }
 
-/// A floating-point type the stencil kernels run in: f64, the engine's,
-/// or f32 (the benchmark's single-precision kernel ceiling; the state is
-/// f64).
+/// A floating-point type the stencil kernels and the state run in: f64,
+/// or f32 (`solver.singlePrecision`).
 pub trait Real:
     Copy
     + std::ops::Add<Output = Self>
