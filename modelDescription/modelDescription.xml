@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{12b2cbe4-4bcf-38f1-410f-7ab2d36be6f4}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{809bf0f0-1f99-c415-a58b-46cab6fab37c}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -37,6 +37,7 @@
     <Category name="logAll" description="All messages"/>
     <Category name="logProgress" description="Progress of long communication steps"/>
     <Category name="logScene" description="The scene built at initialization: lattice, crack faces, time step"/>
+    <Category name="logAdvice" description="Advice on the scene that changes nothing asked for (coarse spacing, the crack's line on the lattice), logged with fmi2OK"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="5.5e-5" stepSize="2e-8"/>
   <ModelVariables>

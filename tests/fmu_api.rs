@@ -3,8 +3,8 @@
 //! call goes through the FMI 2.0 C ABI.
 //!
 //! The scene is kept small so the whole file runs in a few seconds: l0 =
-//! 1 mm (51 x 101 particles, dt = 33.9 ns; exitInit warns about the
-//! particles per wavelength and returns fmi2Warning), stop times of 5-20 us.
+//! 1 mm (51 x 101 particles, dt = 33.9 ns; exitInit logs advice about the
+//! particles per wavelength and returns fmi2OK), stop times of 5-20 us.
 //! Probe A is moved from the bottom face up to x3 = 90 mm, 10 mm below the
 //! driven top face, so the wave reaches it after ~3.3 us (C33 wave speed
 //! 3072 m/s).
@@ -80,23 +80,32 @@ fn normal_life_cycle() {
     assert_eq!(inst.setup_experiment(0.0, Some(2e-5)), fmi2OK);
     assert_eq!(inst.enter_init(), fmi2OK);
     inst.set_parameters(&Setup::small(2e-5));
-    // Calculated parameters are readable in initialization mode but the
-    // stability limit is only measured at exitInit.
+    // Calculated parameters are readable in initialization mode, the
+    // stability limit too (measured then, and kept for exitInit).
     assert_eq!(
         inst.get_integers(&[vr::MESH_PARTICLES]),
         (fmi2OK, vec![PARTICLES])
     );
-    let (s, _) = inst.get_reals(&[vr::SOLVER_STABILITY_LIMIT]);
-    assert_error_logged(&inst, s, &["solver.stabilityLimit", "not known before"]);
+    let (s, early) = inst.get_reals(&[vr::SOLVER_STABILITY_LIMIT, vr::SOLVER_TIME_STEP]);
+    assert_eq!(s, fmi2OK, "{:?}", inst.records());
     assert_eq!(
-        inst.set_debug_logging(true, &["logStatusWarning", "logScene"]),
+        inst.set_debug_logging(true, &["logStatusWarning", "logScene", "logAdvice"]),
         fmi2OK
     );
-    assert_eq!(inst.exit_init(), fmi2Warning, "{:?}", inst.records());
+    // A coarse spacing is advice, logged with fmi2OK: exitInit returns OK.
+    assert_eq!(inst.exit_init(), fmi2OK, "{:?}", inst.records());
     assert!(
-        inst.logged(&["mesh.spacing = 0.001 m", "particles per wavelength"]),
+        inst.records().iter().any(|r| r.status == fmi2OK
+            && r.category == "logAdvice"
+            && r.text().contains("mesh.spacing = 0.001 m")
+            && r.text().contains("particles per wavelength")),
         "{:?}",
         inst.records()
+    );
+    assert_eq!(
+        inst.get_reals(&[vr::SOLVER_STABILITY_LIMIT, vr::SOLVER_TIME_STEP]),
+        (fmi2OK, early),
+        "the values read in initialization mode are those of the simulation"
     );
     assert!(inst.logged(&["51 x 101 = 5151 particles"]));
     inst.clear_log();

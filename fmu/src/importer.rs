@@ -37,14 +37,16 @@ use libloading::Library;
 /// The FMI 2.0 platform directory of this machine under binaries/.
 pub const PLATFORM: &str = "linux64";
 
-/// The log categories an [`Instance`] enables by default: warnings, errors
-/// and the scene the FMU built (one message at initialization). The call
-/// trace (logAll, logEvents) would log every fmi2DoStep.
+/// The log categories an [`Instance`] enables by default: warnings, errors,
+/// the scene the FMU built and the advice on it (a few messages at
+/// initialization). The call trace (logAll, logEvents) would log every
+/// fmi2DoStep.
 pub const DEFAULT_LOG_CATEGORIES: &[&str] = &[
     "logStatusWarning",
     "logStatusError",
     "logStatusFatal",
     "logScene",
+    "logAdvice",
 ];
 
 // ---------------------------------------------------------------------------

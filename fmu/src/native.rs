@@ -65,8 +65,8 @@ pub fn native(scene_file: Option<&Path>, exp: &Experiment, out: &Path) -> Result
     for n in &rec.notes {
         eprintln!("note: {n}");
     }
-    for w in &rec.warnings {
-        eprintln!("warning: {w}");
+    for w in &rec.advice {
+        eprintln!("advice: {w}");
     }
     let column = |name: &str| -> Vec<f64> {
         rec.outputs

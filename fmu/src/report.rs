@@ -19,6 +19,15 @@ use plotters::prelude::*;
 
 /// The FMU's DefaultExperiment communication step and stop time: the
 /// records are sampled as an FMU user sees them.
+/// The start of every marker the report fills in once it is complete
+/// (braces and a name: text that occurs in no table, prose or processor
+/// name, unlike a single character such as '@').
+pub const MARKER: &str = "{{report:";
+/// Where the total wall time goes.
+const TOTAL: &str = "{{report:total}}";
+/// Where the defaults section goes (computed after the sections it cites).
+const DEFAULTS: &str = "{{report:defaults}}";
+
 const SAMPLE: f64 = model_description::DEFAULT_STEP_SIZE;
 const STOP: f64 = model_description::DEFAULT_STOP_TIME;
 
@@ -921,10 +930,11 @@ pub fn report(opts: &Options) -> Result<()> {
     }
     let _ = writeln!(
         md,
-        "Total wall time of the report: @TOTAL@ s (plane waves {waves_seconds:.1} s).\n"
+        "Total wall time of the report: {TOTAL} s (plane waves {waves_seconds:.1} s).\n"
     );
-    // defaults section first (computed below), inserted at @DEFAULTS@
-    md.push_str("@DEFAULTS@\n");
+    // defaults section first (computed below), inserted at its marker
+    md.push_str(DEFAULTS);
+    md.push('\n');
 
     // --- plane waves
     let _ = writeln!(md, "## (a) Plane waves against exact answers\n");
@@ -1651,10 +1661,9 @@ pub fn report(opts: &Options) -> Result<()> {
     }
     d.push('\n');
 
-    let md = md.replace("@DEFAULTS@\n", &d).replace(
-        "@TOTAL@",
-        &format!("{:.0}", started.elapsed().as_secs_f64()),
-    );
+    let md = md
+        .replace(&format!("{DEFAULTS}\n"), &d)
+        .replace(TOTAL, &format!("{:.0}", started.elapsed().as_secs_f64()));
     let path = opts.out.join("accuracy-speed.md");
     std::fs::write(&path, &md).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {} and {}/*.png", path.display(), fig_dir.display());

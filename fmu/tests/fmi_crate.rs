@@ -171,8 +171,8 @@ fn ok(r: Result<Fmi2Res, Fmi2Error>, call: &str) {
 
 /// Imports `fmu`, instantiates it as a co-simulation slave named `name`,
 /// sets the parameters of the run by value reference and initializes it
-/// (setupExperiment from 0 to [`STOP`]); every call must return fmi2OK but
-/// fmi2ExitInitializationMode, which warns about the coarse lattice.
+/// (setupExperiment from 0 to [`STOP`]); every call must return fmi2OK,
+/// fmi2ExitInitializationMode too (the coarse lattice is advice, logged).
 fn initialized(fmu: &Path, name: &str) -> (Fmi2Import, InstanceCS) {
     install_logger();
     let import: Fmi2Import = fmi::import::from_path(fmu).expect("fmi::import::from_path");
@@ -182,7 +182,15 @@ fn initialized(fmu: &Path, name: &str) -> (Fmi2Import, InstanceCS) {
     assert_eq!(Common::get_version(&inst), "2.0");
     assert_eq!(inst.get_types_platform(), "default");
     ok(
-        inst.set_debug_logging(true, &["logStatusWarning", "logStatusError", "logScene"]),
+        inst.set_debug_logging(
+            true,
+            &[
+                "logStatusWarning",
+                "logStatusError",
+                "logScene",
+                "logAdvice",
+            ],
+        ),
         "fmi2SetDebugLogging",
     );
     ok(
@@ -201,10 +209,9 @@ fn initialized(fmu: &Path, name: &str) -> (Fmi2Import, InstanceCS) {
         inst.enter_initialization_mode(),
         "fmi2EnterInitializationMode",
     );
-    let r = inst.exit_initialization_mode();
-    assert!(
-        matches!(r, Ok(Fmi2Res::OK | Fmi2Res::Warning)),
-        "fmi2ExitInitializationMode: {r:?}"
+    ok(
+        inst.exit_initialization_mode(),
+        "fmi2ExitInitializationMode",
     );
     (import, inst)
 }
@@ -303,9 +310,9 @@ fn fmi_crate_parses_the_model_description() {
 /// setupExperiment(0, stop 10 us), enter/exit initialization, 100 doSteps
 /// of h = 0.1 us, probe.u3 and crack.contactRatio after each, terminate;
 /// then the same run through `fmu::importer` (parameters by name).
-/// Reference: every call returns fmi2OK, but exitInitializationMode, which
-/// returns fmi2Warning (fewer particles per wavelength than recommended),
-/// and that warning reaches the fmi crate's logger; the burst reaches probe
+/// Reference: every call returns fmi2OK, exitInitializationMode too, and
+/// its advice (fewer particles per wavelength than recommended) reaches the
+/// fmi crate's logger below warning level; the burst reaches probe
 /// A (peak |probe.u3| above 5 % of the 10 nm drive amplitude); the
 /// contact ratio stays in [0, 1]; our importer's record.
 /// Tolerance: probe.u3 to 1e-12 of its peak and contactRatio to 1e-12
@@ -317,10 +324,10 @@ fn fmi_crate_runs_the_fmu_as_our_importer_does() {
     let (_import, mut inst) = initialized(&fmu, "fmi-crate");
     let warned = messages("fmi-crate");
     assert!(
-        warned.iter().any(|(level, msg)| *level == log::Level::Warn
+        warned.iter().any(|(level, msg)| *level > log::Level::Warn
             && msg.contains("mesh.spacing = 0.001 m")
             && msg.contains("particles per wavelength")),
-        "no particles-per-wavelength warning through the fmi crate's logger: {warned:?}"
+        "no particles-per-wavelength advice through the fmi crate's logger: {warned:?}"
     );
     let run = steps(&mut inst, 0, STEPS);
     ok(inst.terminate(), "fmi2Terminate");

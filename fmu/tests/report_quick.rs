@@ -32,7 +32,10 @@ fn quick_report_writes_tables_and_figures() {
     ] {
         assert!(md.contains(needle), "missing {needle:?} in\n{md}");
     }
-    assert!(!md.contains('@'), "an unfilled placeholder in\n{md}");
+    assert!(
+        !md.contains(fmu::report::MARKER),
+        "an unfilled placeholder in\n{md}"
+    );
     for png in ["plane_waves", "pareto", "convergence", "courant"] {
         let p = dir.path().join("accuracy-speed").join(format!("{png}.png"));
         let meta = std::fs::metadata(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));

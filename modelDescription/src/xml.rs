@@ -50,6 +50,7 @@ pub const LOG_CATEGORIES: &[&str] = &[
     "logAll",
     "logProgress",
     "logScene",
+    "logAdvice",
 ];
 
 /// What differs between the FMUs this writer describes (MpsCrack,
@@ -112,6 +113,7 @@ pub fn log_category_description(name: &str) -> Option<&'static str> {
     Some(match name {
         "logProgress" => "Progress of long communication steps",
         "logScene" => "The scene built at initialization: lattice, crack faces, time step",
+        "logAdvice" => "Advice on the scene that changes nothing asked for (coarse spacing, the crack's line on the lattice), logged with fmi2OK",
         _ => return standard_log_category_description(name),
     })
 }

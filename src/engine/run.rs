@@ -17,7 +17,8 @@ pub struct Record {
     pub dt: f64,
     pub stability_limit: f64,
     pub wall_seconds: f64,
-    pub warnings: Vec<String>,
+    /// Advice on the scene (see [`Simulation::advice`]).
+    pub advice: Vec<String>,
     /// What the build chose on its own (the automatic spacing).
     pub notes: Vec<String>,
 }
@@ -87,7 +88,7 @@ pub fn run_with(
         dt: sim.dt(),
         stability_limit: sim.stability_limit(),
         wall_seconds: start.elapsed().as_secs_f64(),
-        warnings: sim.warnings().to_vec(),
+        advice: sim.advice().to_vec(),
         notes: sim.notes().to_vec(),
     })
 }

@@ -612,7 +612,8 @@ impl Scene {
         self.solver.courant * self.mesh.spacing / self.c_max()
     }
 
-    /// Check every field; returns warnings when the scene can run.
+    /// Check every field; when the scene can run, returns advice that
+    /// changes nothing the user asked for (a coarse spacing).
     pub fn validate(&self) -> Result<Vec<String>, SceneError> {
         let mut errs = Vec::new();
         let mut warns = Vec::new();
@@ -1078,7 +1079,7 @@ mod tests {
     }
 
     #[test]
-    fn coarse_spacing_warns() {
+    fn coarse_spacing_gives_advice() {
         let mut s = Scene::paper();
         s.mesh.spacing = 1.0e-3;
         let w = s.validate().unwrap();

@@ -528,7 +528,10 @@ pub struct Simulation {
     /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
     prev: Outputs,
     cur: Outputs,
-    warnings: Vec<String>,
+    /// Advice on the scene as built that changes nothing the user asked
+    /// for (coarse spacing, the crack's line on the lattice): logged, not a
+    /// warning status.
+    advice: Vec<String>,
     /// What the build chose on its own (the automatic spacing), for the
     /// log.
     notes: Vec<String>,
@@ -650,7 +653,7 @@ impl Simulation {
         } else {
             scene
         };
-        let warnings = scene.validate()?;
+        let advice = scene.validate()?;
         let s = scene.clone();
         let l0 = s.mesh.spacing;
         let lattice = Lattice::with_periodicity(
@@ -809,7 +812,7 @@ impl Simulation {
             })
             .map(|ix| (top * lattice.nx + ix) as u32)
             .collect();
-        let mut warnings = warnings;
+        let mut advice = advice;
         if drive_on && driven.is_empty() {
             return Err(SceneError(vec![FieldError {
                 field: "drive.width",
@@ -837,8 +840,8 @@ impl Simulation {
         if let Some(f) = faces.as_ref().filter(|_| s.crack.enabled) {
             let shift = f.line.centre[1] - s.crack.x3;
             if shift != 0.0 {
-                warnings.push(format!(
-                    "crack.x3 = {} m moved by {shift:.3e} m to {} m, midway between particle rows",
+                advice.push(format!(
+                    "crack.x3 = {} m: a horizontal crack runs midway between two particle rows, here at x3 = {} m ({shift:+.3e} m, at most half a spacing: docs/method.md)",
                     s.crack.x3, f.line.centre[1]
                 ));
             }
@@ -887,7 +890,7 @@ impl Simulation {
             live: Live::new(n_rows),
             prev: Outputs::default(),
             cur: Outputs::default(),
-            warnings,
+            advice,
             notes,
             transitions: Vec::with_capacity(faces_pairs),
             slip: vec![0.0; faces_pairs],
@@ -995,8 +998,11 @@ impl Simulation {
     pub fn notes(&self) -> &[String] {
         &self.notes
     }
-    pub fn warnings(&self) -> &[String] {
-        &self.warnings
+    /// Advice on the scene as built that changes nothing the user asked
+    /// for: fewer particles per wavelength than recommended, a horizontal
+    /// crack placed on the line midway between two particle rows.
+    pub fn advice(&self) -> &[String] {
+        &self.advice
     }
     pub fn faces(&self) -> Option<&CrackFaces> {
         self.faces.as_ref()

@@ -12,10 +12,11 @@ use crate::engine::{EngineError, Scene, Simulation};
 use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
 use model_description::{by_vr, vr, Causality, Kind, Variability, Variable};
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 use std::path::PathBuf;
 
 const ERR: &str = "logStatusError";
-const WARN: &str = "logStatusWarning";
+const ADVICE: &str = "logAdvice";
 const PROGRESS: &str = "logProgress";
 const SCENE: &str = "logScene";
 
@@ -43,6 +44,19 @@ pub struct MpsCrack {
     input: f64,
     input_derivative: f64,
     outputs: Outputs,
+    /// Before fmi2ExitInitializationMode: the simulation built from the
+    /// parameters set so far, when a calculated parameter was read (FMI 2.0
+    /// lets an importer read them in Initialization Mode; libcosim reads
+    /// every variable there). exitInit takes it when nothing changed since.
+    prepared: RefCell<Option<Prepared>>,
+}
+
+/// A simulation built ahead of fmi2ExitInitializationMode, with what it was
+/// built from.
+struct Prepared {
+    scene: Scene,
+    start_time: f64,
+    sim: Simulation,
 }
 
 /// A saved instance.
@@ -110,22 +124,45 @@ fn engine_error(e: EngineError) -> ModelError {
 }
 
 impl MpsCrack {
-    /// The scene with an automatic mesh.spacing (0) resolved, for the
-    /// calculated parameters before exitInit (the simulation resolves it
-    /// the same way when it is built).
-    fn resolved_scene(&self) -> Result<std::borrow::Cow<'_, Scene>, ModelError> {
-        if self.scene.mesh.spacing != 0.0 {
-            return Ok(std::borrow::Cow::Borrowed(&self.scene));
+    /// The scene the simulation is built from: the effective scene with
+    /// the drive amplitude as set.
+    fn build_scene(&self) -> Result<Scene, ModelError> {
+        let mut scene = self.effective_scene()?;
+        scene.drive.amplitude = self.input;
+        Ok(scene)
+    }
+
+    /// `f` of the simulation the parameters set so far build (before
+    /// fmi2ExitInitializationMode): built on the first call and again
+    /// whenever the scene or the start time changed since.
+    fn with_prepared<R>(&self, f: impl FnOnce(&Simulation) -> R) -> Result<R, ModelError> {
+        let scene = self.build_scene()?;
+        let mut slot = self.prepared.borrow_mut();
+        let current = slot
+            .as_ref()
+            .is_some_and(|p| p.scene == scene && p.start_time == self.start_time);
+        if !current {
+            *slot = None;
+            let sim = Simulation::new(&scene, self.start_time).map_err(engine_error)?;
+            *slot = Some(Prepared {
+                scene,
+                start_time: self.start_time,
+                sim,
+            });
         }
-        let auto = crate::engine::verify::auto_spacing(&self.scene).map_err(|e| {
-            ModelError::error(
-                ERR,
-                format!("mesh.spacing = 0 (automatic) cannot be resolved: {e}"),
-            )
-        })?;
-        let mut s = self.scene.clone();
-        s.mesh.spacing = auto.l0;
-        Ok(std::borrow::Cow::Owned(s))
+        match slot.as_ref() {
+            Some(p) => Ok(f(&p.sim)),
+            None => Err(ModelError::error(ERR, "the simulation could not be built")),
+        }
+    }
+
+    /// `f` of the running simulation, or before fmi2ExitInitializationMode
+    /// of the one the parameters set so far build.
+    fn with_simulation<R>(&self, f: impl FnOnce(&Simulation) -> R) -> Result<R, ModelError> {
+        match &self.sim {
+            Some(s) => Ok(f(s)),
+            None => self.with_prepared(f),
+        }
     }
 
     fn variable(kind: Kind, r: ValueRef) -> Result<&'static Variable, ModelError> {
@@ -248,6 +285,7 @@ impl MpsCrack {
             input: Scene::paper().drive.amplitude,
             input_derivative: 0.0,
             outputs: Outputs::default(),
+            prepared: RefCell::new(None),
         }
     }
 
@@ -325,11 +363,19 @@ impl Fmi2Model for MpsCrack {
     }
 
     fn exit_initialization_mode(&mut self, log: &dyn Log) -> Result<(), ModelError> {
-        let mut scene = self.effective_scene()?;
-        scene.drive.amplitude = self.input;
-        let mut sim = Simulation::new(&scene, self.start_time).map_err(engine_error)?;
-        for w in sim.warnings() {
-            log.log(Status::Warning, WARN, w);
+        let scene = self.build_scene()?;
+        let prepared = self
+            .prepared
+            .take()
+            .filter(|p| p.scene == scene && p.start_time == self.start_time);
+        let mut sim = match prepared {
+            Some(p) => p.sim,
+            None => Simulation::new(&scene, self.start_time).map_err(engine_error)?,
+        };
+        // Advice changes nothing the user asked for: logged with fmi2OK
+        // (OMSimulator takes any other status of exitInit for a failure).
+        for w in sim.advice() {
+            log.log(Status::Ok, ADVICE, w);
         }
         for n in sim.notes() {
             log.log(Status::Ok, SCENE, n);
@@ -344,7 +390,7 @@ impl Fmi2Model for MpsCrack {
                     sim.lattice().nx,
                     sim.lattice().nz,
                     sim.particles(),
-                    scene.mesh.spacing,
+                    sim.lattice().l0,
                     sim.dt(),
                     sim.stability_limit(),
                     if scene.crack.enabled { "yes" } else { "no" },
@@ -456,22 +502,16 @@ impl Fmi2Model for MpsCrack {
             vr::CRACK_CONTACT_RATIO => o.contact_ratio,
             vr::CRACK_FRICTION_ENERGY => o.friction_energy,
             vr::DRIVE_U3 => o.drive_u3,
-            vr::SOLVER_TIME_STEP => match &self.sim {
-                Some(s) => s.dt(),
-                None => self.resolved_scene()?.time_step(),
-            },
-            vr::SOLVER_STABILITY_LIMIT => match &self.sim {
-                Some(s) => s.stability_limit(),
-                None => {
-                    return Err(ModelError::error(
-                        ERR,
-                        "'solver.stabilityLimit' is measured at fmi2ExitInitializationMode; it is not known before",
-                    ))
-                }
-            },
+            vr::SOLVER_TIME_STEP => self.with_simulation(|s| s.dt())?,
+            vr::SOLVER_STABILITY_LIMIT => self.with_simulation(|s| s.stability_limit())?,
             _ => match self.scene.get(v.name) {
                 Some(Value::Real(x)) => x,
-                _ => return Err(ModelError::error(ERR, format!("'{}' is not readable as Real", v.name))),
+                _ => {
+                    return Err(ModelError::error(
+                        ERR,
+                        format!("'{}' is not readable as Real", v.name),
+                    ))
+                }
             },
         })
     }
@@ -479,21 +519,11 @@ impl Fmi2Model for MpsCrack {
     fn get_integer(&self, r: ValueRef, _phase: Phase) -> Result<i32, ModelError> {
         let v = Self::variable(Kind::Integer, r)?;
         if r == vr::MESH_PARTICLES {
-            let n = match &self.sim {
-                Some(s) => s.particles(),
-                None => {
-                    let scene = self.resolved_scene()?;
-                    let g = &scene.geometry;
-                    crate::engine::lattice::Lattice::with_periodicity(
-                        g.width,
-                        g.height,
-                        scene.mesh.spacing,
-                        [g.periodic_x1, g.periodic_x3],
-                    )
-                    .len()
-                }
-            };
-            return Ok(n.min(i32::MAX as usize) as i32);
+            let n = self.with_simulation(|s| s.particles())?;
+            // The engine refuses lattices above MAX_PARTICLES (< i32::MAX).
+            return i32::try_from(n).map_err(|_| {
+                ModelError::error(ERR, format!("'mesh.particles' = {n} exceeds an Integer"))
+            });
         }
         match self.scene.get(v.name) {
             Some(Value::Integer(i)) => Ok(i),
@@ -644,23 +674,43 @@ impl Fmi2Model for MpsCrack {
             .iter()
             .filter_map(|n| model_description::by_name(n).map(|v| v.name))
             .collect();
-        match (&h.sim, &st.sim) {
-            (Some(sh), Some(ss)) => {
-                let reuse = self.sim.as_ref().is_some_and(|s| s.scene() == &h.scene);
-                if !reuse {
-                    self.sim = Some(Simulation::new(&h.scene, ss.t_start).map_err(engine_error)?);
+        let mismatch = |n: usize| {
+            ModelError::error(
+                ERR,
+                format!(
+                    "the FMU state holds {} particles, its scene builds {n}",
+                    h.sim.as_ref().map_or(0, |s| s.particles)
+                ),
+            )
+        };
+        // Nothing of the instance changes until the saved state fits: a
+        // simulation of another scene is built aside, and restore checks
+        // every length before it writes.
+        let replacement = match (&h.sim, &st.sim) {
+            (Some(sh), Some(ss)) => match self.sim.as_mut() {
+                // The same requested scene builds the same simulation.
+                Some(sim) if self.scene == h.scene => {
+                    if sim.particles() != sh.particles {
+                        return Err(mismatch(sim.particles()));
+                    }
+                    sim.restore(ss).map_err(engine_error)?;
+                    None
                 }
-                let sim = self.sim.as_mut().expect("built above");
-                if sim.particles() != sh.particles {
-                    return Err(ModelError::error(
-                        ERR,
-                        "the FMU state does not match its scene",
-                    ));
+                _ => {
+                    let mut sim = Simulation::new(&h.scene, ss.t_start).map_err(engine_error)?;
+                    if sim.particles() != sh.particles {
+                        return Err(mismatch(sim.particles()));
+                    }
+                    sim.restore(ss).map_err(engine_error)?;
+                    Some(Some(sim))
                 }
-                sim.restore(ss).map_err(engine_error)?;
-            }
-            _ => self.sim = None,
+            },
+            _ => Some(None),
+        };
+        if let Some(sim) = replacement {
+            self.sim = sim;
         }
+        self.prepared.replace(None);
         self.scene = h.scene.clone();
         self.explicit = explicit;
         self.scene_file = h.scene_file.clone();

@@ -342,6 +342,15 @@ pub struct Setup {
 }
 
 impl Setup {
+    /// No parameter set: the start values of the model description.
+    pub fn none() -> Setup {
+        Setup {
+            stop: model_description::DEFAULT_STOP_TIME,
+            reals: vec![],
+            integers: vec![],
+            booleans: vec![],
+        }
+    }
     /// l0 = 1 mm, with the crack, probe A moved up to x3 = 90 mm (10 mm
     /// below the driven top face, reached after ~3 us) so short runs see
     /// the wave there too; stop time `stop`.
@@ -413,12 +422,21 @@ impl Inst {
     }
 
     pub fn setup_experiment(&self, start: f64, stop: Option<f64>) -> fmi2Status {
+        self.setup_experiment_with(None, start, stop)
+    }
+    /// fmi2SetupExperiment with a tolerance (toleranceDefined) or without.
+    pub fn setup_experiment_with(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> fmi2Status {
         // SAFETY: see the impl comment.
         unsafe {
             (fmu().setup_experiment)(
                 self.c,
-                fmi2False,
-                0.0,
+                tolerance.is_some() as fmi2Boolean,
+                tolerance.unwrap_or(0.0),
                 start,
                 stop.is_some() as fmi2Boolean,
                 stop.unwrap_or(0.0),
@@ -628,13 +646,14 @@ impl Inst {
     }
 
     /// setupExperiment(0, stop), enterInit, the parameters, exitInit
-    /// (fmi2OK or fmi2Warning: l0 = 1 mm warns about the resolution).
+    /// (fmi2OK: advice such as l0 = 1 mm being coarse is logged, not a
+    /// warning status).
     pub fn init(&self, setup: &Setup) {
         assert_eq!(self.setup_experiment(0.0, Some(setup.stop)), fmi2OK);
         assert_eq!(self.enter_init(), fmi2OK);
         self.set_parameters(setup);
         let s = self.exit_init();
-        assert!(ok_or_warning(s), "exitInit = {s}: {:?}", self.records());
+        assert_eq!(s, fmi2OK, "exitInit: {:?}", self.records());
     }
 
     /// `n` steps of `h` from the communication point `t0`; the time
