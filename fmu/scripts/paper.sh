@@ -5,5 +5,10 @@
 # (e.g. --set mesh.spacing=0.25e-3).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-cargo run --release -p fmu -- build
-cargo run --release -p fmu -- paper --out out/paper "$@"
+source fmu/scripts/setup.sh
+
+# The tool once (profile `tool`: no fat LTO), then the binary itself: the
+# FMU's library is the only thing built with fat LTO (by `fmu build`).
+cargo build --profile tool -p fmu
+"$FMU_TOOL" build
+"$FMU_TOOL" paper --out out/paper "$@"

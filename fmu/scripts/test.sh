@@ -7,21 +7,11 @@ cd "$(dirname "$0")/../.."
 
 step() { printf '\n== %s\n' "$*"; }
 
-step "toolchain"
-cargo --version
+step "set-up: system packages, Python venv (.venv)"
 if ! cargo fmt --version >/dev/null 2>&1 || ! cargo clippy --version >/dev/null 2>&1; then
   rustup component add rustfmt clippy
 fi
-if ! gcc --version >/dev/null 2>&1; then
-  apt-get update -qq && apt-get install -y -qq gcc
-fi
-# plotters (the tool's PNG plots) needs fontconfig and a font; the fmi
-# crate (the second importer's test) generates its bindings with bindgen,
-# which needs libclang and clang's headers.
-PKGS="libfontconfig1-dev fonts-dejavu-core libclang1-14 libclang-common-14-dev"
-if ! dpkg -s $PKGS >/dev/null 2>&1; then
-  apt-get update -qq && apt-get install -y -qq $PKGS
-fi
+SETUP_TESTS=1 source fmu/scripts/setup.sh
 
 step "rustfmt"
 cargo fmt --all -- --check
@@ -38,19 +28,14 @@ cargo test -p fmu --features fmi-import --test fmi_crate
 step "valgrind memcheck on the FMU through its C symbols (subset, ~25 s)"
 bash fmu/scripts/valgrind.sh
 
-step "package the FMU"
-cargo run --release -p fmu -- build
+step "package the FMUs (the tool in profile tool, the libraries against glibc 2.17)"
+cargo build --profile tool -p fmu
+"$FMU_TOOL" build
 
 step "C header is current and matches the FMI 2.0 headers"
-cargo run --release -p fmu -- header --check
-
-step "Python venv with fmpy"
-if [ ! -x .venv/bin/python ]; then
-  python3 -m venv .venv
-fi
-.venv/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
+"$FMU_TOOL" header --check
 CCODE=$(.venv/bin/python -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')
 bash fmu/check-header.sh "$CCODE"
 
-step "fmpy tests"
+step "Python tests: fmpy, libcosim, the packaged binaries"
 .venv/bin/python -m pytest tests/python -q -p no:cacheprovider

@@ -1,10 +1,10 @@
 //! `fmu`: build, run and document MpsCrack.fmu.
 //!
 //! ```text
-//! cargo run --release -p fmu -- build [--model all|mpscrack|transducer] [--out PATH]
-//! cargo run --release -p fmu -- run [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] --out DIR
-//! cargo run --release -p fmu -- paper --out DIR [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H]
-//! cargo run --release -p fmu -- report --out DIR [--finest L0] [--budget-minutes M] [--quick]
+//! cargo run --profile tool -p fmu -- build [--model all|mpscrack|transducer] [--out PATH]
+//! cargo run --profile tool -p fmu -- run [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] --out DIR
+//! cargo run --profile tool -p fmu -- paper --out DIR [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H]
+//! cargo run --profile tool -p fmu -- report --out DIR [--finest L0] [--budget-minutes M] [--quick]
 //! cargo run -p fmu -- header [--check]
 //! ```
 

@@ -103,13 +103,47 @@ pub fn cargo_build_library() -> Result<PathBuf> {
     cargo_build_model_library(Model::MpsCrack)
 }
 
+/// The glibc the packaged libraries are linked against: the manylinux2014
+/// level, so that they load on RHEL 7/8 and Ubuntu 18.04/20.04 hosts.
+pub const GLIBC_BASELINE: &str = "2.17";
+
+/// The target of the packaged libraries when cargo-zigbuild is available:
+/// x86-64 Linux against the [`GLIBC_BASELINE`] (the portable x86-64
+/// baseline; the engine picks AVX2 / AVX-512 at run time).
+fn zig_target() -> String {
+    format!("x86_64-unknown-linux-gnu.{GLIBC_BASELINE}")
+}
+
+/// Whether `cargo zigbuild` runs (cargo-zigbuild and zig, e.g. from the
+/// Python registry: `pip install cargo-zigbuild ziglang`).
+fn zigbuild_available() -> bool {
+    Command::new("cargo-zigbuild")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
 /// `cargo build --release -p <package> --lib` for `model` into
 /// [`library_target_dir`]; returns the path of the built shared library.
+/// With cargo-zigbuild on the PATH the library is linked against glibc
+/// [`GLIBC_BASELINE`] (`cargo zigbuild --target x86_64-unknown-linux-gnu.2.17`);
+/// without it, against this machine's glibc, and a note says so.
 pub fn cargo_build_model_library(model: Model) -> Result<PathBuf> {
     let package = model.package();
     let manifest = workspace_root().join("Cargo.toml");
     let mut cmd = Command::new(cargo());
-    cmd.args(["build", "--release", "-p", package, "--lib"])
+    let zig = zigbuild_available();
+    if zig {
+        cmd.args(["zigbuild", "--target", &zig_target()]);
+    } else {
+        eprintln!(
+            "note: cargo-zigbuild not found: lib{package}.so is linked against this machine's glibc, not {GLIBC_BASELINE} (pip install cargo-zigbuild ziglang)"
+        );
+        cmd.arg("build");
+    }
+    cmd.args(["--release", "-p", package, "--lib"])
         .arg("--manifest-path")
         .arg(&manifest)
         .arg("--target-dir")
@@ -118,8 +152,8 @@ pub fn cargo_build_model_library(model: Model) -> Result<PathBuf> {
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit());
     eprintln!(
-        "running {} build --release -p {package} --lib (target directory {})",
-        cargo().display(),
+        "running {:?} (target directory {})",
+        cmd.get_args().collect::<Vec<_>>(),
         library_target_dir().display()
     );
     let mut child = cmd
@@ -158,9 +192,11 @@ pub fn cargo_build_model_library(model: Model) -> Result<PathBuf> {
         Some(l) => Ok(l),
         None => {
             // Not reported (should not happen): the conventional place.
-            let l = library_target_dir()
-                .join("release")
-                .join(format!("lib{package}.so"));
+            let mut l = library_target_dir();
+            if zig {
+                l.push("x86_64-unknown-linux-gnu");
+            }
+            let l = l.join("release").join(format!("lib{package}.so"));
             if l.is_file() {
                 Ok(l)
             } else {

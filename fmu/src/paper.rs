@@ -54,8 +54,13 @@ impl Case {
     }
 }
 
-/// `--set` values for one case: the user's, then crack.enabled.
-fn case_sets(sets: &[Assignment], crack: bool) -> Vec<Assignment> {
+/// `--set` values for one case: the user's, then crack.enabled, and unless
+/// the user set it, solver.threads = the cores shared between the cases
+/// (they run at the same time; results are the same bits for every thread
+/// count). Each instance would otherwise take every core, and bands
+/// waiting for each other on an oversubscribed machine measured half the
+/// speed.
+fn case_sets(sets: &[Assignment], crack: bool, cores: usize) -> Vec<Assignment> {
     let mut v: Vec<Assignment> = sets
         .iter()
         .filter(|a| a.name != "crack.enabled")
@@ -65,6 +70,12 @@ fn case_sets(sets: &[Assignment], crack: bool) -> Vec<Assignment> {
         name: "crack.enabled".into(),
         value: crack.to_string(),
     });
+    if !sets.iter().any(|a| a.name == "solver.threads") {
+        v.push(Assignment {
+            name: "solver.threads".into(),
+            value: (cores / CASES.len()).max(1).to_string(),
+        });
+    }
     v
 }
 
@@ -85,13 +96,14 @@ pub fn run_cases(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Vec<Ca
             )
         })
         .collect();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let runs: Vec<Result<Run>> = std::thread::scope(|s| {
         let handles: Vec<_> = CASES
             .iter()
             .zip(&bars)
             .map(|(&(dir, crack), bar)| {
                 let exp = Experiment {
-                    sets: case_sets(&exp.sets, crack),
+                    sets: case_sets(&exp.sets, crack, cores),
                     ..exp.clone()
                 };
                 let fmu = &fmu;
@@ -438,9 +450,25 @@ mod tests {
             "mesh.spacing=1e-3".parse().unwrap(),
             "crack.enabled=false".parse().unwrap(),
         ];
-        let v = case_sets(&sets, true);
-        assert_eq!(v.len(), 2);
+        let v = case_sets(&sets, true, 2);
+        assert_eq!(v.len(), 3);
         assert_eq!(v[1].value, "true");
-        assert_eq!(case_sets(&sets, false)[1].value, "false");
+        assert_eq!(case_sets(&sets, false, 2)[1].value, "false");
+    }
+
+    #[test]
+    fn cases_share_the_cores_unless_threads_are_set() {
+        let threads = |sets: &[Assignment], cores| {
+            case_sets(sets, true, cores)
+                .into_iter()
+                .filter(|a| a.name == "solver.threads")
+                .map(|a| a.value)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(threads(&[], 2), ["1"]);
+        assert_eq!(threads(&[], 8), ["4"]);
+        assert_eq!(threads(&[], 1), ["1"]);
+        let set = vec!["solver.threads=2".parse().unwrap()];
+        assert_eq!(threads(&set, 2), ["2"]);
     }
 }

@@ -73,7 +73,7 @@ pub struct Options {
 impl Options {
     fn command(&self) -> String {
         let mut s = format!(
-            "cargo run --release -p fmu -- report --out {} --finest {:e} --budget-minutes {}",
+            "cargo run --profile tool -p fmu -- report --out {} --finest {:e} --budget-minutes {}",
             self.out.display(),
             self.finest,
             self.budget / 60.0

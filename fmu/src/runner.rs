@@ -403,7 +403,7 @@ pub fn write_outputs(run: &Run, dir: &Path) -> Result<Summary> {
 pub fn open_fmu(path: &Path) -> Result<Fmu> {
     if !path.exists() {
         bail!(
-            "no FMU at {}: build it first with `cargo run --release -p fmu -- build`{}",
+            "no FMU at {}: build it first with `cargo run --profile tool -p fmu -- build`{}",
             path.display(),
             if path == crate::package::default_fmu_path() {
                 String::new()

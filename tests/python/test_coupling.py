@@ -1,7 +1,7 @@
 """Transducer.fmu into MpsCrack.fmu (direct drive) through the example
 master examples/python/couple.py, and Transducer.fmu on its own.
 
-The FMUs are the ones `cargo run --release -p fmu -- build` writes
+The FMUs are the ones `cargo run --profile tool -p fmu -- build` writes
 (target/fmu/, or the paths in TRANSDUCER_FMU and MPSCRACK_FMU).
 """
 
@@ -26,7 +26,7 @@ MPSCRACK = Path(os.environ.get("MPSCRACK_FMU", ROOT / "target" / "fmu" / "MpsCra
 def fmus():
     for f in (TRANSDUCER, MPSCRACK):
         if not f.exists():
-            pytest.fail(f"{f} is missing: run `cargo run --release -p fmu -- build` first")
+            pytest.fail(f"{f} is missing: run `cargo run --profile tool -p fmu -- build` first")
     return str(TRANSDUCER), str(MPSCRACK)
 
 

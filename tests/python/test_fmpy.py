@@ -1,6 +1,6 @@
 """MpsCrack.fmu as fmpy users drive it.
 
-The FMU is the one `cargo run --release -p fmu -- build` writes
+The FMU is the one `cargo run --profile tool -p fmu -- build` writes
 (target/fmu/MpsCrack.fmu, or the path in MPSCRACK_FMU).
 """
 
@@ -31,7 +31,7 @@ DIRECT = {**COARSE, "drive.mode": 2, "solver.courant": 0.3, "crack.penalty": 0.1
 @pytest.fixture(scope="module")
 def fmu_path():
     if not FMU.exists():
-        pytest.fail(f"{FMU} is missing: run `cargo run --release -p fmu -- build` first")
+        pytest.fail(f"{FMU} is missing: run `cargo run --profile tool -p fmu -- build` first")
     return str(FMU)
 
 

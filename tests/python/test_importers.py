@@ -43,7 +43,7 @@ def test_libcosim_runs_the_fmu_at_a_small_scene():
     some sample); solver.stabilityLimit is finite and above solver.timeStep.
     """
     if not FMU.exists():
-        pytest.fail(f"{FMU} is missing: run `cargo run --release -p fmu -- build` first")
+        pytest.fail(f"{FMU} is missing: run `cargo run --profile tool -p fmu -- build` first")
     step_ns = 20
     execution = CosimExecution.from_step_size(step_size=step_ns)
     slave = CosimLocalSlave(fmu_path=str(FMU), instance_name="mps")

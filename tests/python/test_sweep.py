@@ -27,7 +27,7 @@ def test_sweep_on_a_local_cluster_equals_sequential_runs(tmp_path):
     on the cluster, each used for more than one case.
     """
     if not MPSCRACK.exists():
-        pytest.fail(f"{MPSCRACK} is missing: run `cargo run --release -p fmu -- build` first")
+        pytest.fail(f"{MPSCRACK} is missing: run `cargo run --profile tool -p fmu -- build` first")
     from dask.distributed import Client, LocalCluster
 
     cases = sweep_dask.cases([1e-3, 2e-3], [1e-8, 2e-8])
