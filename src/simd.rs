@@ -41,10 +41,18 @@ pub fn set_max_level(level: Level) {
 pub fn detected() -> Level {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        // Every feature each path is compiled for (its target_feature list
+        // below; avx512f implies avx2, fma and f16c to the compiler, so a
+        // virtual machine that masks one of them must not get that path).
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("f16c")
+        {
             return Level::Avx512;
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("avx")
+        {
             return Level::Avx2;
         }
     }
@@ -78,9 +86,10 @@ pub trait Kernel {
 pub fn dispatch<K: Kernel>(k: K) -> K::Output {
     #[cfg(target_arch = "x86_64")]
     match level() {
-        // SAFETY: level() returns Avx512 only when avx512f is detected.
+        // SAFETY: level() returns Avx512 only when avx512f, avx2, fma and
+        // f16c are detected.
         Level::Avx512 => return unsafe { with_avx512(k) },
-        // SAFETY: level() returns Avx2 only when avx2 is detected.
+        // SAFETY: level() returns Avx2 only when avx2 and avx are detected.
         Level::Avx2 => return unsafe { with_avx2(k) },
         Level::Baseline => {}
     }
@@ -88,13 +97,13 @@ pub fn dispatch<K: Kernel>(k: K) -> K::Output {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx2,fma,f16c")]
 fn with_avx512<K: Kernel>(k: K) -> K::Output {
     k.run()
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,avx")]
 fn with_avx2<K: Kernel>(k: K) -> K::Output {
     k.run()
 }

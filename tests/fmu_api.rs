@@ -996,7 +996,7 @@ fn serialized_state_in_a_new_instance() {
     // Serializing twice gives the same bytes.
     assert_eq!(a.serialize(state).1, blob);
     let first = a.run(t1, h, 120);
-    // The state outlives its instance.
+    // Its blob outlives the instance (the state itself is freed with it).
     a.free();
 
     let b = instantiate("copy");
@@ -1014,9 +1014,9 @@ fn serialized_state_in_a_new_instance() {
         t1.to_bits()
     );
     assert_bitwise(&b.run(t1, h, 120), &first, "deserialized in a new instance");
-    // The unserialized state of the freed instance restores here too.
-    assert_eq!(b.set_state(state), fmi2OK);
-    assert_bitwise(&b.run(t1, h, 120), &first, "state of a freed instance");
+    // The unserialized state was freed with its instance: refused, never
+    // read (only its blob outlives the instance).
+    assert_eq!(b.set_state(state), fmi2Error);
     // Re-serializing the restored state gives the original blob.
     assert_eq!(b.serialize(restored).1, blob);
 
@@ -1083,9 +1083,9 @@ fn serialized_state_in_a_new_instance() {
     // The instance is unharmed and the good blob still restores.
     assert_eq!(b.set_state(restored), fmi2OK);
     assert_bitwise(&b.run(t1, h, 120), &first, "after refused blobs");
-    for mut s in [state, restored] {
-        assert_eq!(b.free_state(&mut s), fmi2OK);
-    }
+    assert_eq!(b.free_state(&mut restored), fmi2OK);
+    // The original instance's state went with it.
+    assert_eq!(b.free_state(&mut state), fmi2Error);
 }
 
 // ---------------------------------------------------------------------------
@@ -1149,10 +1149,13 @@ fn outputs_do_not_depend_on_the_step_size() {
 }
 
 /// Goal: fmi2DoStep checks its communication point against the FMU's time
-/// (within 1e-3 dt) and the stop time.
-/// Setup: the small scene, stop 1 us.
-/// Reference: the model's TIME_TOLERANCE = 1e-3 of the internal step.
-/// Tolerance: exact statuses.
+/// (within 1e-3 dt), the stop time and the particle updates of one call;
+/// each refusal is an fmi2Error that leaves the instance as it was.
+/// Setup: the small scene, stop 1 us; another without a stop time.
+/// Reference: the model's TIME_TOLERANCE = 1e-3 of the internal step and
+/// MAX_UPDATES_PER_DO_STEP = 1e11; after the refusals the outputs equal a
+/// straight run's, bit for bit.
+/// Tolerance: exact statuses and bits.
 #[test]
 fn communication_point_must_match_the_fmu_time() {
     let inst = instantiate("time");
@@ -1163,24 +1166,42 @@ fn communication_point_must_match_the_fmu_time() {
     assert_eq!(inst.step(0.5e-3 * dt, h), fmi2OK);
     assert_eq!(inst.step(h - 0.5e-3 * dt, h), fmi2OK);
     assert_eq!(inst.real_status(fmi2LastSuccessfulTime).1, h + h);
-    // Passing the stop time is refused.
+    // Passing the stop time is refused; the refusal changes nothing, and
+    // the instance steps on (fmi2Error without the Error state).
     let s = inst.step(2.0 * h, 1e-6);
     assert_error_logged(&inst, s, &["passes stopTime"]);
-    // More than 1e-3 dt off: refused (a fresh instance: the error above
-    // left this one in the Error state).
-    let inst = instantiate("time2");
-    inst.init(&Setup::small(1e-6));
-    assert_eq!(inst.step(0.0, h), fmi2OK);
-    let s = inst.step(h + 2e-3 * dt, h);
+    assert_eq!(inst.step(2.0 * h, h), fmi2OK, "{:?}", inst.records());
+    // More than 1e-3 dt off: refused, likewise.
+    let s = inst.step(3.0 * h + 2e-3 * dt, h);
     assert_error_logged(
         &inst,
         s,
         &["currentCommunicationPoint", "differs from the FMU time"],
     );
-    let inst = instantiate("time3");
-    inst.init(&Setup::small(1e-6));
-    let s = inst.step(-2e-3 * dt, h);
+    let s = inst.step(3.0 * h - 2e-3 * dt, h);
     assert_error_logged(&inst, s, &["differs from the FMU time"]);
+    // After every refusal the run goes on exactly as one never refused.
+    assert_eq!(inst.step(3.0 * h, h), fmi2OK, "{:?}", inst.records());
+    assert_eq!(inst.real_status(fmi2LastSuccessfulTime).1, 4.0 * h);
+    let refused = inst.outputs();
+    let straight = instantiate("time2");
+    straight.init(&Setup::small(1e-6));
+    let run = straight.run(0.0, h, 4);
+    assert_eq!(
+        refused.map(f64::to_bits),
+        run.last().unwrap().1.map(f64::to_bits)
+    );
+    // Without a stop time: a step of more particle updates than one call
+    // may take (1e11) is refused, naming the step size that would fit, and
+    // the instance steps on.
+    let open = instantiate("time3");
+    assert_eq!(open.setup_experiment(0.0, None), fmi2OK);
+    assert_eq!(open.enter_init(), fmi2OK);
+    open.set_parameters(&Setup::small(1e-6));
+    assert_eq!(open.exit_init(), fmi2OK);
+    let s = open.step(0.0, 1e3);
+    assert_error_logged(&open, s, &["particle updates", "at most"]);
+    assert_eq!(open.step(0.0, h), fmi2OK, "{:?}", open.records());
 }
 
 // ---------------------------------------------------------------------------
@@ -1317,6 +1338,7 @@ fn last_successful_time() {
     // A refused step leaves the time where it was.
     let s = inst.step(t, 1e-5);
     assert_error_logged(&inst, s, &["passes stopTime"]);
+    assert_eq!(inst.real_status(fmi2LastSuccessfulTime), (fmi2OK, t));
     assert_eq!(inst.reset(), fmi2OK);
     inst.init(&Setup::small(3e-6));
     assert_eq!(inst.step(0.0, 1e-7), fmi2OK);

@@ -18,8 +18,8 @@
 //! instantiation and reset (26 x 51 particles), the
 //! values the fuzzer sets keep the time step within ~20-170 ns and the
 //! particle count below ~2,000, and every step size is either a few
-//! internal steps or so large that the model refuses it (more than 1e7
-//! internal steps). Corrupted and foreign state blobs are tested in
+//! internal steps or so large that the model refuses it (more than 1e11
+//! particle updates). Corrupted and foreign state blobs are tested in
 //! fmu_api.rs; here only the FMU's own blobs are round-tripped.
 
 mod fmu_common;
@@ -196,6 +196,17 @@ fn any_vr() -> impl Strategy<Value = u32> {
 
 fn null() -> impl Strategy<Value = Null> {
     prop_oneof![8 => Just(Null::None), 1 => Just(Null::First), 1 => Just(Null::Second)]
+}
+
+/// Whether the last message logged is one of fmi2DoStep's refusals that
+/// leave the instance as it was.
+fn step_refused(inst: &Inst) -> bool {
+    inst.records().last().is_some_and(|r| {
+        let t = r.text();
+        t.contains("differs from the FMU time")
+            || t.contains("passes stopTime")
+            || t.contains("one call may take")
+    })
 }
 
 fn step_size() -> impl Strategy<Value = f64> {
@@ -501,6 +512,10 @@ impl Harness {
                     }
                     s if ok_or_warning(s) => Some(LayerState::StepComplete),
                     s if s == fmi2Discard => Some(LayerState::StepFailed),
+                    // Refused before the first internal step (the point off
+                    // the FMU's time, past stopTime, too many updates): the
+                    // instance is unchanged and usable.
+                    s if s == fmi2Error && step_refused(&self.inst) => None,
                     _ => Some(LayerState::Error),
                 };
                 (s, next)

@@ -116,3 +116,29 @@ fn fmu_state_cycles() {
         assert_eq!(inst.free_state(&mut copy), fmi2OK);
     });
 }
+
+/// Goal: FMU states the importer never freed are released with their
+/// instance by fmi2FreeInstance (FMI 2.0: it frees everything the
+/// instance allocated).
+/// Setup: 30 cycles of instantiate, initialize (51 x 101 particles), two
+/// states taken (one of them deserialized from the other's blob) and not
+/// freed, free the instance; after 3 warm-up cycles.
+/// Reference: VmRSS before and after.
+/// Tolerance: 4 MB (two states hold 2 x 165 kB: leaked, 30 cycles would
+/// keep about 10 MB, and the simulation itself about 2 MB a cycle).
+#[test]
+fn states_are_freed_with_their_instance() {
+    let setup = Setup::small(1e-6);
+    assert_flat("states with their instance", 3, 30, 4 * MB, || {
+        let inst = instantiate("owner");
+        inst.init(&setup);
+        inst.run(0.0, 1e-7, 2);
+        let mut st: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(inst.get_state(&mut st), fmi2OK);
+        let (s, blob) = inst.serialize(st);
+        assert_eq!(s, fmi2OK);
+        let mut copy: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(inst.deserialize(&blob, &mut copy), fmi2OK);
+        drop(inst);
+    });
+}

@@ -111,6 +111,10 @@ impl<M: Fmi2Model> Instance<M> {
             self.enter(next);
             return Status::Ok;
         };
+        if e.unchanged {
+            self.log_model(f, Status::Error, &e);
+            return Status::Error;
+        }
         let status = match e.status {
             Status::Discard => Status::Error,
             s => s,
@@ -128,6 +132,10 @@ impl<M: Fmi2Model> Instance<M> {
     /// completed (StepFailed); Error and Fatal escalate.
     pub(crate) fn step_result(&mut self, r: Result<(), ModelError>) -> Status {
         let Err(e) = r else { return Status::Ok };
+        if e.unchanged {
+            self.log_model(Func::DoStep, Status::Error, &e);
+            return Status::Error;
+        }
         self.log_model(Func::DoStep, e.status, &e);
         match e.status {
             Status::Ok | Status::Warning => {}

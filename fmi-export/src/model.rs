@@ -46,15 +46,30 @@ pub struct ModelError {
     /// One of the model's [`Fmi2Model::LOG_CATEGORIES`].
     pub category: &'static str,
     pub message: String,
+    /// The call was refused before it changed anything (an argument error,
+    /// a saved state that does not fit): fmi2Error, and the instance keeps
+    /// its state and stays usable instead of moving to Error.
+    pub unchanged: bool,
 }
 
 impl ModelError {
+    /// A refusal that left the instance as it was: fmi2Error, logged, no
+    /// change of the instance's state (FMI 2.0 leaves the state after an
+    /// fmi2Error to the FMU; an importer may call the function again with
+    /// other arguments).
+    pub fn refused(category: &'static str, message: impl Into<String>) -> Self {
+        ModelError {
+            unchanged: true,
+            ..ModelError::error(category, message)
+        }
+    }
     /// A warning: logged, the call succeeds with fmi2Warning.
     pub fn warning(category: &'static str, message: impl Into<String>) -> Self {
         ModelError {
             status: Status::Warning,
             category,
             message: message.into(),
+            unchanged: false,
         }
     }
     /// From fmi2DoStep: the step could not be completed (StepFailed); from a
@@ -64,6 +79,7 @@ impl ModelError {
             status: Status::Discard,
             category,
             message: message.into(),
+            unchanged: false,
         }
     }
     pub fn error(category: &'static str, message: impl Into<String>) -> Self {
@@ -71,6 +87,7 @@ impl ModelError {
             status: Status::Error,
             category,
             message: message.into(),
+            unchanged: false,
         }
     }
     pub fn fatal(category: &'static str, message: impl Into<String>) -> Self {
@@ -78,6 +95,7 @@ impl ModelError {
             status: Status::Fatal,
             category,
             message: message.into(),
+            unchanged: false,
         }
     }
 }
@@ -203,6 +221,20 @@ pub trait Fmi2Model: Sized + Send + 'static {
     /// The model's part of a serialized state; the layer adds a header
     /// (magic, format version, GUID hash, length, checksum) around it.
     fn serialize_state(state: &Self::State) -> Vec<u8>;
+    /// The length of [`Fmi2Model::serialize_state`]'s payload, for
+    /// fmi2SerializedFMUstateSize; override it to compute the length
+    /// without serializing a large state.
+    fn serialized_len(state: &Self::State) -> usize {
+        Self::serialize_state(state).len()
+    }
+    /// Whether a saved state may be serialized; checked by
+    /// fmi2SerializedFMUstateSize and fmi2SerializeFMUstate, so that a state
+    /// deserialization would refuse (one holding NaN, say) is refused when
+    /// it is saved, not in another process later. An `Err` is an fmi2Error
+    /// that changes nothing.
+    fn check_serializable(_state: &Self::State) -> Result<(), ModelError> {
+        Ok(())
+    }
     /// The inverse of [`Fmi2Model::serialize_state`]; a malformed payload is
     /// an error, never a panic.
     fn deserialize_state(bytes: &[u8]) -> Result<Self::State, ModelError>;

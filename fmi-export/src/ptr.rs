@@ -5,10 +5,13 @@
 //! importer passing overlapping arrays (legal C) cannot create aliasing
 //! `&`/`&mut` references.
 
+use std::any::TypeId;
+use std::collections::HashMap;
 use std::ffi::CStr;
 use std::marker::PhantomData;
 use std::mem::{align_of, size_of};
 use std::os::raw::c_char;
+use std::sync::{LazyLock, Mutex, MutexGuard};
 
 use crate::ffi::{fmi2Component, fmi2FMUstate};
 use crate::instance::{Instance, SavedState, INSTANCE_TAG, STATE_TAG};
@@ -157,15 +160,104 @@ pub(crate) unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
     Some(unsafe { CStr::from_ptr(p) })
 }
 
+/// The addresses of the live instances and saved states of this library,
+/// per model type: a pointer is dereferenced only once it is found here, so
+/// a freed, foreign or stale pointer is refused without reading memory
+/// that may already be reused. It holds addresses only and never changes
+/// what an instance computes (instances stay independent).
+#[derive(Default)]
+struct Live {
+    /// Live instances, and whether a call is running on each (a logger
+    /// callback calling back into the FMU would otherwise alias the
+    /// running call's `&mut`).
+    instances: HashMap<(TypeId, usize), bool>,
+    /// Live saved states and the instance that owns each (freed with it).
+    states: HashMap<(TypeId, usize), usize>,
+}
+
+static LIVE: LazyLock<Mutex<Live>> = LazyLock::new(|| Mutex::new(Live::default()));
+
+fn live() -> MutexGuard<'static, Live> {
+    // The registry holds plain addresses: a panic while it was locked left
+    // nothing half-written.
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn key<M: Fmi2Model>(p: usize) -> (TypeId, usize) {
+    (TypeId::of::<M>(), p)
+}
+
+/// Records a new instance (from fmi2Instantiate).
+pub(crate) fn register_instance<M: Fmi2Model>(c: fmi2Component) {
+    live().instances.insert(key::<M>(c as usize), false);
+}
+
+/// Forgets an instance (fmi2FreeInstance) and returns the saved states it
+/// owned, which the caller frees. `None` if `c` is not a live instance.
+pub(crate) fn unregister_instance<M: Fmi2Model>(c: fmi2Component) -> Option<Vec<fmi2FMUstate>> {
+    let mut live = live();
+    live.instances.remove(&key::<M>(c as usize))?;
+    let owned: Vec<(TypeId, usize)> = live
+        .states
+        .iter()
+        .filter(|(k, owner)| k.0 == TypeId::of::<M>() && **owner == c as usize)
+        .map(|(k, _)| *k)
+        .collect();
+    for k in &owned {
+        live.states.remove(k);
+    }
+    Some(owned.into_iter().map(|k| k.1 as fmi2FMUstate).collect())
+}
+
+/// Records a new saved state owned by instance `owner`.
+pub(crate) fn register_state<M: Fmi2Model>(s: fmi2FMUstate, owner: usize) {
+    live().states.insert(key::<M>(s as usize), owner);
+}
+
+/// Forgets a saved state (fmi2FreeFMUstate); false if it is not live.
+pub(crate) fn unregister_state<M: Fmi2Model>(s: fmi2FMUstate) -> bool {
+    live().states.remove(&key::<M>(s as usize)).is_some()
+}
+
+/// Why [`enter_instance`] refused a component pointer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Refused {
+    /// NULL, freed, or not an instance of this model.
+    NotLive,
+    /// A call on this instance is still running (re-entry from a callback).
+    Busy,
+}
+
+/// Marks the live instance `c` busy for one call: the caller then forms
+/// the instance's `&mut` (with [`instance_mut`]) and calls
+/// [`leave_instance`] when done.
+pub(crate) fn enter_instance<M: Fmi2Model>(c: fmi2Component) -> Result<(), Refused> {
+    match live().instances.get_mut(&key::<M>(c as usize)) {
+        None => Err(Refused::NotLive),
+        Some(busy) if *busy => Err(Refused::Busy),
+        Some(busy) => {
+            *busy = true;
+            Ok(())
+        }
+    }
+}
+
+/// Ends the call [`enter_instance`] began.
+pub(crate) fn leave_instance<M: Fmi2Model>(c: fmi2Component) {
+    if let Some(busy) = live().instances.get_mut(&key::<M>(c as usize)) {
+        *busy = false;
+    }
+}
+
 /// The instance behind a component pointer. `None` for NULL, a misaligned
-/// pointer, or one whose tag does not mark a live instance of this layer (a
-/// best-effort check against freed or foreign pointers: reading the tag of
-/// such a pointer is already outside the FMI contract).
+/// pointer, or one that is not a live instance of this layer (looked up in
+/// the registry of live addresses before anything is read; the tag is
+/// checked as well).
 ///
 /// # Safety
 /// `c` must be NULL or a value returned by [`crate::shim::fmi2_instantiate`]
-/// for the same `M` and not yet freed, and no other reference to the instance
-/// may be live for `'a`.
+/// for the same `M` (a freed one is refused), and no other reference to the
+/// instance may be live for `'a` ([`enter_instance`] guards re-entry).
 pub(crate) unsafe fn instance_mut<'a, M: Fmi2Model>(
     c: fmi2Component,
 ) -> Option<&'a mut Instance<M>> {
@@ -173,19 +265,28 @@ pub(crate) unsafe fn instance_mut<'a, M: Fmi2Model>(
     if p.is_null() || !(p as usize).is_multiple_of(align_of::<Instance<M>>()) {
         return None;
     }
-    // SAFETY: `p` is non-NULL and aligned and, by the caller's contract, a
-    // live instance created by `Box::into_raw` with no other reference.
-    let inst = unsafe { &mut *p };
-    (inst.tag == INSTANCE_TAG).then_some(inst)
+    if !live().instances.contains_key(&key::<M>(p as usize)) {
+        return None;
+    }
+    // SAFETY: `p` is a live instance (registered at instantiation, removed
+    // before it is freed) created by `Box::into_raw`; no other reference is
+    // live by the caller's contract. The tag is read through the raw
+    // pointer before a reference is formed.
+    if unsafe { std::ptr::addr_of!((*p).tag).read() } != INSTANCE_TAG {
+        return None;
+    }
+    // SAFETY: as above.
+    Some(unsafe { &mut *p })
 }
 
 /// The saved state behind an `fmi2FMUstate`; `None` for NULL, misaligned, or
-/// not tagged as a live state of this layer (best effort, as for instances).
+/// not a live state of this layer (looked up in the registry before anything
+/// is read, as for instances).
 ///
 /// # Safety
 /// `s` must be NULL or a value produced by fmi2GetFMUstate or
-/// fmi2DeSerializeFMUstate of an instance of the same `M`, not yet freed, and
-/// no other reference to it may be live for `'a`.
+/// fmi2DeSerializeFMUstate of an instance of the same `M` (a freed one is
+/// refused), and no other reference to it may be live for `'a`.
 pub(crate) unsafe fn saved_state_mut<'a, M: Fmi2Model>(
     s: fmi2FMUstate,
 ) -> Option<&'a mut SavedState<M>> {
@@ -193,10 +294,17 @@ pub(crate) unsafe fn saved_state_mut<'a, M: Fmi2Model>(
     if p.is_null() || !(p as usize).is_multiple_of(align_of::<SavedState<M>>()) {
         return None;
     }
-    // SAFETY: `p` is non-NULL and aligned and, by the caller's contract, a
-    // live state created by `Box::into_raw` with no other reference.
-    let saved = unsafe { &mut *p };
-    (saved.tag == STATE_TAG).then_some(saved)
+    if !live().states.contains_key(&key::<M>(p as usize)) {
+        return None;
+    }
+    // SAFETY: `p` is a live state (registered when it was allocated, removed
+    // before it is freed) created by `Box::into_raw`; no other reference is
+    // live by the caller's contract. The tag is read before a reference.
+    if unsafe { std::ptr::addr_of!((*p).tag).read() } != STATE_TAG {
+        return None;
+    }
+    // SAFETY: as above.
+    Some(unsafe { &mut *p })
 }
 
 #[cfg(test)]

@@ -42,7 +42,11 @@ use crate::logger::{
     LOG_STATUS_FATAL, LOG_STATUS_WARNING,
 };
 use crate::model::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
-use crate::ptr::{c_str, instance_mut, out_ref, out_slice, saved_state_mut, slice_or_empty};
+use crate::ptr::{
+    c_str, enter_instance, instance_mut, leave_instance, out_ref, out_slice, register_instance,
+    register_state, saved_state_mut, slice_or_empty, unregister_instance, unregister_state,
+    Refused,
+};
 use crate::resource::decode_resource_location;
 use crate::serial;
 use crate::state::{phase_code, phase_from_code, Func, LayerState};
@@ -99,8 +103,17 @@ unsafe fn guarded<M: Fmi2Model>(
     f: Func,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> fmi2Status {
+    // A pointer that is not a live instance is refused before anything is
+    // read; so is a call on an instance whose call is still running (a
+    // logger callback calling back into the FMU), which could not even be
+    // logged without aliasing the running call's instance.
+    match enter_instance::<M>(c) {
+        Ok(()) => {}
+        Err(Refused::NotLive | Refused::Busy) => return fmi2Error,
+    }
     let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` is NULL or a live instance of `M` (module contract).
+        // SAFETY: `c` is a live instance of `M`, marked busy above, so this
+        // is the only reference to it.
         let Some(inst) = (unsafe { instance_mut::<M>(c) }) else {
             return Status::Error;
         };
@@ -112,6 +125,7 @@ unsafe fn guarded<M: Fmi2Model>(
         inst.last_status = status;
         status
     }));
+    leave_instance::<M>(c);
     match result {
         Ok(status) => status_to_c(status),
         Err(payload) => {
@@ -383,7 +397,9 @@ unsafe fn instantiate<M: Fmi2Model>(
     event(&inst, || {
         format!("{}: instantiated {}", f.name(), M::MODEL_IDENTIFIER)
     });
-    Box::into_raw(Box::new(inst)) as fmi2Component
+    let c = Box::into_raw(Box::new(inst)) as fmi2Component;
+    register_instance::<M>(c);
+    c
 }
 
 /// fmi2FreeInstance: NULL is ignored; allowed in every state, Fatal too.
@@ -393,16 +409,29 @@ unsafe fn instantiate<M: Fmi2Model>(
 pub unsafe fn fmi2_free_instance<M: Fmi2Model>(c: fmi2Component) {
     let mut sink: Option<LogSink> = None;
     let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` is NULL or a live instance of `M` (contract).
+        // A call still running on it (a callback freeing its own instance)
+        // keeps it alive: refused like any re-entry.
+        if enter_instance::<M>(c).is_err() {
+            return;
+        }
+        // SAFETY: `c` is a live instance of `M`, marked busy above.
         let Some(inst) = (unsafe { instance_mut::<M>(c) }) else {
             return;
         };
         event(inst, || Func::FreeInstance.name().to_owned());
         sink = Some(inst.logger.sink().clone());
         inst.tag = 0;
-        // SAFETY: `c` came from `Box::into_raw` in `instantiate`; its tag is
-        // now cleared, so a second free is refused (best effort) instead of
-        // freeing twice. The reference `inst` is not used after this point.
+        // Out of the registry first: from here on no call can reach it.
+        let states = unregister_instance::<M>(c).unwrap_or_default();
+        for p in states {
+            // SAFETY: each came from `Box::into_raw` in `store` and was
+            // registered to this instance; removed from the registry above,
+            // so it is freed exactly once and never read again.
+            drop(unsafe { Box::from_raw(p as *mut SavedState<M>) });
+        }
+        // SAFETY: `c` came from `Box::into_raw` in `instantiate` and is out
+        // of the registry, so it is freed once. `inst` is not used after
+        // this point.
         drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
     }));
     if let Err(payload) = result {
@@ -834,7 +863,10 @@ unsafe fn store<M: Fmi2Model>(
     };
     let existing = slot.get(0);
     if existing.is_null() {
-        slot.set(0, Box::into_raw(Box::new(saved)) as fmi2FMUstate);
+        let p = Box::into_raw(Box::new(saved)) as fmi2FMUstate;
+        // Owned by this instance: freed with it unless freed before.
+        register_state::<M>(p, inst as *const Instance<M> as usize);
+        slot.set(0, p);
         return Status::Ok;
     }
     // SAFETY: a non-NULL `*FMUstate` is one of this FMU's states (contract).
@@ -916,8 +948,9 @@ pub unsafe fn fmi2_free_fmu_state<M: Fmi2Model>(
             return inst.arg_error(f, "*FMUstate is not a state of this FMU");
         };
         saved.tag = 0;
-        // SAFETY: `p` came from `Box::into_raw` in `store`; its tag is
-        // cleared and the importer's pointer set to NULL, so it is freed
+        unregister_state::<M>(p);
+        // SAFETY: `p` came from `Box::into_raw` in `store`; it is out of the
+        // registry and the importer's pointer is set to NULL, so it is freed
         // once. `saved` is not used after this point.
         drop(unsafe { Box::from_raw(p as *mut SavedState<M>) });
         slot.set(0, std::ptr::null_mut());
@@ -934,6 +967,17 @@ fn serialize<M: Fmi2Model>(saved: &SavedState<M>) -> Vec<u8> {
         phase_code(saved.phase),
         &M::serialize_state(&saved.model),
     )
+}
+
+/// A model's refusal that changed nothing: logged, fmi2Error, the
+/// instance's state unchanged.
+fn refuse<M: Fmi2Model>(inst: &Instance<M>, f: Func, e: &ModelError) -> Status {
+    inst.logger.log(
+        Status::Error,
+        e.category,
+        &format!("{}: {}", f.name(), e.message),
+    );
+    Status::Error
 }
 
 /// fmi2SerializedFMUstateSize.
@@ -955,10 +999,10 @@ pub unsafe fn fmi2_serialized_fmu_state_size<M: Fmi2Model>(
         let Some(mut out) = (unsafe { out_ref(size) }) else {
             return inst.arg_error(f, "size is NULL");
         };
-        out.set(
-            0,
-            serial::framed_len(M::serialize_state(&saved.model).len()),
-        );
+        if let Err(e) = M::check_serializable(&saved.model) {
+            return refuse(inst, f, &e);
+        }
+        out.set(0, serial::framed_len(M::serialized_len(&saved.model)));
         Status::Ok
     };
     // SAFETY: module contract.
@@ -982,6 +1026,9 @@ pub unsafe fn fmi2_serialize_fmu_state<M: Fmi2Model>(
         let Some(saved) = (unsafe { saved_state_mut::<M>(fmu_state) }) else {
             return inst.arg_error(f, "FMUstate is NULL or not a state of this FMU");
         };
+        if let Err(e) = M::check_serializable(&saved.model) {
+            return refuse(inst, f, &e);
+        }
         let blob = serialize(saved);
         if size != blob.len() {
             return inst.arg_error(

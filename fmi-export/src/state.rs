@@ -225,8 +225,8 @@ impl Func {
 
     /// The states in which the function may be called: the table of FMI
     /// 2.0.4 section 4.2.4 for co-simulation, as in the Reference FMUs,
-    /// except that fmi2FreeInstance is also allowed in Fatal (the only way
-    /// to release the memory).
+    /// except that fmi2FreeInstance and fmi2FreeFMUstate are also allowed in
+    /// Fatal (the only way to release the memory).
     pub const fn allowed(self) -> u16 {
         use Func::*;
         match self {
@@ -242,7 +242,9 @@ impl Func {
             // Which variables may be set in which phase (causality,
             // variability) is the model's check, with the Phase it is given.
             SetReal | SetInteger | SetBoolean | SetString => INSTANTIATED | INIT | STEP_COMPLETE,
-            GetFMUstate | SetFMUstate | FreeFMUstate => ALIVE,
+            GetFMUstate | SetFMUstate => ALIVE,
+            // Releasing memory is allowed in every state, as fmi2FreeInstance.
+            FreeFMUstate => ALIVE | FATAL,
             SerializedFMUstateSize | SerializeFMUstate | DeSerializeFMUstate => ALIVE,
             GetDirectionalDerivative => READABLE,
             SetRealInputDerivatives => INSTANTIATED | INIT | STEP_COMPLETE,
@@ -268,7 +270,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn fatal_allows_only_free_instance() {
+    fn fatal_allows_only_freeing() {
         use Func::*;
         // GetTypesPlatform, GetVersion and Instantiate take no instance.
         let all = Func::ALL
@@ -277,7 +279,7 @@ mod tests {
         for f in all {
             assert_eq!(
                 f.allows(LayerState::Fatal),
-                f == FreeInstance,
+                matches!(f, FreeInstance | FreeFMUstate),
                 "{}",
                 f.name()
             );

@@ -60,6 +60,7 @@ impl Scripted {
                     status: s,
                     category: CAT,
                     message: format!("scripted {s:?} at {at}"),
+                    unchanged: false,
                 })
             }
             _ => Ok(()),
@@ -137,6 +138,7 @@ impl Fmi2Model for Scripted {
                 status: s,
                 category: CAT,
                 message: "scripted get".into(),
+                unchanged: false,
             }),
             (0 | 1, _) => Ok(self.x),
             _ => Err(ModelError::error(CAT, "unknown")),

@@ -623,6 +623,17 @@ pub struct State {
     pub dissipated: f64,
 }
 
+impl State {
+    /// The layout of a saved state: its fields in order, with their types.
+    /// Saved states carry a fingerprint of it, so a state of an engine
+    /// whose layout differs is refused; `layout_lists_every_field` fails to
+    /// compile when a field is added or removed without updating it.
+    pub const LAYOUT: &'static str = "step:u64 t_start:f64 u1:[f64;n] u3:[f64;n] v1:[f64;n] \
+         v3:[f64;n] prev:Outputs cur:Outputs amplitude:f64 direct:[f64;3] slip:[f64;pairs] \
+         dissipated:f64 Outputs=probe:[f64;2],probe2:[f64;2],opening,contact_ratio,drive_u3,\
+         friction_energy";
+}
+
 impl Simulation {
     /// Build the simulation of a scene starting at time `t_start` [s]:
     /// validate, lay out the lattice, cut the crack, compute the stability

@@ -20,9 +20,22 @@ const ADVICE: &str = "logAdvice";
 const PROGRESS: &str = "logProgress";
 const SCENE: &str = "logScene";
 
-/// More internal steps than this in one fmi2DoStep are refused (a guard
-/// against a step size given in the wrong unit hanging the importer).
-pub const MAX_STEPS_PER_DO_STEP: f64 = 1.0e7;
+/// More particle updates than this in one fmi2DoStep are refused: a guard
+/// against a step size given in the wrong unit hanging the importer. 1e11
+/// updates take 2.5 to 17 minutes at the 100 to 660 million updates per
+/// second measured (docs/performance.md). A step counts its particles plus
+/// [`STEP_OVERHEAD`], so that small scenes are bounded in time too.
+pub const MAX_UPDATES_PER_DO_STEP: f64 = 1.0e11;
+
+/// The fixed cost of one internal step in particle updates: about 0.2 ms a
+/// step that does not scale with the particles (measured through fmpy at
+/// 5,151 and 80,601 particles, issue 21), some 10,000 updates at the bulk
+/// rate.
+pub const STEP_OVERHEAD: f64 = 1.0e4;
+
+/// A call of at least this many particle updates logs its progress
+/// (logProgress) every tenth of it.
+const PROGRESS_UPDATES: f64 = 2.0e9;
 
 /// Communication points may differ from the FMU's time by this fraction of
 /// the internal time step.
@@ -66,9 +79,29 @@ pub struct MpsCrackState {
     sim: Option<SimState>,
 }
 
+/// The version of the saved-state payload: 1 was the header before it
+/// carried its versions, 2 adds them and the resolved spacing.
+const STATE_SCHEMA: u32 = 2;
+
+/// This engine's version, written into every saved state.
+const ENGINE_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The fingerprint of the engine's state layout ([`SimState::LAYOUT`]).
+fn layout_fingerprint() -> u64 {
+    fmi_export::serial::fnv1a64(SimState::LAYOUT.as_bytes())
+}
+
 /// Everything of a saved state but the particle fields (serialized as JSON).
+/// Unknown fields are refused: a blob of another layout never restores
+/// silently.
 #[derive(Clone, Serialize, Deserialize, PartialEq, Debug)]
+#[serde(deny_unknown_fields)]
 struct Header {
+    /// The engine that saved it (crate version), the payload schema and
+    /// the state layout's fingerprint: a mismatch is refused, naming both.
+    engine: String,
+    schema: u32,
+    layout: u64,
     scene: Scene,
     explicit: Vec<String>,
     scene_file: String,
@@ -82,7 +115,11 @@ struct Header {
 }
 
 #[derive(Clone, Serialize, Deserialize, PartialEq, Debug)]
+#[serde(deny_unknown_fields)]
 struct SimHeader {
+    /// The spacing the simulation was built with [m] (the resolved one
+    /// when mesh.spacing = 0): the lattice size is checked against it.
+    spacing: f64,
     step: u64,
     t_start: f64,
     prev: [f64; 8],
@@ -289,8 +326,69 @@ impl MpsCrack {
         }
     }
 
+    /// fmi2SetFMUstate: builds what the state needs aside and changes the
+    /// instance only once everything fits.
+    fn restore(&mut self, st: &MpsCrackState) -> Result<(), ModelError> {
+        let h = &st.header;
+        let explicit: Vec<&'static str> = h
+            .explicit
+            .iter()
+            .filter_map(|n| model_description::by_name(n).map(|v| v.name))
+            .collect();
+        let mismatch = |n: usize| {
+            ModelError::error(
+                ERR,
+                format!(
+                    "the FMU state holds {} particles, its scene builds {n}",
+                    h.sim.as_ref().map_or(0, |s| s.particles)
+                ),
+            )
+        };
+        // Nothing of the instance changes until the saved state fits: a
+        // simulation of another scene is built aside, and restore checks
+        // every length before it writes.
+        let replacement = match (&h.sim, &st.sim) {
+            (Some(sh), Some(ss)) => match self.sim.as_mut() {
+                // The same requested scene builds the same simulation.
+                Some(sim) if self.scene == h.scene => {
+                    if sim.particles() != sh.particles {
+                        return Err(mismatch(sim.particles()));
+                    }
+                    sim.restore(ss).map_err(engine_error)?;
+                    None
+                }
+                _ => {
+                    let mut sim = Simulation::new(&h.scene, ss.t_start).map_err(engine_error)?;
+                    if sim.particles() != sh.particles {
+                        return Err(mismatch(sim.particles()));
+                    }
+                    sim.restore(ss).map_err(engine_error)?;
+                    Some(Some(sim))
+                }
+            },
+            _ => Some(None),
+        };
+        if let Some(sim) = replacement {
+            self.sim = sim;
+        }
+        self.prepared.replace(None);
+        self.scene = h.scene.clone();
+        self.explicit = explicit;
+        self.scene_file = h.scene_file.clone();
+        self.start_time = h.start_time;
+        self.stop_time = h.stop_time;
+        self.time = h.time;
+        self.input = h.input;
+        self.input_derivative = h.input_derivative;
+        self.outputs = unpack(&h.outputs);
+        Ok(())
+    }
+
     fn header(&self) -> Header {
         Header {
+            engine: ENGINE_VERSION.to_string(),
+            schema: STATE_SCHEMA,
+            layout: layout_fingerprint(),
             scene: self.scene.clone(),
             explicit: self.explicit.iter().map(|s| s.to_string()).collect(),
             scene_file: self.scene_file.clone(),
@@ -303,6 +401,7 @@ impl MpsCrack {
             sim: self.sim.as_ref().map(|s| {
                 let st = s.state();
                 SimHeader {
+                    spacing: s.lattice().l0,
                     step: st.step,
                     t_start: st.t_start,
                     prev: pack(&st.prev),
@@ -417,8 +516,10 @@ impl Fmi2Model for MpsCrack {
         _no_set_fmu_state_prior: bool,
         log: &dyn Log,
     ) -> Result<(), ModelError> {
+        // Every refusal before the first internal step leaves the instance
+        // as it was (fmi2Error, the instance usable).
         let Some(sim) = self.sim.as_mut() else {
-            return Err(ModelError::error(
+            return Err(ModelError::refused(
                 ERR,
                 "fmi2DoStep before the simulation was built",
             ));
@@ -426,7 +527,7 @@ impl Fmi2Model for MpsCrack {
         let dt = sim.dt();
         let tol = TIME_TOLERANCE * dt;
         if (current_time - self.time).abs() > tol {
-            return Err(ModelError::error(
+            return Err(ModelError::refused(
                 ERR,
                 format!(
                     "fmi2DoStep: currentCommunicationPoint = {current_time:.12e} s differs from the FMU time {:.12e} s by more than {tol:.3e} s (1e-3 of the internal step)",
@@ -437,18 +538,21 @@ impl Fmi2Model for MpsCrack {
         let t_end = self.time + h;
         if let Some(stop) = self.stop_time {
             if t_end > stop + tol {
-                return Err(ModelError::error(
+                return Err(ModelError::refused(
                     ERR,
                     format!("fmi2DoStep: the step to {t_end:.6e} s passes stopTime = {stop:.6e} s"),
                 ));
             }
         }
         let steps = h / dt;
-        if steps > MAX_STEPS_PER_DO_STEP {
-            return Err(ModelError::error(
+        let particles = sim.particles() as f64;
+        let updates = steps * (particles + STEP_OVERHEAD);
+        if updates > MAX_UPDATES_PER_DO_STEP {
+            return Err(ModelError::refused(
                 ERR,
                 format!(
-                    "fmi2DoStep: h = {h:e} s is {steps:.3e} internal steps of {dt:.4e} s, more than {MAX_STEPS_PER_DO_STEP:e} in one call; use smaller communication steps"
+                    "fmi2DoStep: h = {h:e} s is {steps:.3e} internal steps of {dt:.4e} s over {particles} particles, {updates:.3e} particle updates (with {STEP_OVERHEAD:e} a step for its fixed cost), more than the {MAX_UPDATES_PER_DO_STEP:e} one call may take; use communication steps of at most {:.4e} s",
+                    MAX_UPDATES_PER_DO_STEP / (particles + STEP_OVERHEAD) * dt
                 ),
             ));
         }
@@ -456,7 +560,7 @@ impl Fmi2Model for MpsCrack {
             DriveMode::Burst => sim.set_amplitude(self.input),
             DriveMode::Direct => sim.set_direct_drive(self.input, self.input_derivative, self.time),
         }
-        let long = steps >= 20_000.0 && log.enabled(PROGRESS);
+        let long = updates >= PROGRESS_UPDATES && log.enabled(PROGRESS);
         let mut next = 0.1;
         let from = self.time;
         sim.advance_to(t_end, |f| {
@@ -668,58 +772,34 @@ impl Fmi2Model for MpsCrack {
     }
 
     fn set_state(&mut self, st: &MpsCrackState) -> Result<(), ModelError> {
-        let h = &st.header;
-        let explicit: Vec<&'static str> = h
-            .explicit
+        // Nothing changes before the state is known to fit: a refusal
+        // leaves the instance running.
+        self.restore(st).map_err(|e| ModelError {
+            unchanged: true,
+            ..e
+        })
+    }
+
+    fn serialized_len(st: &MpsCrackState) -> usize {
+        // The header is a few kB of JSON; the particle fields (32 bytes a
+        // particle, 41 MB at 1.28 M particles) are counted, not written.
+        let json = serde_json::to_vec(&st.header).map_or(0, |j| j.len());
+        8 + json + st.sim.as_ref().map_or(0, |s| 32 * s.u1.len())
+    }
+
+    fn check_serializable(st: &MpsCrackState) -> Result<(), ModelError> {
+        let Some(s) = &st.sim else { return Ok(()) };
+        let bad = [&s.u1, &s.u3, &s.v1, &s.v3]
             .iter()
-            .filter_map(|n| model_description::by_name(n).map(|v| v.name))
-            .collect();
-        let mismatch = |n: usize| {
-            ModelError::error(
+            .flat_map(|f| f.iter())
+            .chain(&s.slip)
+            .any(|x| !x.is_finite());
+        if bad || !s.dissipated.is_finite() {
+            return Err(ModelError::refused(
                 ERR,
-                format!(
-                    "the FMU state holds {} particles, its scene builds {n}",
-                    h.sim.as_ref().map_or(0, |s| s.particles)
-                ),
-            )
-        };
-        // Nothing of the instance changes until the saved state fits: a
-        // simulation of another scene is built aside, and restore checks
-        // every length before it writes.
-        let replacement = match (&h.sim, &st.sim) {
-            (Some(sh), Some(ss)) => match self.sim.as_mut() {
-                // The same requested scene builds the same simulation.
-                Some(sim) if self.scene == h.scene => {
-                    if sim.particles() != sh.particles {
-                        return Err(mismatch(sim.particles()));
-                    }
-                    sim.restore(ss).map_err(engine_error)?;
-                    None
-                }
-                _ => {
-                    let mut sim = Simulation::new(&h.scene, ss.t_start).map_err(engine_error)?;
-                    if sim.particles() != sh.particles {
-                        return Err(mismatch(sim.particles()));
-                    }
-                    sim.restore(ss).map_err(engine_error)?;
-                    Some(Some(sim))
-                }
-            },
-            _ => Some(None),
-        };
-        if let Some(sim) = replacement {
-            self.sim = sim;
+                "the FMU state holds non-finite numbers (saved after the simulation blew up); it would not restore",
+            ));
         }
-        self.prepared.replace(None);
-        self.scene = h.scene.clone();
-        self.explicit = explicit;
-        self.scene_file = h.scene_file.clone();
-        self.start_time = h.start_time;
-        self.stop_time = h.stop_time;
-        self.time = h.time;
-        self.input = h.input;
-        self.input_derivative = h.input_derivative;
-        self.outputs = unpack(&h.outputs);
         Ok(())
     }
 
@@ -750,7 +830,27 @@ impl Fmi2Model for MpsCrack {
         if n > rest.len() {
             return Err(bad("the header length exceeds the payload"));
         }
-        let header: Header = serde_json::from_slice(&rest[..n])
+        let json: serde_json::Value = serde_json::from_slice(&rest[..n])
+            .map_err(|e| bad(&format!("the header does not parse: {e}")))?;
+        // The versions first, so that a blob of another engine is named as
+        // such rather than as a parse error of a field it lacks.
+        let engine = json
+            .get("engine")
+            .and_then(|v| v.as_str())
+            .unwrap_or("before 0.1.0's versioned states");
+        let schema = json.get("schema").and_then(|v| v.as_u64()).unwrap_or(1);
+        let layout = json.get("layout").and_then(|v| v.as_u64());
+        if engine != ENGINE_VERSION
+            || schema != u64::from(STATE_SCHEMA)
+            || layout != Some(layout_fingerprint())
+        {
+            return Err(bad(&format!(
+                "the state was saved by mpscrack {engine} (state schema {schema}, layout {}), this FMU is mpscrack {ENGINE_VERSION} (schema {STATE_SCHEMA}, layout {:016x}); it restores only in the engine that saved it",
+                layout.map_or("unknown".to_string(), |l| format!("{l:016x}")),
+                layout_fingerprint()
+            )));
+        }
+        let header: Header = serde_json::from_value(json)
             .map_err(|e| bad(&format!("the header does not parse: {e}")))?;
         let fields = &rest[n..];
         let sim = match &header.sim {
@@ -761,6 +861,32 @@ impl Fmi2Model for MpsCrack {
                 None
             }
             Some(sh) => {
+                // The lattice the saved scene builds at the saved spacing
+                // must hold the saved particles.
+                let g = &header.scene.geometry;
+                let asked = header.scene.mesh.spacing;
+                if !(sh.spacing.is_finite() && sh.spacing > 0.0)
+                    || (asked != 0.0 && asked != sh.spacing)
+                {
+                    return Err(bad(&format!(
+                        "the saved spacing {} m does not match the saved scene's mesh.spacing = {asked} m",
+                        sh.spacing
+                    )));
+                }
+                let lattice = crate::engine::lattice::Lattice::with_periodicity(
+                    g.width,
+                    g.height,
+                    sh.spacing,
+                    [g.periodic_x1, g.periodic_x3],
+                );
+                if lattice.nx as f64 * lattice.nz as f64 > crate::engine::scene::MAX_PARTICLES
+                    || lattice.len() != sh.particles
+                {
+                    return Err(bad(&format!(
+                        "the state holds {} particles; its scene's lattice at l0 = {} m has {} x {}",
+                        sh.particles, sh.spacing, lattice.nx, lattice.nz
+                    )));
+                }
                 let want = sh
                     .particles
                     .checked_mul(32)
@@ -845,6 +971,128 @@ mod tests {
             };
             assert_eq!(got, want, "{}", v.name);
         }
+    }
+
+    /// Every field of the saved state is named in SimState::LAYOUT (the
+    /// destructuring below fails to compile when a field is added or
+    /// removed, so the fingerprint cannot go stale silently).
+    #[test]
+    fn layout_lists_every_field() {
+        let st = SimState {
+            step: 0,
+            t_start: 0.0,
+            u1: vec![],
+            u3: vec![],
+            v1: vec![],
+            v3: vec![],
+            prev: Outputs::default(),
+            cur: Outputs::default(),
+            amplitude: 0.0,
+            direct: [0.0; 3],
+            slip: vec![],
+            dissipated: 0.0,
+        };
+        let SimState {
+            step: _,
+            t_start: _,
+            u1: _,
+            u3: _,
+            v1: _,
+            v3: _,
+            prev: _,
+            cur: _,
+            amplitude: _,
+            direct: _,
+            slip: _,
+            dissipated: _,
+        } = st;
+        let Outputs {
+            probe: _,
+            probe2: _,
+            opening: _,
+            contact_ratio: _,
+            drive_u3: _,
+            friction_energy: _,
+        } = Outputs::default();
+        for name in [
+            "step",
+            "t_start",
+            "u1",
+            "u3",
+            "v1",
+            "v3",
+            "prev",
+            "cur",
+            "amplitude",
+            "direct",
+            "slip",
+            "dissipated",
+            "probe",
+            "probe2",
+            "opening",
+            "contact_ratio",
+            "drive_u3",
+            "friction_energy",
+        ] {
+            assert!(SimState::LAYOUT.contains(name), "{name}");
+        }
+    }
+
+    fn tiny_state(u1: Vec<f64>) -> MpsCrackState {
+        let n = u1.len();
+        let z = vec![0.0; n];
+        let mut header = MpsCrack::fresh(None).header();
+        header.sim = Some(SimHeader {
+            spacing: 1e-3,
+            step: 0,
+            t_start: 0.0,
+            prev: [0.0; 8],
+            cur: [0.0; 8],
+            amplitude: Some(1e-8),
+            direct: [0.0; 3],
+            particles: n,
+            slip: vec![],
+            dissipated: 0.0,
+        });
+        MpsCrackState {
+            header,
+            sim: Some(SimState {
+                step: 0,
+                t_start: 0.0,
+                u1,
+                u3: z.clone(),
+                v1: z.clone(),
+                v3: z,
+                prev: Outputs::default(),
+                cur: Outputs::default(),
+                amplitude: 1e-8,
+                direct: [0.0; 3],
+                slip: vec![],
+                dissipated: 0.0,
+            }),
+        }
+    }
+
+    /// A state holding NaN (saved after a blow-up) is refused when it is
+    /// serialized, as an fmi2Error that changes nothing; a finite one is
+    /// not. The computed size equals the serialized length.
+    #[test]
+    fn non_finite_states_are_refused_at_serialization() {
+        let ok = tiny_state(vec![0.0, 1e-9, -2e-9]);
+        assert!(MpsCrack::check_serializable(&ok).is_ok());
+        assert_eq!(
+            MpsCrack::serialized_len(&ok),
+            MpsCrack::serialize_state(&ok).len()
+        );
+        let e = MpsCrack::check_serializable(&tiny_state(vec![0.0, f64::NAN, 1.0])).unwrap_err();
+        assert!(e.unchanged && e.status == Status::Error, "{e:?}");
+        assert!(e.message.contains("non-finite"), "{}", e.message);
+        let fresh = MpsCrack::fresh(None).get_state();
+        assert!(MpsCrack::check_serializable(&fresh).is_ok());
+        assert_eq!(
+            MpsCrack::serialized_len(&fresh),
+            MpsCrack::serialize_state(&fresh).len()
+        );
     }
 
     /// Every scene parameter is an FMU variable.

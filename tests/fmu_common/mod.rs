@@ -109,7 +109,8 @@ unsafe extern "C" fn collect(
     }
 }
 
-type Fixed =
+/// A logger callback of the five fixed arguments.
+pub type Fixed =
     unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
 type Variadic = unsafe extern "C" fn(
     fmi2ComponentEnvironment,
@@ -122,8 +123,14 @@ type Variadic = unsafe extern "C" fn(
 
 /// The collecting logger as an `fmi2CallbackLogger` (see the module docs).
 pub fn collecting_logger() -> fmi2CallbackLogger {
+    as_logger(collect)
+}
+
+/// A fixed-arguments logger as an `fmi2CallbackLogger` (see the module
+/// docs: sound when `f` never reads variadic arguments).
+pub fn as_logger(f: Fixed) -> fmi2CallbackLogger {
     // SAFETY: see the module documentation.
-    Some(unsafe { std::mem::transmute::<Fixed, Variadic>(collect) })
+    Some(unsafe { std::mem::transmute::<Fixed, Variadic>(f) })
 }
 
 macro_rules! fmu_functions {
