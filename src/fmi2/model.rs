@@ -873,18 +873,18 @@ impl Fmi2Model for MpsCrack {
                         sh.spacing
                     )));
                 }
-                let lattice = crate::engine::lattice::Lattice::with_periodicity(
-                    g.width,
-                    g.height,
-                    sh.spacing,
-                    [g.periodic_x1, g.periodic_x3],
-                );
-                if lattice.nx as f64 * lattice.nz as f64 > crate::engine::scene::MAX_PARTICLES
-                    || lattice.len() != sh.particles
+                // Counted in f64 first: a damaged width must not overflow
+                // the lattice's integer size.
+                let side = |len: f64, periodic: bool| {
+                    (len / sh.spacing).round() + if periodic { 0.0 } else { 1.0 }
+                };
+                let (nx, nz) = (side(g.width, g.periodic_x1), side(g.height, g.periodic_x3));
+                if !(nx >= 1.0 && nz >= 1.0 && nx * nz <= crate::engine::scene::MAX_PARTICLES)
+                    || (nx * nz) as usize != sh.particles
                 {
                     return Err(bad(&format!(
-                        "the state holds {} particles; its scene's lattice at l0 = {} m has {} x {}",
-                        sh.particles, sh.spacing, lattice.nx, lattice.nz
+                        "the state holds {} particles; its scene's lattice at l0 = {} m has {nx} x {nz}",
+                        sh.particles, sh.spacing
                     )));
                 }
                 let want = sh
