@@ -1,0 +1,103 @@
+//! The state that evolves in time, as fmi2GetFMUstate saves it and
+//! fmi2SetFMUstate restores it: fields, step count, outputs at the last two
+//! steps, the drive's state and the friction anchors.
+
+use super::*;
+
+impl Simulation {
+    /// Save the evolving state.
+    pub fn state(&self) -> State {
+        let (amplitude, direct) = match self.drive {
+            DriveState::Burst { amplitude } => (amplitude, [0.0; 3]),
+            DriveState::Direct { value, slope, t0 } => (f64::NAN, [value, slope, t0]),
+        };
+        let ((u1, u3), (v1, v3)) = (self.displacements(), self.velocities());
+        State {
+            step: self.step,
+            t_start: self.t_start,
+            u1: u1.into_owned(),
+            u3: u3.into_owned(),
+            v1: v1.into_owned(),
+            v3: v3.into_owned(),
+            prev: self.prev,
+            cur: self.cur,
+            amplitude,
+            direct,
+            slip: self.slip.clone(),
+            dissipated: self.dissipated,
+        }
+    }
+
+    /// Restore a state saved from a simulation of the same scene.
+    pub fn restore(&mut self, s: &State) -> Result<(), EngineError> {
+        let n = self.u1.len();
+        if s.u1.len() != n || s.u3.len() != n || s.v1.len() != n || s.v3.len() != n {
+            return Err(EngineError::Usage(format!(
+                "the saved state has {} particles, this scene {n}",
+                s.u1.len()
+            )));
+        }
+        if s.slip.len() != self.slip.len() {
+            return Err(EngineError::Usage(format!(
+                "the saved state has {} contact pairs, this scene {}",
+                s.slip.len(),
+                self.slip.len()
+            )));
+        }
+        self.slip.copy_from_slice(&s.slip);
+        self.dissipated = s.dissipated;
+        self.step = s.step;
+        self.t_start = s.t_start;
+        self.u1.copy_from_slice(&s.u1);
+        self.u3.copy_from_slice(&s.u3);
+        self.v1.copy_from_slice(&s.v1);
+        self.v3.copy_from_slice(&s.v3);
+        self.narrow();
+        self.live.unknown();
+        self.prev = s.prev;
+        self.cur = s.cur;
+        self.drive = match self.drive {
+            DriveState::Burst { .. } => DriveState::Burst {
+                amplitude: s.amplitude,
+            },
+            DriveState::Direct { .. } => DriveState::Direct {
+                value: s.direct[0],
+                slope: s.direct[1],
+                t0: s.direct[2],
+            },
+        };
+        Ok(())
+    }
+}
+
+/// The state that evolves in time (what get/set state saves).
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub step: u64,
+    pub t_start: f64,
+    pub u1: Vec<f64>,
+    pub u3: Vec<f64>,
+    pub v1: Vec<f64>,
+    pub v3: Vec<f64>,
+    pub prev: Outputs,
+    pub cur: Outputs,
+    /// Burst amplitude, or NaN in direct mode.
+    pub amplitude: f64,
+    /// Direct drive segment (value, slope, t0).
+    pub direct: [f64; 3],
+    /// Friction anchors of the contact pairs [m] and the energy dissipated
+    /// [J/m].
+    pub slip: Vec<f64>,
+    pub dissipated: f64,
+}
+
+impl State {
+    /// The layout of a saved state: its fields in order, with their types.
+    /// Saved states carry a fingerprint of it, so a state of an engine
+    /// whose layout differs is refused; `layout_lists_every_field` fails to
+    /// compile when a field is added or removed without updating it.
+    pub const LAYOUT: &'static str = "step:u64 t_start:f64 u1:[f64;n] u3:[f64;n] v1:[f64;n] \
+         v3:[f64;n] prev:Outputs cur:Outputs amplitude:f64 direct:[f64;3] slip:[f64;pairs] \
+         dissipated:f64 Outputs=probe:[f64;2],probe2:[f64;2],opening,contact_ratio,drive_u3,\
+         friction_energy";
+}
