@@ -56,12 +56,13 @@ fn assert_flat(what: &str, warm: usize, n: usize, allowed: usize, mut cycle: imp
 /// resource location) and free, without initialization, after 50 warm-up
 /// cycles; every 10th cycle also logs a refused call.
 /// Reference: VmRSS before and after.
-/// Tolerance: 4 MB (an instance is a few kB: a leak of one per cycle would
-/// show as several MB).
+/// Tolerance: 0.5 MB, half a kB a cycle: below the size of an instance
+/// (its struct, scene, logger and names take a few kB), so one leaked
+/// instance per cycle fails.
 #[test]
 fn instantiate_free_cycles() {
     let mut k = 0;
-    assert_flat("instantiate/free", 50, 1000, 4 * MB, || {
+    assert_flat("instantiate/free", 50, 1000, MB / 2, || {
         let mut inst = instantiate("cycle");
         k += 1;
         if k % 10 == 0 {
@@ -141,4 +142,59 @@ fn states_are_freed_with_their_instance() {
         assert_eq!(inst.deserialize(&blob, &mut copy), fmi2OK);
         drop(inst);
     });
+}
+
+/// Goal: the resident set stays bounded over many full life cycles (what
+/// a sweep does), to well below one instance per cycle.
+/// Setup: 50 warm-up cycles, then 200 cycles of instantiate, initialize
+/// (l0 = 1 mm, 5151 particles, the default two-thread pool), one doStep,
+/// terminate, free; then 200 more (a cycle takes about 80 ms, mostly the
+/// stability limit's power iteration).
+/// Reference: VmRSS after the warm-up, after 200 and after 400 cycles
+/// (measured here: 5.86 -> 5.86 -> 5.88 MB over 500 + 500 cycles).
+/// Tolerance: growth below 1 MB over each 200 (an instance with its
+/// simulation holds about 2 MB: leaking one per cycle would be 400 MB, and
+/// 10 kB a cycle 2 MB), and no more growth over the second 200 than over
+/// the first plus 0.5 MB (bounded, not a leak that grows with the count).
+#[test]
+fn full_life_cycles_stay_bounded() {
+    let _serial = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let setup = Setup::small(1e-6);
+    let cycle = || {
+        let inst = instantiate("life");
+        inst.init(&setup);
+        assert_eq!(inst.step(0.0, 1e-7), fmi2OK);
+        assert_eq!(inst.terminate(), fmi2OK);
+        drop(inst);
+    };
+    for _ in 0..50 {
+        cycle();
+    }
+    let r0 = rss();
+    for _ in 0..200 {
+        cycle();
+    }
+    let r1 = rss();
+    for _ in 0..200 {
+        cycle();
+    }
+    let r2 = rss();
+    let (g1, g2) = (r1.saturating_sub(r0), r2.saturating_sub(r1));
+    println!(
+        "VmRSS {:.2} -> {:.2} -> {:.2} MB",
+        r0 as f64 / MB as f64,
+        r1 as f64 / MB as f64,
+        r2 as f64 / MB as f64
+    );
+    assert!(
+        g1 < MB,
+        "first 200 cycles: +{:.2} MB",
+        g1 as f64 / MB as f64
+    );
+    assert!(
+        g2 < MB,
+        "second 200 cycles: +{:.2} MB",
+        g2 as f64 / MB as f64
+    );
+    assert!(g2 <= g1 + MB / 2, "growth goes on: +{g1} then +{g2} bytes");
 }

@@ -1095,6 +1095,15 @@ mod tests {
         );
     }
 
+    /// An instance's model part alone is larger than half a kB (the bound
+    /// of tests/fmu_memory.rs `instantiate_free_cycles` per cycle rests on
+    /// it).
+    #[test]
+    fn a_model_is_larger_than_half_a_kilobyte() {
+        let size = std::mem::size_of::<MpsCrack>();
+        assert!(size > 512, "{size} bytes");
+    }
+
     /// Every scene parameter is an FMU variable.
     #[test]
     fn every_scene_parameter_is_in_the_interface() {
