@@ -827,7 +827,8 @@ pub const VARIABLES: &[Variable] = &[
         None,
         "Flush subnormal numbers (below 2.2e-308) to zero in the sweeps (either \
          solver.formulation): the numerical precursor ahead of the wave decays through that range, which the \
-         processor computes slowly. About 10 % faster over the paper's run; the outputs then \
+         processor computes slowly. In double precision 14 % (one thread) to 19 % (two) faster \
+         over the paper's run (docs/performance.md); the outputs then \
          differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the \
          reference implementation. Always on with solver.singlePrecision.",
     ),
