@@ -25,8 +25,14 @@ cargo test --workspace
 step "a second Rust importer: the fmi crate runs the FMU"
 cargo test -p fmu --features fmi-import --test fmi_crate
 
-step "valgrind memcheck on the FMU through its C symbols (subset, ~25 s)"
+step "valgrind memcheck on the FMU through its C symbols (subsets, ~50 s)"
 bash fmu/scripts/valgrind.sh
+# The state, refusal and error paths: stale pointers refused unread, states
+# freed with their instance, a restore that does not fit, re-entry.
+VALGRIND_TESTS=state_safety bash fmu/scripts/valgrind.sh \
+  a_freed_instance_is_refused states_die_with_their_instance \
+  a_state_that_does_not_fit_is_refused_and_the_run_goes_on \
+  a_logger_calling_back_into_the_fmu_is_refused
 
 step "package the FMUs (the tool in profile tool, the libraries against glibc 2.17)"
 cargo build --profile tool -p fmu

@@ -30,11 +30,14 @@ if [ -z "$bin" ] || [ ! -x "$bin" ]; then
 fi
 echo "== valgrind memcheck: $bin -- ${tests[*]}"
 
-# Two blocks are reported "possibly lost" that are no leak of the FMU: the
-# thread handle the test harness keeps for its main thread, and the
+# Three kinds of block are reported "possibly lost" that are no leak of the
+# FMU: the thread handle the test harness keeps for its main thread, the
 # crossbeam-epoch record of a rayon worker of a freed instance's pool (the
 # pool's threads end asynchronously after the pool is dropped and may still
-# be exiting when the process does). Both are suppressed by their stacks.
+# be exiting when the process does), and the table of the layer's registry
+# of live instance and state addresses (a static that lives as long as the
+# library; hashbrown points into the middle of its allocation). All are
+# suppressed by their stacks.
 supp=$(mktemp)
 trap 'rm -f "$supp"' EXIT
 cat >"$supp" <<'SUPP'
@@ -44,6 +47,13 @@ cat >"$supp" <<'SUPP'
    match-leak-kinds: possible
    ...
    fun:*init_current*
+}
+{
+   live-address-registry
+   Memcheck:Leak
+   match-leak-kinds: possible
+   ...
+   fun:*fmi_export*ptr*register_*
 }
 {
    rayon-worker-epoch-record-at-exit
