@@ -1015,8 +1015,12 @@ fn serialized_state_in_a_new_instance() {
     );
     assert_bitwise(&b.run(t1, h, 120), &first, "deserialized in a new instance");
     // The unserialized state was freed with its instance: refused, never
-    // read (only its blob outlives the instance).
-    assert_eq!(b.set_state(state), fmi2Error);
+    // read (only its blob outlives the instance) — unless the allocator
+    // gave its address to the state just deserialized, which is then a
+    // live state like any other.
+    if state != restored {
+        assert_eq!(b.set_state(state), fmi2Error);
+    }
     // Re-serializing the restored state gives the original blob.
     assert_eq!(b.serialize(restored).1, blob);
 
@@ -1084,7 +1088,8 @@ fn serialized_state_in_a_new_instance() {
     assert_eq!(b.set_state(restored), fmi2OK);
     assert_bitwise(&b.run(t1, h, 120), &first, "after refused blobs");
     assert_eq!(b.free_state(&mut restored), fmi2OK);
-    // The original instance's state went with it.
+    // The original instance's state went with it (and `restored`, even if
+    // it had the same address, is freed now).
     assert_eq!(b.free_state(&mut state), fmi2Error);
 }
 

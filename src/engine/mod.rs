@@ -1,8 +1,9 @@
 //! The MPS crack engine: the method of PAPER.md, equation by equation.
 //!
-//! Data flows one way: [`scene::Scene`] (parameters) -> [`lattice`] and
-//! [`crack`] (particles, faces) -> [`solver::Simulation`] (time steps, eq.
-//! 1-10) -> [`solver::Outputs`] (probes) -> [`analysis`] (spectra).
+//! Data flows one way: [`scene::Scene`] (parameters) -> [`resolve`] (the
+//! automatic choices made once) -> [`lattice`] and [`crack`] (particles,
+//! faces) -> [`solver::Simulation`] (time steps, eq. 1-10) ->
+//! [`solver::Outputs`] (probes) -> [`analysis`] (spectra).
 #![forbid(unsafe_code)]
 
 pub mod analysis;
@@ -13,6 +14,7 @@ pub mod irregular;
 pub mod kernel;
 pub mod lattice;
 pub mod operators;
+pub mod resolve;
 pub mod run;
 pub mod scene;
 pub mod solver;

@@ -54,6 +54,7 @@ use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
 use super::operators::{Mps, Neighbours, PairCoefficients};
+use super::resolve::Resolved;
 use super::scene::{
     Crack, DriveMode, FieldError, Formulation, GeometricForm, Geometry, Scene, SceneError,
 };
@@ -150,7 +151,8 @@ impl From<SceneError> for EngineError {
 }
 
 /// What the probes and crack diagnostics read at one time.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Outputs {
     /// Probe A displacement u1, u3 [m].
     pub probe: [f64; 2],
@@ -469,9 +471,10 @@ fn convert<A: Real, B: Real>(from: &[A], to: &mut [B]) {
     }
 }
 
-/// How the drive is given.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum DriveState {
+/// How the drive is given, and its state (saved with the fields).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum DriveState {
     /// Eq. (10) with the current amplitude.
     Burst { amplitude: f64 },
     /// u3 = value + slope (t - t0) for t >= t0 (value before t0).
@@ -584,35 +587,18 @@ impl<T: Real> Fields<T> {
 }
 
 impl Simulation {
-    /// Build the simulation of a scene starting at time `t_start` [s]:
-    /// validate, lay out the lattice, cut the crack, compute the stability
-    /// limit and refuse a time step above it.
-    pub fn new(scene: &Scene, t_start: f64) -> Result<Self, EngineError> {
-        Simulation::build(scene, t_start, true)
-    }
-
-    /// As [`Simulation::new`] but without refusing a time step above the
-    /// stability limit: for the tests that show what the limit protects
-    /// against (a blow-up, detected and reported).
-    #[doc(hidden)]
-    pub fn new_without_stability_check(scene: &Scene, t_start: f64) -> Result<Self, EngineError> {
-        Simulation::build(scene, t_start, false)
-    }
-
-    fn build(scene: &Scene, t_start: f64, check_stability: bool) -> Result<Self, EngineError> {
-        // mesh.spacing = 0: chosen from the measured dispersion first.
-        let mut notes = Vec::new();
-        let resolved;
-        let scene = if scene.mesh.spacing == 0.0 {
-            let auto = super::verify::auto_spacing(scene)?;
-            notes.push(auto.note);
-            let mut s = scene.clone();
-            s.mesh.spacing = auto.l0;
-            resolved = s;
-            &resolved
-        } else {
-            scene
-        };
+    /// Build the simulation of a resolved scene (every automatic choice
+    /// made: [`Scene::resolve`], which [`Simulation::new`] calls) starting
+    /// at time `t_start` [s]: validate, lay out the lattice, cut the crack,
+    /// compute the stability limit and, with `check_stability`, refuse a
+    /// time step above it.
+    pub(crate) fn from_resolved(
+        resolved: &Resolved,
+        t_start: f64,
+        check_stability: bool,
+    ) -> Result<Self, EngineError> {
+        let scene = &resolved.scene;
+        let notes = resolved.notes.clone();
         let advice = scene.validate()?;
         let s = scene.clone();
         let l0 = s.mesh.spacing;

@@ -6,8 +6,9 @@
 //! `scene.file` gives a base scene; every parameter the importer sets
 //! explicitly overrides the file's value.
 
+use crate::engine::resolve::Resolved;
 use crate::engine::scene::{DriveMode, Value, MAX_DRIVE_FRACTION};
-use crate::engine::solver::{Outputs, State as SimState};
+use crate::engine::solver::{DriveState, Outputs, State as SimState};
 use crate::engine::{EngineError, Scene, Simulation};
 use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
 use model_description::{by_vr, vr, Causality, Kind, Variability, Variable};
@@ -80,8 +81,10 @@ pub struct MpsCrackState {
 }
 
 /// The version of the saved-state payload: 1 was the header before it
-/// carried its versions, 2 adds them and the resolved spacing.
-const STATE_SCHEMA: u32 = 2;
+/// carried its versions, 2 adds them and the resolved spacing, 3 saves the
+/// outputs and the drive as the engine's own types (plain serde, no NaN
+/// sentinel for "no amplitude in direct drive").
+const STATE_SCHEMA: u32 = 3;
 
 /// This engine's version, written into every saved state.
 const ENGINE_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -110,7 +113,7 @@ struct Header {
     time: f64,
     input: f64,
     input_derivative: f64,
-    outputs: [f64; 8],
+    outputs: Outputs,
     sim: Option<SimHeader>,
 }
 
@@ -122,38 +125,13 @@ struct SimHeader {
     spacing: f64,
     step: u64,
     t_start: f64,
-    prev: [f64; 8],
-    cur: [f64; 8],
-    amplitude: Option<f64>,
-    direct: [f64; 3],
+    prev: Outputs,
+    cur: Outputs,
+    drive: DriveState,
     particles: usize,
     /// Friction anchors of the contact pairs [m] (few: in the header).
     slip: Vec<f64>,
     dissipated: f64,
-}
-
-fn pack(o: &Outputs) -> [f64; 8] {
-    [
-        o.probe[0],
-        o.probe[1],
-        o.probe2[0],
-        o.probe2[1],
-        o.opening,
-        o.contact_ratio,
-        o.drive_u3,
-        o.friction_energy,
-    ]
-}
-
-fn unpack(a: &[f64; 8]) -> Outputs {
-    Outputs {
-        probe: [a[0], a[1]],
-        probe2: [a[2], a[3]],
-        opening: a[4],
-        contact_ratio: a[5],
-        drive_u3: a[6],
-        friction_energy: a[7],
-    }
 }
 
 fn engine_error(e: EngineError) -> ModelError {
@@ -358,7 +336,16 @@ impl MpsCrack {
                     None
                 }
                 _ => {
-                    let mut sim = Simulation::new(&h.scene, ss.t_start).map_err(engine_error)?;
+                    // The saved spacing is the resolved one: no dispersion
+                    // measurement for an automatic spacing.
+                    let mut scene = h.scene.clone();
+                    scene.mesh.spacing = sh.spacing;
+                    let resolved = Resolved {
+                        scene,
+                        notes: Vec::new(),
+                    };
+                    let mut sim = Simulation::from_resolved(&resolved, ss.t_start, true)
+                        .map_err(engine_error)?;
                     if sim.particles() != sh.particles {
                         return Err(mismatch(sim.particles()));
                     }
@@ -380,7 +367,7 @@ impl MpsCrack {
         self.time = h.time;
         self.input = h.input;
         self.input_derivative = h.input_derivative;
-        self.outputs = unpack(&h.outputs);
+        self.outputs = h.outputs;
         Ok(())
     }
 
@@ -397,17 +384,16 @@ impl MpsCrack {
             time: self.time,
             input: self.input,
             input_derivative: self.input_derivative,
-            outputs: pack(&self.outputs),
+            outputs: self.outputs,
             sim: self.sim.as_ref().map(|s| {
                 let st = s.state();
                 SimHeader {
                     spacing: s.lattice().l0,
                     step: st.step,
                     t_start: st.t_start,
-                    prev: pack(&st.prev),
-                    cur: pack(&st.cur),
-                    amplitude: st.amplitude.is_finite().then_some(st.amplitude),
-                    direct: st.direct,
+                    prev: st.prev,
+                    cur: st.cur,
+                    drive: st.drive,
                     particles: s.particles(),
                     slip: st.slip.clone(),
                     dissipated: st.dissipated,
@@ -911,10 +897,9 @@ impl Fmi2Model for MpsCrack {
                     u3: read(1),
                     v1: read(2),
                     v3: read(3),
-                    prev: unpack(&sh.prev),
-                    cur: unpack(&sh.cur),
-                    amplitude: sh.amplitude.unwrap_or(f64::NAN),
-                    direct: sh.direct,
+                    prev: sh.prev,
+                    cur: sh.cur,
+                    drive: sh.drive,
                     slip: sh.slip.clone(),
                     dissipated: sh.dissipated,
                 };
@@ -987,8 +972,7 @@ mod tests {
             v3: vec![],
             prev: Outputs::default(),
             cur: Outputs::default(),
-            amplitude: 0.0,
-            direct: [0.0; 3],
+            drive: DriveState::Burst { amplitude: 0.0 },
             slip: vec![],
             dissipated: 0.0,
         };
@@ -1001,8 +985,7 @@ mod tests {
             v3: _,
             prev: _,
             cur: _,
-            amplitude: _,
-            direct: _,
+            drive: _,
             slip: _,
             dissipated: _,
         } = st;
@@ -1023,8 +1006,7 @@ mod tests {
             "v3",
             "prev",
             "cur",
-            "amplitude",
-            "direct",
+            "drive",
             "slip",
             "dissipated",
             "probe",
@@ -1046,10 +1028,9 @@ mod tests {
             spacing: 1e-3,
             step: 0,
             t_start: 0.0,
-            prev: [0.0; 8],
-            cur: [0.0; 8],
-            amplitude: Some(1e-8),
-            direct: [0.0; 3],
+            prev: Outputs::default(),
+            cur: Outputs::default(),
+            drive: DriveState::Burst { amplitude: 1e-8 },
             particles: n,
             slip: vec![],
             dissipated: 0.0,
@@ -1065,8 +1046,7 @@ mod tests {
                 v3: z,
                 prev: Outputs::default(),
                 cur: Outputs::default(),
-                amplitude: 1e-8,
-                direct: [0.0; 3],
+                drive: DriveState::Burst { amplitude: 1e-8 },
                 slip: vec![],
                 dissipated: 0.0,
             }),

@@ -7,10 +7,6 @@ use super::*;
 impl Simulation {
     /// Save the evolving state.
     pub fn state(&self) -> State {
-        let (amplitude, direct) = match self.drive {
-            DriveState::Burst { amplitude } => (amplitude, [0.0; 3]),
-            DriveState::Direct { value, slope, t0 } => (f64::NAN, [value, slope, t0]),
-        };
         let ((u1, u3), (v1, v3)) = (self.displacements(), self.velocities());
         State {
             step: self.step,
@@ -21,8 +17,7 @@ impl Simulation {
             v3: v3.into_owned(),
             prev: self.prev,
             cur: self.cur,
-            amplitude,
-            direct,
+            drive: self.drive,
             slip: self.slip.clone(),
             dissipated: self.dissipated,
         }
@@ -35,6 +30,12 @@ impl Simulation {
             return Err(EngineError::Usage(format!(
                 "the saved state has {} particles, this scene {n}",
                 s.u1.len()
+            )));
+        }
+        if std::mem::discriminant(&s.drive) != std::mem::discriminant(&self.drive) {
+            return Err(EngineError::Usage(format!(
+                "the saved state's drive is {:?}, this scene's {:?} (drive.mode)",
+                s.drive, self.drive
             )));
         }
         if s.slip.len() != self.slip.len() {
@@ -56,16 +57,7 @@ impl Simulation {
         self.live.unknown();
         self.prev = s.prev;
         self.cur = s.cur;
-        self.drive = match self.drive {
-            DriveState::Burst { .. } => DriveState::Burst {
-                amplitude: s.amplitude,
-            },
-            DriveState::Direct { .. } => DriveState::Direct {
-                value: s.direct[0],
-                slope: s.direct[1],
-                t0: s.direct[2],
-            },
-        };
+        self.drive = s.drive;
         Ok(())
     }
 }
@@ -81,10 +73,9 @@ pub struct State {
     pub v3: Vec<f64>,
     pub prev: Outputs,
     pub cur: Outputs,
-    /// Burst amplitude, or NaN in direct mode.
-    pub amplitude: f64,
-    /// Direct drive segment (value, slope, t0).
-    pub direct: [f64; 3],
+    /// The drive's state: the burst amplitude, or the direct drive's
+    /// segment.
+    pub drive: DriveState,
     /// Friction anchors of the contact pairs [m] and the energy dissipated
     /// [J/m].
     pub slip: Vec<f64>,
@@ -97,7 +88,7 @@ impl State {
     /// whose layout differs is refused; `layout_lists_every_field` fails to
     /// compile when a field is added or removed without updating it.
     pub const LAYOUT: &'static str = "step:u64 t_start:f64 u1:[f64;n] u3:[f64;n] v1:[f64;n] \
-         v3:[f64;n] prev:Outputs cur:Outputs amplitude:f64 direct:[f64;3] slip:[f64;pairs] \
+         v3:[f64;n] prev:Outputs cur:Outputs drive:DriveState slip:[f64;pairs] \
          dissipated:f64 Outputs=probe:[f64;2],probe2:[f64;2],opening,contact_ratio,drive_u3,\
-         friction_energy";
+         friction_energy DriveState=Burst{amplitude}|Direct{value,slope,t0}";
 }
