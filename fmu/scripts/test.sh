@@ -34,8 +34,12 @@ VALGRIND_TESTS=state_safety bash fmu/scripts/valgrind.sh \
   a_state_that_does_not_fit_is_refused_and_the_run_goes_on \
   a_logger_calling_back_into_the_fmu_is_refused
 
-step "package the FMUs (the tool in profile tool, the libraries against glibc 2.17)"
-cargo build --profile tool -p fmu
+step "package the FMUs (the libraries in release against glibc 2.17)"
+# The tool itself in the dev profile (opt-level 3): `cargo test` above has
+# built everything it needs, so this only links it; packaging and the
+# header check do not depend on the tool's own speed.
+FMU_TOOL="${CARGO_TARGET_DIR:-target}/debug/fmu"
+cargo build -p fmu
 "$FMU_TOOL" build
 
 step "C header is current and matches the FMI 2.0 headers"
