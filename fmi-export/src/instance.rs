@@ -97,6 +97,13 @@ impl<M: Fmi2Model> Instance<M> {
             .log(status, e.category, &format!("{}: {}", f.name(), e.message));
     }
 
+    /// A model's error from a call that changed nothing (a refusal, a blob
+    /// that does not parse): logged, fmi2Error, the state unchanged.
+    pub(crate) fn refused(&self, f: Func, e: &ModelError) -> Status {
+        self.log_model(f, Status::Error, e);
+        Status::Error
+    }
+
     /// The result of a life-cycle call (setup, modes, terminate, reset,
     /// restoring a state): success moves to `next`, a warning too; Discard
     /// (not defined for these functions) and Error move to Error, Fatal to
@@ -112,8 +119,7 @@ impl<M: Fmi2Model> Instance<M> {
             return Status::Ok;
         };
         if e.unchanged {
-            self.log_model(f, Status::Error, &e);
-            return Status::Error;
+            return self.refused(f, &e);
         }
         let status = match e.status {
             Status::Discard => Status::Error,
@@ -133,8 +139,7 @@ impl<M: Fmi2Model> Instance<M> {
     pub(crate) fn step_result(&mut self, r: Result<(), ModelError>) -> Status {
         let Err(e) = r else { return Status::Ok };
         if e.unchanged {
-            self.log_model(Func::DoStep, Status::Error, &e);
-            return Status::Error;
+            return self.refused(Func::DoStep, &e);
         }
         self.log_model(Func::DoStep, e.status, &e);
         match e.status {

@@ -219,26 +219,18 @@ pub(crate) fn unregister_state<M: Fmi2Model>(s: fmi2FMUstate) -> bool {
     live().states.remove(&key::<M>(s as usize)).is_some()
 }
 
-/// Why [`enter_instance`] refused a component pointer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Refused {
-    /// NULL, freed, or not an instance of this model.
-    NotLive,
-    /// A call on this instance is still running (re-entry from a callback).
-    Busy,
-}
-
-/// Marks the live instance `c` busy for one call: the caller then forms
-/// the instance's `&mut` (with [`instance_mut`]) and calls
+/// Marks the live instance `c` busy for one call and returns true; false
+/// if `c` is not a live instance (NULL, freed, another model's) or a call
+/// on it is still running (re-entry from a callback). After true, the
+/// caller forms the instance's `&mut` (with [`instance_mut`]) and calls
 /// [`leave_instance`] when done.
-pub(crate) fn enter_instance<M: Fmi2Model>(c: fmi2Component) -> Result<(), Refused> {
+pub(crate) fn enter_instance<M: Fmi2Model>(c: fmi2Component) -> bool {
     match live().instances.get_mut(&key::<M>(c as usize)) {
-        None => Err(Refused::NotLive),
-        Some(busy) if *busy => Err(Refused::Busy),
-        Some(busy) => {
+        Some(busy) if !*busy => {
             *busy = true;
-            Ok(())
+            true
         }
+        _ => false,
     }
 }
 

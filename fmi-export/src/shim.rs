@@ -45,7 +45,6 @@ use crate::model::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, Valu
 use crate::ptr::{
     c_str, enter_instance, instance_mut, leave_instance, out_ref, out_slice, register_instance,
     register_state, saved_state_mut, slice_or_empty, unregister_instance, unregister_state,
-    Refused,
 };
 use crate::resource::decode_resource_location;
 use crate::serial;
@@ -107,9 +106,8 @@ unsafe fn guarded<M: Fmi2Model>(
     // read; so is a call on an instance whose call is still running (a
     // logger callback calling back into the FMU), which could not even be
     // logged without aliasing the running call's instance.
-    match enter_instance::<M>(c) {
-        Ok(()) => {}
-        Err(Refused::NotLive | Refused::Busy) => return fmi2Error,
+    if !enter_instance::<M>(c) {
+        return fmi2Error;
     }
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `c` is a live instance of `M`, marked busy above, so this
@@ -411,7 +409,7 @@ pub unsafe fn fmi2_free_instance<M: Fmi2Model>(c: fmi2Component) {
     let result = catch_unwind(AssertUnwindSafe(|| {
         // A call still running on it (a callback freeing its own instance)
         // keeps it alive: refused like any re-entry.
-        if enter_instance::<M>(c).is_err() {
+        if !enter_instance::<M>(c) {
             return;
         }
         // SAFETY: `c` is a live instance of `M`, marked busy above.
@@ -969,17 +967,6 @@ fn serialize<M: Fmi2Model>(saved: &SavedState<M>) -> Vec<u8> {
     )
 }
 
-/// A model's refusal that changed nothing: logged, fmi2Error, the
-/// instance's state unchanged.
-fn refuse<M: Fmi2Model>(inst: &Instance<M>, f: Func, e: &ModelError) -> Status {
-    inst.logger.log(
-        Status::Error,
-        e.category,
-        &format!("{}: {}", f.name(), e.message),
-    );
-    Status::Error
-}
-
 /// fmi2SerializedFMUstateSize.
 ///
 /// # Safety
@@ -1000,7 +987,7 @@ pub unsafe fn fmi2_serialized_fmu_state_size<M: Fmi2Model>(
             return inst.arg_error(f, "size is NULL");
         };
         if let Err(e) = M::check_serializable(&saved.model) {
-            return refuse(inst, f, &e);
+            return inst.refused(f, &e);
         }
         out.set(0, serial::framed_len(M::serialized_len(&saved.model)));
         Status::Ok
@@ -1027,7 +1014,7 @@ pub unsafe fn fmi2_serialize_fmu_state<M: Fmi2Model>(
             return inst.arg_error(f, "FMUstate is NULL or not a state of this FMU");
         };
         if let Err(e) = M::check_serializable(&saved.model) {
-            return refuse(inst, f, &e);
+            return inst.refused(f, &e);
         }
         let blob = serialize(saved);
         if size != blob.len() {
@@ -1078,15 +1065,8 @@ pub unsafe fn fmi2_de_serialize_fmu_state<M: Fmi2Model>(
         };
         let model = match M::deserialize_state(parts.payload) {
             Ok(m) => m,
-            Err(e) => {
-                // Nothing of the instance changed: always fmi2Error.
-                inst.logger.log(
-                    Status::Error,
-                    e.category,
-                    &format!("{}: {}", f.name(), e.message),
-                );
-                return Status::Error;
-            }
+            // Nothing of the instance changed: always fmi2Error.
+            Err(e) => return inst.refused(f, &e),
         };
         let saved = SavedState {
             tag: STATE_TAG,
