@@ -12,19 +12,9 @@ use std::sync::Mutex;
 
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
-/// VmRSS of this process [bytes], from /proc/self/status.
+/// VmRSS of this process [bytes].
 fn rss() -> usize {
-    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
-    let line = status
-        .lines()
-        .find(|l| l.starts_with("VmRSS:"))
-        .expect("VmRSS line");
-    let kb: usize = line
-        .split_whitespace()
-        .nth(1)
-        .and_then(|x| x.parse().ok())
-        .expect("VmRSS value");
-    kb * 1024
+    proc_status_bytes("VmRSS")
 }
 
 const MB: usize = 1 << 20;

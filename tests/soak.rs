@@ -58,14 +58,7 @@ fn bits(o: &Outputs) -> [u64; 7] {
 
 /// VmRSS of this process [bytes].
 fn rss() -> usize {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap();
-    let line = status.lines().find(|l| l.starts_with("VmRSS:")).unwrap();
-    line.split_whitespace()
-        .nth(1)
-        .unwrap()
-        .parse::<usize>()
-        .unwrap()
-        * 1024
+    proc_status_bytes("VmRSS")
 }
 
 /// One thread's life: returns the number of operations done.

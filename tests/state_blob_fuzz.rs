@@ -157,14 +157,7 @@ fn apply(m: &Mutation) -> Vec<u8> {
 
 /// VmHWM (peak resident set) of this process [bytes].
 fn peak_rss() -> usize {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap();
-    let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap();
-    line.split_whitespace()
-        .nth(1)
-        .unwrap()
-        .parse::<usize>()
-        .unwrap()
-        * 1024
+    proc_status_bytes("VmHWM")
 }
 
 proptest! {

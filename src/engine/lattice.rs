@@ -26,13 +26,20 @@ impl Lattice {
     /// As [`Lattice::new`]; along a periodic direction the period is the
     /// side length and holds round(side / l0) particles.
     pub fn with_periodicity(width: f64, height: f64, l0: f64, periodic: [bool; 2]) -> Self {
-        let count = |side: f64, p: bool| (side / l0).round() as usize + usize::from(!p);
+        let [nx, nz] = Lattice::counts(width, height, l0, periodic);
         Lattice {
-            nx: count(width, periodic[0]),
-            nz: count(height, periodic[1]),
+            nx: nx as usize,
+            nz: nz as usize,
             l0,
             periodic,
         }
+    }
+
+    /// The particles along x1 and x3 of [`Lattice::with_periodicity`], in
+    /// f64 (for checking a size before it is built: nothing overflows).
+    pub fn counts(width: f64, height: f64, l0: f64, periodic: [bool; 2]) -> [f64; 2] {
+        let count = |side: f64, p: bool| (side / l0).round() + if p { 0.0 } else { 1.0 };
+        [count(width, periodic[0]), count(height, periodic[1])]
     }
 
     pub fn len(&self) -> usize {

@@ -73,6 +73,13 @@ struct Prepared {
     sim: Simulation,
 }
 
+impl Prepared {
+    /// Whether it is the simulation of `scene` from `start_time`.
+    fn fits(&self, scene: &Scene, start_time: f64) -> bool {
+        self.scene == *scene && self.start_time == start_time
+    }
+}
+
 /// A saved instance.
 #[derive(Clone)]
 pub struct MpsCrackState {
@@ -153,22 +160,15 @@ impl MpsCrack {
     fn with_prepared<R>(&self, f: impl FnOnce(&Simulation) -> R) -> Result<R, ModelError> {
         let scene = self.build_scene()?;
         let mut slot = self.prepared.borrow_mut();
-        let current = slot
-            .as_ref()
-            .is_some_and(|p| p.scene == scene && p.start_time == self.start_time);
-        if !current {
-            *slot = None;
-            let sim = Simulation::new(&scene, self.start_time).map_err(engine_error)?;
-            *slot = Some(Prepared {
+        let p = match slot.take().filter(|p| p.fits(&scene, self.start_time)) {
+            Some(p) => p,
+            None => Prepared {
+                sim: Simulation::new(&scene, self.start_time).map_err(engine_error)?,
                 scene,
                 start_time: self.start_time,
-                sim,
-            });
-        }
-        match slot.as_ref() {
-            Some(p) => Ok(f(&p.sim)),
-            None => Err(ModelError::error(ERR, "the simulation could not be built")),
-        }
+            },
+        };
+        Ok(f(&slot.insert(p).sim))
     }
 
     /// `f` of the running simulation, or before fmi2ExitInitializationMode
@@ -313,25 +313,14 @@ impl MpsCrack {
             .iter()
             .filter_map(|n| model_description::by_name(n).map(|v| v.name))
             .collect();
-        let mismatch = |n: usize| {
-            ModelError::error(
-                ERR,
-                format!(
-                    "the FMU state holds {} particles, its scene builds {n}",
-                    h.sim.as_ref().map_or(0, |s| s.particles)
-                ),
-            )
-        };
         // Nothing of the instance changes until the saved state fits: a
-        // simulation of another scene is built aside, and restore checks
-        // every length before it writes.
+        // simulation of another scene is built aside, and
+        // Simulation::restore checks every length (particles, contact
+        // pairs) and the drive mode before it writes.
         let replacement = match (&h.sim, &st.sim) {
             (Some(sh), Some(ss)) => match self.sim.as_mut() {
                 // The same requested scene builds the same simulation.
                 Some(sim) if self.scene == h.scene => {
-                    if sim.particles() != sh.particles {
-                        return Err(mismatch(sim.particles()));
-                    }
                     sim.restore(ss).map_err(engine_error)?;
                     None
                 }
@@ -346,9 +335,6 @@ impl MpsCrack {
                     };
                     let mut sim = Simulation::from_resolved(&resolved, ss.t_start, true)
                         .map_err(engine_error)?;
-                    if sim.particles() != sh.particles {
-                        return Err(mismatch(sim.particles()));
-                    }
                     sim.restore(ss).map_err(engine_error)?;
                     Some(Some(sim))
                 }
@@ -371,7 +357,9 @@ impl MpsCrack {
         Ok(())
     }
 
-    fn header(&self) -> Header {
+    /// The header of a saved state whose simulation state is `st` (taken
+    /// once by the caller: it copies every field).
+    fn header(&self, st: Option<&SimState>) -> Header {
         Header {
             engine: ENGINE_VERSION.to_string(),
             schema: STATE_SCHEMA,
@@ -385,19 +373,16 @@ impl MpsCrack {
             input: self.input,
             input_derivative: self.input_derivative,
             outputs: self.outputs,
-            sim: self.sim.as_ref().map(|s| {
-                let st = s.state();
-                SimHeader {
-                    spacing: s.lattice().l0,
-                    step: st.step,
-                    t_start: st.t_start,
-                    prev: st.prev,
-                    cur: st.cur,
-                    drive: st.drive,
-                    particles: s.particles(),
-                    slip: st.slip.clone(),
-                    dissipated: st.dissipated,
-                }
+            sim: self.sim.as_ref().zip(st).map(|(s, st)| SimHeader {
+                spacing: s.lattice().l0,
+                step: st.step,
+                t_start: st.t_start,
+                prev: st.prev,
+                cur: st.cur,
+                drive: st.drive,
+                particles: s.particles(),
+                slip: st.slip.clone(),
+                dissipated: st.dissipated,
             }),
         }
     }
@@ -452,7 +437,7 @@ impl Fmi2Model for MpsCrack {
         let prepared = self
             .prepared
             .take()
-            .filter(|p| p.scene == scene && p.start_time == self.start_time);
+            .filter(|p| p.fits(&scene, self.start_time));
         let mut sim = match prepared {
             Some(p) => p.sim,
             None => Simulation::new(&scene, self.start_time).map_err(engine_error)?,
@@ -751,9 +736,10 @@ impl Fmi2Model for MpsCrack {
     }
 
     fn get_state(&self) -> MpsCrackState {
+        let sim = self.sim.as_ref().map(|s| s.state());
         MpsCrackState {
-            header: self.header(),
-            sim: self.sim.as_ref().map(|s| s.state()),
+            header: self.header(sim.as_ref()),
+            sim,
         }
     }
 
@@ -861,10 +847,12 @@ impl Fmi2Model for MpsCrack {
                 }
                 // Counted in f64 first: a damaged width must not overflow
                 // the lattice's integer size.
-                let side = |len: f64, periodic: bool| {
-                    (len / sh.spacing).round() + if periodic { 0.0 } else { 1.0 }
-                };
-                let (nx, nz) = (side(g.width, g.periodic_x1), side(g.height, g.periodic_x3));
+                let [nx, nz] = crate::engine::lattice::Lattice::counts(
+                    g.width,
+                    g.height,
+                    sh.spacing,
+                    [g.periodic_x1, g.periodic_x3],
+                );
                 if !(nx >= 1.0 && nz >= 1.0 && nx * nz <= crate::engine::scene::MAX_PARTICLES)
                     || (nx * nz) as usize != sh.particles
                 {
@@ -1023,7 +1011,7 @@ mod tests {
     fn tiny_state(u1: Vec<f64>) -> MpsCrackState {
         let n = u1.len();
         let z = vec![0.0; n];
-        let mut header = MpsCrack::fresh(None).header();
+        let mut header = MpsCrack::fresh(None).header(None);
         header.sim = Some(SimHeader {
             spacing: 1e-3,
             step: 0,

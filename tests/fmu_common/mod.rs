@@ -386,6 +386,21 @@ impl Setup {
     }
 }
 
+/// A size field of /proc/self/status ("VmRSS", "VmHWM", ...) [bytes].
+pub fn proc_status_bytes(field: &str) -> usize {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    let line = status
+        .lines()
+        .find(|l| l.strip_prefix(field).is_some_and(|r| r.starts_with(':')))
+        .unwrap_or_else(|| panic!("{field} line"));
+    let kb: usize = line
+        .split_whitespace()
+        .nth(1)
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("{field} value"));
+    kb * 1024
+}
+
 /// Whether `s` is fmi2OK or fmi2Warning.
 pub fn ok_or_warning(s: fmi2Status) -> bool {
     s == fmi2OK || s == fmi2Warning
