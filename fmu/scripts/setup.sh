@@ -9,11 +9,14 @@ cargo --version
 if ! gcc --version >/dev/null 2>&1; then
   apt-get update -qq && apt-get install -y -qq gcc
 fi
-# plotters (the tool's PNG plots) needs fontconfig and a font; the fmi
-# crate (the second importer's test) generates its bindings with bindgen,
-# which needs libclang and clang's headers; objdump checks the packaged
-# libraries' glibc symbol versions.
-PKGS="libfontconfig1-dev fonts-dejavu-core libclang1-14 libclang-common-14-dev binutils"
+# plotters (the tool's PNG plots) needs fontconfig and a font; objdump
+# checks the packaged libraries' glibc symbol versions; with
+# SETUP_LIBCLANG=1 (test.sh --all) the fmi crate's test generates its
+# bindings with bindgen, which needs libclang and clang's headers.
+PKGS="libfontconfig1-dev fonts-dejavu-core binutils"
+if [ "${SETUP_LIBCLANG:-0}" = 1 ]; then
+  PKGS="$PKGS libclang1-14 libclang-common-14-dev"
+fi
 if ! dpkg -s $PKGS >/dev/null 2>&1; then
   apt-get update -qq && apt-get install -y -qq $PKGS
 fi

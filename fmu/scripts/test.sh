@@ -2,7 +2,20 @@
 # The test command (what CI runs): formatting, lints, the Rust tests, the
 # packaged FMU, the C header check and the fmpy tests. Sets up everything it
 # needs on a fresh machine (a Python venv with fmpy from PyPI in .venv).
+#
+#   bash fmu/scripts/test.sh          what CI runs
+#   bash fmu/scripts/test.sh --all    also the fmi crate's test (a third
+#                                     importer; its bindgen, libclang and
+#                                     zip with every codec cost about five
+#                                     minutes of compilation on 2 cores)
 set -euo pipefail
+ALL=0
+for a in "$@"; do
+  case "$a" in
+    --all) ALL=1 ;;
+    *) echo "test.sh: unknown argument $a (allowed: --all)" >&2; exit 2 ;;
+  esac
+done
 cd "$(dirname "$0")/../.."
 
 step() { printf '\n== %s\n' "$*"; }
@@ -11,7 +24,7 @@ step "set-up: system packages, Python venv (.venv)"
 if ! cargo fmt --version >/dev/null 2>&1 || ! cargo clippy --version >/dev/null 2>&1; then
   rustup component add rustfmt clippy
 fi
-SETUP_TESTS=1 source fmu/scripts/setup.sh
+SETUP_TESTS=1 SETUP_LIBCLANG=$ALL source fmu/scripts/setup.sh
 
 step "rustfmt"
 cargo fmt --all -- --check
@@ -22,8 +35,10 @@ cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test"
 cargo test --workspace
 
-step "a second Rust importer: the fmi crate runs the FMU"
-cargo test -p fmu --features fmi-import --test fmi_crate
+if [ "$ALL" = 1 ]; then
+  step "a third importer: the fmi crate runs the FMU (--all)"
+  cargo test -p fmu --features fmi-import --test fmi_crate
+fi
 
 step "valgrind memcheck on the FMU through its C symbols (subsets, ~50 s)"
 bash fmu/scripts/valgrind.sh
