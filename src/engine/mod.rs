@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod crack;
 pub mod exact;
+pub mod high_order;
 pub mod hyper;
 pub mod irregular;
 pub mod kernel;

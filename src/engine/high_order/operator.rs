@@ -1,0 +1,612 @@
+//! The elastic operator of formulation 3 and its assembly.
+//!
+//! The discrete strain energy per unit thickness is a quadrature of the
+//! exact orthotropic energy density over the nodes plus a stabiliser:
+//!
+//! ```text
+//! E = sum_n w_n 1/2 (C11 e11^2 + 2 C13 e11 e33 + C33 e33^2 + C55 g13^2)
+//!   + sum_lines sum_windows beta (Delta^(s+1) u)^2
+//! ```
+//!
+//! with `w_n = Hx Hz` the SBP weights of node n's own lines, the strains
+//! `e11 = Dx u1`, `e33 = Dz u3`, `g13 = Dz u1 + Dx u3` by the SBP
+//! derivatives of `sbp.rs` along them, and the stabiliser's (s+1)-th
+//! differences along every line (weight `beta = alpha_s C tau` with C11 or
+//! C55 for u1, u3 along x1 and C55 or C33 along x3, tau the transverse
+//! weight of the window's nodes). The equations of motion are
+//! `rho l0^2 w_i a_i = -dE/du_i`:
+//!
+//! - **Energy stable by construction.** The stiffness K = d^2E/du^2 is
+//!   symmetric; it is positive semi-definite because each node's term is
+//!   the material's positive definite form and the stabiliser a sum of
+//!   squares. Its null space is the rigid motions only: a field with all
+//!   (s+1)-th differences zero is a polynomial of degree s along every
+//!   line, on which the derivatives are exact, so zero strains leave u1
+//!   constant along rows, u3 along columns, and g13 = 0 then a rigid
+//!   rotation. The symplectic Euler step conserves the discrete energy
+//!   (its leapfrog form), whatever the boundaries.
+//! - **Free surfaces and crack faces** are natural boundaries: the SBP
+//!   property turns `-dE/du` into the divergence of the stress plus a
+//!   penalty on the traction at the end of every line, which vanishes for
+//!   the traction-free solution.
+//! - **Accuracy.** In the interior the derivatives are central of order
+//!   2s; the stabiliser's weight cancels the leading dispersion error of
+//!   `D^T D` along each axis (`sbp::stabiliser`), so the diagonal terms
+//!   are of order 2s + 2 and the mixed ones of order 2s. Boundary closures
+//!   are of order s (order s + 1 or more overall, measured by the tests and
+//!   the report).
+//!
+//! In the interior the operator is one fixed stencil of index offsets
+//! (`Stencil`); the particles within s + 1 of an end of a line of their
+//! neighbourhood (faces, crack, twins) get rows of their own (`Rows`).
+
+use super::layout::Layout;
+use super::sbp::{closure_rows, stabiliser, Closure, LineOperator};
+use std::collections::HashMap;
+
+/// The stiffness moduli [Pa] and density [kg/m^3].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    pub rho: f64,
+    pub c11: f64,
+    pub c13: f64,
+    pub c33: f64,
+    pub c55: f64,
+}
+
+/// A block of acceleration coefficients [1/s^2]: a1 += b[0] u1 + b[1] u3,
+/// a3 += b[2] u1 + b[3] u3.
+pub type Block = [f64; 4];
+
+/// The interior stencil: index offsets and their blocks, split into the
+/// offsets along the axes (only b[0], b[3] nonzero) and the others (only
+/// b[1], b[2]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stencil {
+    /// (offset, b11, b33) along the axes, the centre included.
+    pub axes: Vec<(isize, f64, f64)>,
+    /// (offset, b13, b31) off the axes.
+    pub mixed: Vec<(isize, f64, f64)>,
+    /// (dx, dz, block) of every entry, for the symbol.
+    pub entries: Vec<(i32, i32, Block)>,
+}
+
+/// Rows of their own: particle `irregular[k]` has the entries
+/// `col[start[k]..start[k + 1]]`, `block[..]`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rows {
+    pub irregular: Vec<u32>,
+    pub start: Vec<u32>,
+    pub col: Vec<u32>,
+    pub block: Vec<Block>,
+}
+
+/// The operator of formulation 3 on a layout.
+#[derive(Debug, Clone)]
+pub struct HighOrder {
+    /// The order of the central differences is 2s.
+    pub s: usize,
+    pub layout: Layout,
+    pub material: Material,
+    pub l0: f64,
+    /// The SBP operator of each line.
+    ops: Vec<LineOperator>,
+    /// The quadrature weight w_i = Hx Hz of each particle (its mass is
+    /// rho l0^2 w_i).
+    pub weight: Vec<f64>,
+    pub stencil: Option<Stencil>,
+    /// Runs [a, b) of consecutive particles of one row on the stencil.
+    pub runs: Vec<(usize, usize)>,
+    pub rows: Rows,
+}
+
+impl HighOrder {
+    /// The operator of order 2s on `layout` (lattice rows of `layout.nx`
+    /// particles), spacing l0 [m].
+    pub fn new(layout: Layout, material: Material, l0: f64, s: usize) -> Result<Self, String> {
+        let closures = (1..=s).map(Closure::new).collect::<Result<Vec<_>, _>>()?;
+        let ops: Vec<LineOperator> = layout
+            .lines
+            .iter()
+            .map(|l| LineOperator::new(l.members.len(), s, l.periodic, &closures))
+            .collect();
+        let n = layout.len();
+        let weight: Vec<f64> = (0..n)
+            .map(|i| {
+                let [(lx, px), (lz, pz)] = layout.own[i];
+                ops[lx as usize].h[px as usize] * ops[lz as usize].h[pz as usize]
+            })
+            .collect();
+        let mut op = HighOrder {
+            s,
+            layout,
+            material,
+            l0,
+            ops,
+            weight,
+            stencil: None,
+            runs: Vec::new(),
+            rows: Rows::default(),
+        };
+        let regular = op.regular();
+        let scale = -1.0 / (material.rho * l0 * l0);
+        let (nx, lattice) = (op.layout.nx, op.layout.nx * op.layout.nz);
+        if let Some(i0) = (0..lattice).find(|&i| regular[i]) {
+            let mut axes = Vec::new();
+            let mut mixed = Vec::new();
+            let mut entries = Vec::new();
+            for (j, k) in op.assemble_row(i0) {
+                let off = j as isize - i0 as isize;
+                let b = k.map(|v| v * scale);
+                let (dx, dz) = (
+                    (j as usize % nx) as i32 - (i0 % nx) as i32,
+                    (j as usize / nx) as i32 - (i0 / nx) as i32,
+                );
+                entries.push((dx, dz, b));
+                if dx == 0 || dz == 0 {
+                    axes.push((off, b[0], b[3]));
+                } else {
+                    mixed.push((off, b[1], b[2]));
+                }
+            }
+            op.stencil = Some(Stencil {
+                axes,
+                mixed,
+                entries,
+            });
+        }
+        let mut rows = Rows::default();
+        rows.start.push(0);
+        for i in 0..n {
+            if i < lattice && regular[i] {
+                match op.runs.last_mut() {
+                    Some(r) if r.1 == i && i % nx > 0 => r.1 = i + 1,
+                    _ => op.runs.push((i, i + 1)),
+                }
+                continue;
+            }
+            rows.irregular.push(i as u32);
+            let s = scale / op.weight[i];
+            for (j, k) in op.assemble_row(i) {
+                rows.col.push(j);
+                rows.block.push(k.map(|v| v * s));
+            }
+            rows.start.push(rows.col.len() as u32);
+        }
+        op.rows = rows;
+        Ok(op)
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.weight.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.weight.is_empty()
+    }
+
+    /// Row p of line l's derivative as (particle, coefficient) in units
+    /// of 1 / l0 (the energy's factor l0^2 cancels them).
+    fn d_row(&self, l: u32, p: u32) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let line = &self.layout.lines[l as usize];
+        self.ops[l as usize]
+            .row(p as usize)
+            .map(move |(q, c)| (line.members[q], c))
+    }
+
+    /// The stencils (along x1, along x3) of node n's strains.
+    fn node_stencils(&self, n: usize) -> [Vec<(u32, f64)>; 2] {
+        let [(lx, px), (lz, pz)] = self.layout.own[n];
+        [self.d_row(lx, px).collect(), self.d_row(lz, pz).collect()]
+    }
+
+    /// The particles whose rows are the interior stencil: every lattice
+    /// particle of the box of half-width s + 1 around them is "plain"
+    /// (on a row and a column of the full order, at least max(r, s + 1)
+    /// from their ends, on no other line), and the box is inside the
+    /// lattice (no wrap).
+    fn regular(&self) -> Vec<bool> {
+        let lay = &self.layout;
+        let (nx, nz) = (lay.nx, lay.nz);
+        let lattice = nx * nz;
+        let margin = closure_rows(self.s).max(self.s + 1);
+        let plain: Vec<bool> = (0..lattice)
+            .map(|i| {
+                lay.memberships(i).len() == 2
+                    && lay.own[i].iter().all(|&(l, p)| {
+                        let op = &self.ops[l as usize];
+                        let len = op.len();
+                        op.s == self.s
+                            && (op.periodic
+                                || (p as usize >= margin && (p as usize) + margin < len))
+                    })
+            })
+            .collect();
+        let b = self.s + 1;
+        (0..lattice)
+            .map(|i| {
+                let (ix, iz) = (i % nx, i / nx);
+                ix >= b
+                    && iz >= b
+                    && ix + b < nx
+                    && iz + b < nz
+                    && (iz - b..=iz + b).all(|z| (ix - b..=ix + b).all(|x| plain[z * nx + x]))
+            })
+            .collect()
+    }
+
+    /// Row i of the stiffness K = d^2 E / du^2 [Pa]: (particle, block
+    /// [K11, K13, K31, K33]) sorted by particle.
+    pub fn assemble_row(&self, i: usize) -> Vec<(u32, Block)> {
+        let m = &self.material;
+        let lay = &self.layout;
+        let mut acc: HashMap<u32, Block> = HashMap::new();
+        // Nodes whose strains involve u_i: owners of the lines i is on,
+        // near it.
+        let reach = closure_rows(self.s) + self.s;
+        let mut nodes: Vec<u32> = Vec::new();
+        for &(l, p) in lay.memberships(i) {
+            let line = &lay.lines[l as usize];
+            let len = line.members.len() as isize;
+            let p = p as isize;
+            for d in -(reach as isize)..=reach as isize {
+                let q = if line.periodic {
+                    (p + d).rem_euclid(len)
+                } else if p + d < 0 || p + d >= len {
+                    continue;
+                } else {
+                    p + d
+                };
+                if line.owned[q as usize] {
+                    nodes.push(line.members[q as usize]);
+                }
+            }
+        }
+        nodes.sort_unstable();
+        nodes.dedup();
+        for &n in &nodes {
+            let [xs, zs] = self.node_stencils(n as usize);
+            let coef = |st: &[(u32, f64)]| {
+                st.iter()
+                    .filter(|e| e.0 as usize == i)
+                    .map(|e| e.1)
+                    .sum::<f64>()
+            };
+            let (xi, zi) = (coef(&xs), coef(&zs));
+            if xi == 0.0 && zi == 0.0 {
+                continue;
+            }
+            let w = self.weight[n as usize];
+            for &(j, xj) in &xs {
+                let k = acc.entry(j).or_default();
+                k[0] += w * m.c11 * xi * xj;
+                k[1] += w * m.c55 * zi * xj;
+                k[2] += w * m.c13 * zi * xj;
+                k[3] += w * m.c55 * xi * xj;
+            }
+            for &(j, zj) in &zs {
+                let k = acc.entry(j).or_default();
+                k[0] += w * m.c55 * zi * zj;
+                k[1] += w * m.c13 * xi * zj;
+                k[2] += w * m.c55 * xi * zj;
+                k[3] += w * m.c33 * zi * zj;
+            }
+        }
+        // The stabiliser: windows of s + 1 differences through i on each
+        // of its lines (on an upper line only the windows with a twin).
+        for &(l, p) in lay.memberships(i) {
+            let line = &lay.lines[l as usize];
+            let op = &self.ops[l as usize];
+            if op.s == 0 {
+                continue;
+            }
+            let q = op.s + 1;
+            let len = line.members.len();
+            if len < q + 1 {
+                continue;
+            }
+            let alpha = stabiliser(op.s);
+            let binom: Vec<f64> = (0..=q)
+                .map(|k| {
+                    let c = (1..=k).fold(1.0, |c, t| c * (q + 1 - t) as f64 / t as f64);
+                    if (q - k) % 2 == 0 {
+                        c
+                    } else {
+                        -c
+                    }
+                })
+                .collect();
+            let (c1, c3) = if line.dir == 0 {
+                (m.c11, m.c55)
+            } else {
+                (m.c55, m.c33)
+            };
+            let p = p as usize;
+            let starts: Vec<usize> = if line.periodic {
+                (0..=q).map(|k| (p + len - k) % len).collect()
+            } else {
+                (p.saturating_sub(q)..=p.min(len - 1 - q)).collect()
+            };
+            for a in starts {
+                let win: Vec<u32> = (0..=q).map(|k| line.members[(a + k) % len]).collect();
+                if !(0..=q).any(|k| line.owned[(a + k) % len]) {
+                    continue;
+                }
+                // The transverse weight: the other direction's H.
+                let other = 1 - line.dir;
+                let tau = win
+                    .iter()
+                    .map(|&w| {
+                        let (lo, po) = lay.own[w as usize][other];
+                        self.ops[lo as usize].h[po as usize]
+                    })
+                    .sum::<f64>()
+                    / (q + 1) as f64;
+                let ki = (p + len - a) % len;
+                for (k, &j) in win.iter().enumerate() {
+                    let c = alpha * tau * binom[ki] * binom[k];
+                    let e = acc.entry(j).or_default();
+                    e[0] += c * c1;
+                    e[3] += c * c3;
+                }
+            }
+        }
+        let mut row: Vec<(u32, Block)> = acc.into_iter().collect();
+        row.sort_unstable_by_key(|e| e.0);
+        row
+    }
+
+    /// a = -(rho l0^2 w)^-1 K u for every particle (one thread; the
+    /// reference the sweeps are tested against).
+    pub fn apply(&self, u1: &[f64], u3: &[f64], a1: &mut [f64], a3: &mut [f64]) {
+        if let Some(st) = &self.stencil {
+            for &(a, b) in &self.runs {
+                for i in a..b {
+                    (a1[i], a3[i]) = stencil_at(st, i, u1, u3);
+                }
+            }
+        }
+        for k in 0..self.rows.irregular.len() {
+            let i = self.rows.irregular[k] as usize;
+            (a1[i], a3[i]) = self.row_at(k, u1, u3);
+        }
+    }
+
+    /// The acceleration of irregular particle number k (of
+    /// `rows.irregular`).
+    #[inline]
+    pub fn row_at(&self, k: usize, u1: &[f64], u3: &[f64]) -> (f64, f64) {
+        let r = &self.rows;
+        let (s, e) = (r.start[k] as usize, r.start[k + 1] as usize);
+        let (mut x, mut z) = (0.0, 0.0);
+        for (&j, b) in r.col[s..e].iter().zip(&r.block[s..e]) {
+            let j = j as usize;
+            x += b[0] * u1[j] + b[1] * u3[j];
+            z += b[2] * u1[j] + b[3] * u3[j];
+        }
+        (x, z)
+    }
+
+    /// The symbol of the interior stencil for a mode exp(i k.x), k in
+    /// units of 1 / l0: a = -D(k) u_hat, D = [D11, D13, D33] [1/s^2].
+    pub fn symbol(&self, kx: f64, kz: f64) -> Option<[f64; 3]> {
+        let st = self.stencil.as_ref()?;
+        let mut d = [0.0; 3];
+        for &(dx, dz, b) in &st.entries {
+            let c = (kx * dx as f64 + kz * dz as f64).cos();
+            d[0] -= b[0] * c;
+            d[1] -= b[1] * c;
+            d[2] -= b[3] * c;
+        }
+        Some(d)
+    }
+}
+
+/// The stencil's acceleration at regular particle i.
+#[inline(always)]
+pub fn stencil_at(st: &Stencil, i: usize, u1: &[f64], u3: &[f64]) -> (f64, f64) {
+    let (mut x, mut z) = (0.0, 0.0);
+    for &(o, b11, b33) in &st.axes {
+        let j = (i as isize + o) as usize;
+        x += b11 * u1[j];
+        z += b33 * u3[j];
+    }
+    for &(o, b13, b31) in &st.mixed {
+        let j = (i as isize + o) as usize;
+        x += b13 * u3[j];
+        z += b31 * u1[j];
+    }
+    (x, z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::layout::RowCrack;
+    use super::*;
+
+    const CFRP: Material = Material {
+        rho: 1560.0,
+        c11: 125.5e9,
+        c13: 8.0e9,
+        c33: 15.1e9,
+        c55: 6.5e9,
+    };
+
+    fn cracked(s: usize) -> HighOrder {
+        let crack = RowCrack {
+            row: 20,
+            columns: (14, 25),
+        };
+        let lay = Layout::new(40, 40, [false, false], &[crack]).unwrap();
+        HighOrder::new(lay, CFRP, 1e-3, s).unwrap()
+    }
+
+    /// K symmetric: row i's block at j is the transpose of row j's at i.
+    #[test]
+    fn the_stiffness_is_symmetric_with_faces_and_a_crack() {
+        for s in [2, 3] {
+            let op = cracked(s);
+            let rows: Vec<_> = (0..op.len()).map(|i| op.assemble_row(i)).collect();
+            let scale = CFRP.c11;
+            for (i, row) in rows.iter().enumerate() {
+                for &(j, b) in row {
+                    let back = rows[j as usize]
+                        .iter()
+                        .find(|e| e.0 as usize == i)
+                        .map(|e| e.1)
+                        .unwrap_or_default();
+                    let t = [
+                        b[0] - back[0],
+                        b[1] - back[2],
+                        b[2] - back[1],
+                        b[3] - back[3],
+                    ];
+                    assert!(
+                        t.iter().all(|d| d.abs() < 1e-12 * scale),
+                        "s {s} ({i}, {j})"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The explicit rows of the regular particles are the stencil.
+    #[test]
+    fn the_stencil_is_the_interior_row() {
+        let op = cracked(3);
+        let st = op.stencil.as_ref().unwrap();
+        let scale = -1.0 / (CFRP.rho * op.l0 * op.l0);
+        let mut checked = 0;
+        for &(a, b) in &op.runs {
+            for i in a..b {
+                let row = op.assemble_row(i);
+                let want = st.axes.len() + st.mixed.len();
+                assert_eq!(row.len(), want, "particle {i}");
+                for (j, k) in row {
+                    let off = j as isize - i as isize;
+                    let b = k.map(|v| v * scale);
+                    let ok = st
+                        .axes
+                        .iter()
+                        .any(|e| e.0 == off && e.1 == b[0] && e.2 == b[3] && b[1] == 0.0)
+                        || st
+                            .mixed
+                            .iter()
+                            .any(|e| e.0 == off && e.1 == b[1] && e.2 == b[2] && b[0] == 0.0);
+                    assert!(ok, "particle {i} offset {off}");
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 0);
+    }
+
+    /// Rigid motions have no energy; quadratic fields give the exact
+    /// divergence of the stress in the interior (a = div sigma / rho).
+    #[test]
+    fn rigid_motions_are_free_and_quadratics_exact_inside() {
+        let op = cracked(3);
+        let n = op.len();
+        let lay = &op.layout;
+        let pos = |i: usize| {
+            let site = lay.site(i);
+            (
+                (site % lay.nx) as f64 * op.l0,
+                (site / lay.nx) as f64 * op.l0,
+            )
+        };
+        let (mut a1, mut a3) = (vec![0.0; n], vec![0.0; n]);
+        // Translation plus rotation.
+        let u1: Vec<f64> = (0..n).map(|i| 1e-6 + 1e-3 * pos(i).1).collect();
+        let u3: Vec<f64> = (0..n).map(|i| -2e-6 - 1e-3 * pos(i).0).collect();
+        op.apply(&u1, &u3, &mut a1, &mut a3);
+        let amax = a1.iter().chain(&a3).fold(0.0f64, |m, a| m.max(a.abs()));
+        // Against the scale of one strain unit's acceleration C11 / rho / l0.
+        assert!(amax < 1e-9 * CFRP.c11 / CFRP.rho / op.l0, "{amax}");
+        // u1 = x z, u3 = x^2: div sigma = (C13 + C55) * 1 + ..., exactly:
+        // rho a1 = C11 u1,11 + C55 u1,33 + (C13 + C55) u3,13 = 0
+        // rho a3 = C55 u3,11 + C33 u3,33 + (C13 + C55) u1,13
+        //        = 2 C55 + C13 + C55.
+        let u1: Vec<f64> = (0..n).map(|i| pos(i).0 * pos(i).1).collect();
+        let u3: Vec<f64> = (0..n).map(|i| pos(i).0.powi(2)).collect();
+        op.apply(&u1, &u3, &mut a1, &mut a3);
+        let want3 = (3.0 * CFRP.c55 + CFRP.c13) / CFRP.rho;
+        for &(a, b) in &op.runs {
+            for i in a..b {
+                assert!(a1[i].abs() < 1e-6 * want3, "{i}: {}", a1[i]);
+                assert!((a3[i] - want3).abs() < 1e-6 * want3, "{i}: {}", a3[i]);
+            }
+        }
+    }
+
+    /// Positive semi-definite: u.Ku >= 0 for random fields, and the
+    /// checkerboard has energy.
+    #[test]
+    fn random_fields_and_the_checkerboard_have_positive_energy() {
+        let op = cracked(3);
+        let n = op.len();
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut a1, mut a3) = (vec![0.0; n], vec![0.0; n]);
+        let energy = |u1: &[f64], u3: &[f64], a1: &[f64], a3: &[f64]| -> f64 {
+            (0..n)
+                .map(|i| -op.weight[i] * (u1[i] * a1[i] + u3[i] * a3[i]))
+                .sum()
+        };
+        for _ in 0..20 {
+            let u1: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            let u3: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            op.apply(&u1, &u3, &mut a1, &mut a3);
+            assert!(energy(&u1, &u3, &a1, &a3) > 0.0);
+        }
+        let lay = &op.layout;
+        let check: Vec<f64> = (0..n)
+            .map(|i| {
+                let s = lay.site(i);
+                if (s % lay.nx + s / lay.nx) % 2 == 0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            })
+            .collect();
+        let zero = vec![0.0; n];
+        op.apply(&check, &zero, &mut a1, &mut a3);
+        let e = energy(&check, &zero, &a1, &a3) / n as f64;
+        // Per particle, against C55 / rho / l0^2 (the softest modulus).
+        assert!(e > 1.0 * CFRP.c55 / CFRP.rho / op.l0 / op.l0, "{e}");
+    }
+
+    /// The interior symbol against the exact one, k = 2 pi / 10 (ten
+    /// particles per wavelength): the phase speed error along x1, x3 and
+    /// at 45 degrees.
+    #[test]
+    fn ten_particles_per_wavelength_along_the_axes_and_diagonal() {
+        let op = cracked(3);
+        let k = 2.0 * std::f64::consts::PI / 10.0;
+        for (kx, kz) in [(k, 0.0), (0.0, k), (k / 2f64.sqrt(), k / 2f64.sqrt())] {
+            let [d11, d13, d33] = op.symbol(kx, kz).unwrap();
+            let m = &CFRP;
+            let l2 = op.l0 * op.l0;
+            let e11 = (m.c11 * kx * kx + m.c55 * kz * kz) / m.rho / l2;
+            let e13 = (m.c13 + m.c55) * kx * kz / m.rho / l2;
+            let e33 = (m.c55 * kx * kx + m.c33 * kz * kz) / m.rho / l2;
+            let eig = |a: f64, b: f64, d: f64| {
+                let h = ((a - d) / 2.0).hypot(b);
+                [(a + d) / 2.0 - h, (a + d) / 2.0 + h]
+            };
+            let num = eig(d11, d13, d33);
+            let ex = eig(e11, e13, e33);
+            for w in 0..2 {
+                let err = (num[w] / ex[w]).sqrt() - 1.0;
+                assert!(err.abs() < 1e-3, "k ({kx:.3}, {kz:.3}) wave {w}: {err:.2e}");
+            }
+        }
+    }
+}
