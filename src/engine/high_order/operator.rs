@@ -158,7 +158,7 @@ impl HighOrder {
         let mut rows = Rows::default();
         rows.start.push(0);
         for i in 0..n {
-            if i < lattice && regular[i] {
+            if regular.get(i).copied().unwrap_or(false) {
                 match op.runs.last_mut() {
                     Some(r) if r.1 == i && i % nx > 0 => r.1 = i + 1,
                     _ => op.runs.push((i, i + 1)),
@@ -310,7 +310,7 @@ impl HighOrder {
             let binom: Vec<f64> = (0..=q)
                 .map(|k| {
                     let c = (1..=k).fold(1.0, |c, t| c * (q + 1 - t) as f64 / t as f64);
-                    if (q - k) % 2 == 0 {
+                    if (q - k).is_multiple_of(2) {
                         c
                     } else {
                         -c
@@ -569,7 +569,7 @@ mod tests {
         let check: Vec<f64> = (0..n)
             .map(|i| {
                 let s = lay.site(i);
-                if (s % lay.nx + s / lay.nx) % 2 == 0 {
+                if (s % lay.nx + s / lay.nx).is_multiple_of(2) {
                     1.0
                 } else {
                     -1.0

@@ -204,14 +204,14 @@ impl LineOperator {
         let d = central(s);
         let mut h = vec![1.0; n];
         let mut rows = Vec::with_capacity(n);
-        for p in 0..n {
+        for (p, hp) in h.iter_mut().enumerate() {
             if p < r {
-                h[p] = cl.h[p];
+                *hp = cl.h[p];
                 let c: Vec<f64> = cl.q[p].iter().map(|q| q / cl.h[p]).collect();
                 rows.push((0, c));
             } else if p >= n - r {
                 let m = n - 1 - p;
-                h[p] = cl.h[m];
+                *hp = cl.h[m];
                 // Mirrored: D_(n-1-i, n-1-j) = -D_(i, j).
                 let w = cl.q[m].len();
                 let c: Vec<f64> = (0..w).rev().map(|j| -cl.q[m][j] / cl.h[m]).collect();
@@ -285,6 +285,7 @@ mod tests {
 
     /// Summation by parts and accuracy on every line length, every order.
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn lines_sum_by_parts_and_differentiate_polynomials() {
         let cl = closures();
         for s in 1..=4 {
