@@ -4,7 +4,8 @@
 //! `cargo bench --bench step [-- --steps N|full --spacings 0.25e-3,0.125e-3 --formulations 1,2 --forms linearised,current --threads 1,2 --precision 64,32 --ftz off,on --skip on,off --simd avx512]`
 //!
 //! `--formulations` picks the equations of motion (1: the paper's eq. 6,
-//! the default; 2: the exact orthotropic equations).
+//! the default; 2: the exact orthotropic equations; 3: the same of high
+//! order, src/engine/high_order/; it takes the linearised form only).
 //!
 //! `--precision 64,32` the state's precision (`solver.singlePrecision`;
 //! 32 applies to formulation 1 in the linearised form only, the other
@@ -250,7 +251,8 @@ fn main() {
         |f| match f {
             "1" => Formulation::Paper,
             "2" => Formulation::Exact,
-            other => panic!("--formulations 1,2: unknown {other}"),
+            "3" => Formulation::HighOrder,
+            other => panic!("--formulations 1,2,3: unknown {other}"),
         },
         vec![Formulation::Paper],
     );
@@ -345,6 +347,9 @@ fn main() {
                 {
                     continue;
                 }
+                if formulation == Formulation::HighOrder && form != GeometricForm::Linearised {
+                    continue;
+                }
                 for &ftz in &ftz {
                     for &skip in &skip {
                         let mut s = Scene::paper();
@@ -382,10 +387,7 @@ fn main() {
                         println!(
                             "| {} | {} | {:?} | {} | {} | {} | {} | {} | {setup:.2} | {:.3} | {} | {:.3} | {:.2} | {:.1} | {:.1} |",
                             l0 * 1e3,
-                            match formulation {
-                                Formulation::Paper => 1,
-                                Formulation::Exact => 2,
-                            },
+                            formulation.number(),
                             form,
                             threads,
                             if single { "f32" } else { "f64" },

@@ -1,11 +1,12 @@
-//! The paper's scene with formulation 1 (eq. 6) and formulation 2 (the
-//! exact orthotropic equations), with and without the crack: harmonic
-//! levels at both probes.
+//! The paper's scene with formulation 1 (eq. 6), formulation 2 (the
+//! exact orthotropic equations) and formulation 3 (the exact equations of
+//! high order), with and without the crack: harmonic levels at both
+//! probes.
 //!
 //! cargo run --release --example exact_paper -- [SPACING_M] [FORMULATIONS]
 //!
-//! SPACING_M defaults to 0.25e-3; FORMULATIONS is "12" (both, default), "1"
-//! or "2". Probe A (bottom face) is read over the whole record, probe 2
+//! SPACING_M defaults to 0.25e-3; FORMULATIONS lists them ("12", the
+//! default, "3", "123", ...). Probe A (bottom face) is read over the whole record, probe 2
 //! gated before the bottom echo, as in `fmu paper`.
 
 use mpscrack::engine::analysis::Gate;
@@ -19,7 +20,11 @@ fn main() {
     let which = args.get(2).cloned().unwrap_or_else(|| "12".into());
     println!("| formulation | crack | probe | H2 [dB] | H3 [dB] | band 2 max | band 3 max | peak u3 [nm] | wall [s] |");
     println!("|---|---|---|---|---|---|---|---|---|");
-    for (f, form) in [('1', Formulation::Paper), ('2', Formulation::Exact)] {
+    for (f, form) in [
+        ('1', Formulation::Paper),
+        ('2', Formulation::Exact),
+        ('3', Formulation::HighOrder),
+    ] {
         if !which.contains(f) {
             continue;
         }

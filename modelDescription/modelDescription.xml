@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{45871359-f251-a798-b50a-bab41e08f563}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{2ecaf9c0-0173-426f-3ce3-b3e50d528ca6}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -161,8 +161,8 @@
     <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration: with solver.formulation = 1 eq. (1)-(3) evaluated on the deformed positions (not energy conserving at large drive), with solver.formulation = 2 the Green-Lagrange strain energy (geometrically nonlinear, energy conserving; about 2.5 times the run time of its linearised form)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho))." causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="2" start="1"/>
+    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)) by second-order MPS operators; 3 = the exact equations by energy-stable summation-by-parts operators of order six on the lattice (phase error 2e-5 at 10 particles per wavelength; horizontal cracks only, on the nearest particle row; solver.geometry = 1 only)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="256" start="0"/>

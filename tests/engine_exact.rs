@@ -719,7 +719,7 @@ fn formulation_2_validation_names_its_fields() {
     s.set("solver.formulation", Value::Integer(2)).unwrap();
     assert_eq!(s.solver.formulation, Formulation::Exact);
     assert_eq!(s.get("solver.formulation"), Some(Value::Integer(2)));
-    assert!(s.set("solver.formulation", Value::Integer(3)).is_err());
+    assert!(s.set("solver.formulation", Value::Integer(4)).is_err());
     assert!(s.validate().unwrap().is_empty());
     let field = |s: &Scene| s.validate().unwrap_err().0[0].field;
     let mut t = s.clone();

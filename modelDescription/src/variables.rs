@@ -792,9 +792,13 @@ pub const VARIABLES: &[Variable] = &[
         vr::SOLVER_FORMULATION,
         1,
         1,
-        2,
+        3,
         "Equations of motion: 1 = the paper's eq. (6) (its shear waves run at \
-         sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)).",
+         sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)) \
+         by second-order MPS operators; 3 = the exact equations by energy-stable \
+         summation-by-parts operators of order six on the lattice (phase error 2e-5 at 10 \
+         particles per wavelength; horizontal cracks only, on the nearest particle row; \
+         solver.geometry = 1 only).",
     ),
     param_int(
         "solver.threads",

@@ -489,41 +489,48 @@ impl ExactOperator {
     /// Brillouin zone (a 96 x 96 grid over the half zone kx in [0, pi],
     /// kz in [-pi, pi], refined around the maximum) [1/s^2].
     pub fn symbol_max(&self) -> f64 {
-        let pi = std::f64::consts::PI;
-        let top = |k: (f64, f64)| {
-            let [a, b, d] = self.symbol(k.0, k.1);
-            (a + d) / 2.0 + (((a - d) / 2.0).powi(2) + b * b).sqrt()
-        };
-        let (mut best, mut at) = (0.0, (0.0, 0.0));
-        let n = 96;
-        for i in 0..=n {
-            for j in 0..=2 * n {
-                let k = (pi * i as f64 / n as f64, pi * (j as f64 / n as f64 - 1.0));
-                let v = top(k);
-                if v > best {
-                    best = v;
-                    at = k;
-                }
-            }
-        }
-        let mut h = pi / n as f64;
-        for _ in 0..40 {
-            let mut moved = false;
-            for (dx, dz) in [(h, 0.0), (-h, 0.0), (0.0, h), (0.0, -h)] {
-                let k = ((at.0 + dx).clamp(0.0, pi), (at.1 + dz).clamp(-pi, pi));
-                let v = top(k);
-                if v > best {
-                    best = v;
-                    at = k;
-                    moved = true;
-                }
-            }
-            if !moved {
-                h /= 2.0;
-            }
-        }
-        best
+        symbol_max(|kx, kz| self.symbol(kx, kz))
     }
+}
+
+/// The largest eigenvalue of a symbol [D11, D13, D33](k) over the
+/// Brillouin zone (a 96 x 96 grid over the half zone kx in [0, pi],
+/// kz in [-pi, pi], refined around the maximum).
+pub fn symbol_max(symbol: impl Fn(f64, f64) -> [f64; 3]) -> f64 {
+    let pi = std::f64::consts::PI;
+    let top = |k: (f64, f64)| {
+        let [a, b, d] = symbol(k.0, k.1);
+        (a + d) / 2.0 + (((a - d) / 2.0).powi(2) + b * b).sqrt()
+    };
+    let (mut best, mut at) = (0.0, (0.0, 0.0));
+    let n = 96;
+    for i in 0..=n {
+        for j in 0..=2 * n {
+            let k = (pi * i as f64 / n as f64, pi * (j as f64 / n as f64 - 1.0));
+            let v = top(k);
+            if v > best {
+                best = v;
+                at = k;
+            }
+        }
+    }
+    let mut h = pi / n as f64;
+    for _ in 0..40 {
+        let mut moved = false;
+        for (dx, dz) in [(h, 0.0), (-h, 0.0), (0.0, h), (0.0, -h)] {
+            let k = ((at.0 + dx).clamp(0.0, pi), (at.1 + dz).clamp(-pi, pi));
+            let v = top(k);
+            if v > best {
+                best = v;
+                at = k;
+                moved = true;
+            }
+        }
+        if !moved {
+            h /= 2.0;
+        }
+    }
+    best
 }
 
 /// Particles of a regular run whose sums the sweeps of formulation 2

@@ -248,6 +248,21 @@ pub enum Formulation {
     Paper,
     /// The exact 2D orthotropic equations (src/engine/exact.rs).
     Exact,
+    /// The exact equations by high-order summation-by-parts operators
+    /// (src/engine/high_order/).
+    #[serde(rename = "highorder")]
+    HighOrder,
+}
+
+impl Formulation {
+    /// The number of `solver.formulation`.
+    pub fn number(self) -> i32 {
+        match self {
+            Formulation::Paper => 1,
+            Formulation::Exact => 2,
+            Formulation::HighOrder => 3,
+        }
+    }
 }
 
 /// Time stepping and execution.
@@ -379,7 +394,7 @@ macro_rules! params {
     (@get bool $e:expr) => { Value::Boolean($e) };
     (@get mode $e:expr) => { Value::Integer(match $e { DriveMode::Burst => 1, DriveMode::Direct => 2 }) };
     (@get geom $e:expr) => { Value::Integer(match $e { GeometricForm::Linearised => 1, GeometricForm::Current => 2 }) };
-    (@get form $e:expr) => { Value::Integer(match $e { Formulation::Paper => 1, Formulation::Exact => 2 }) };
+    (@get form $e:expr) => { Value::Integer($e.number()) };
     (@set real $name:literal, $e:expr, $v:expr) => {
         match $v { Value::Real(x) => { $e = x; Ok(()) }, other => Err(type_error($name, "Real", &other)) }
     };
@@ -411,7 +426,8 @@ macro_rules! params {
         match $v {
             Value::Integer(1) => { $e = Formulation::Paper; Ok(()) },
             Value::Integer(2) => { $e = Formulation::Exact; Ok(()) },
-            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = the paper's eq. (6), 2 = the exact orthotropic equations") }),
+            Value::Integer(3) => { $e = Formulation::HighOrder; Ok(()) },
+            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = the paper's eq. (6), 2 = the exact orthotropic equations, 3 = the exact equations of high order") }),
         }
     };
 }
@@ -593,7 +609,7 @@ impl Scene {
             }
             // The exact equations: the slowest Christoffel speed over the
             // propagation angles (qSV, sqrt(C55 / rho) along the axes).
-            Formulation::Exact => (0..=90)
+            Formulation::Exact | Formulation::HighOrder => (0..=90)
                 .map(|d| {
                     let a = (d as f64).to_radians();
                     let (c, s) = (a.cos(), a.sin());
@@ -680,7 +696,8 @@ impl Scene {
         }
         // Formulation 2 splits C into a central bond network (all of C55)
         // and a positive remainder (src/engine/exact.rs).
-        if !paper && m.C55 > 0.0 && m.C11 > 0.0 && m.C33 > 0.0 && self.mesh.radius > 1.0 {
+        let exact = self.solver.formulation == Formulation::Exact;
+        if exact && m.C55 > 0.0 && m.C11 > 0.0 && m.C33 > 0.0 && self.mesh.radius > 1.0 {
             if self.mesh.radius <= std::f64::consts::SQRT_2 {
                 err!(
                     "mesh.radius",
@@ -785,10 +802,16 @@ impl Scene {
                 "solver.singlePrecision",
                 format!(
                     "true needs solver.formulation = 1, solver.geometry = 1 (linearised) and no periodicity along x3; this scene has formulation {}, geometry {}{}",
-                    match sv.formulation { Formulation::Paper => 1, Formulation::Exact => 2 },
+                    sv.formulation.number(),
                     match sv.geometry { GeometricForm::Linearised => 1, GeometricForm::Current => 2 },
                     if g.periodic_x3 { ", periodic along x3" } else { "" }
                 )
+            );
+        }
+        if sv.formulation == Formulation::HighOrder && sv.geometry != GeometricForm::Linearised {
+            err!(
+                "solver.geometry",
+                "2 (current configuration) is not built for solver.formulation = 3; allowed: 1 (linearised)".to_string()
             );
         }
         if !errs.is_empty() {
@@ -925,17 +948,47 @@ impl Scene {
                         format!("{} m: allowed range is [0, l0 = {l0}] m", c.roughness),
                     );
                 }
+                let horizontal = c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI;
                 if c.angle.abs() > std::f64::consts::PI {
                     err!(
                         "crack.angle",
                         format!("{} rad: allowed range is [-pi, pi]", c.angle),
+                    );
+                } else if !horizontal && self.solver.formulation == Formulation::HighOrder {
+                    err!(
+                        "crack.angle",
+                        format!(
+                            "{} rad: solver.formulation = 3 takes horizontal cracks only (0 or +-pi); inclined cracks run with formulations 1 and 2",
+                            c.angle
+                        ),
+                    );
+                }
+                // Formulation 3 puts a horizontal crack on the nearest
+                // particle row (high_order/layout.rs), not on the top or
+                // bottom face.
+                let on_row = (c.x3 / l0).round();
+                if horizontal
+                    && self.solver.formulation == Formulation::HighOrder
+                    && !g.periodic_x3
+                    && !(on_row >= 1.0 && on_row + 1.0 <= nz - 1.0)
+                {
+                    err!(
+                        "crack.x3",
+                        format!(
+                            "{} m: formulation 3 puts a horizontal crack on the nearest particle row, here x3 = {:.6e} m, on or outside a face; allowed range [{}, {}) m",
+                            c.x3,
+                            on_row * l0,
+                            0.5 * l0,
+                            (nz - 1.5) * l0
+                        ),
                     );
                 }
                 // A horizontal crack is moved to the nearest line midway between
                 // two particle rows (crack.rs); both rows must exist, or the
                 // crack cuts nothing and the run silently has no crack.
                 let row = (c.x3 / l0).floor();
-                if (c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI)
+                if horizontal
+                    && self.solver.formulation != Formulation::HighOrder
                     && !g.periodic_x3
                     && (row < 0.0 || row + 1.0 > nz - 1.0)
                 {

@@ -70,6 +70,7 @@ mod contact;
 mod diagnostics;
 mod exact_step;
 mod fused;
+mod high_order;
 mod hyper_step;
 mod stability;
 mod state;
@@ -262,6 +263,9 @@ struct Operator {
     irregular: Vec<u32>,
     /// Formulation 2 (the exact equations), replacing eq. (6) when set.
     exact: Option<ExactOperator>,
+    /// Formulation 3 (the exact equations of high order), replacing eq.
+    /// (6) when set; its particles include the cracks' twins.
+    high: Option<crate::engine::high_order::HighOrder>,
 }
 
 impl Operator {
@@ -338,6 +342,10 @@ impl Operator {
     ) {
         if let Some(x) = &self.exact {
             x.apply(&self.nb, u1, u3, s1, s3, a1, a3);
+            return;
+        }
+        if let Some(h) = &self.high {
+            h.apply(u1, u3, a1, a3);
             return;
         }
         let n = self.nb.len();
@@ -608,7 +616,6 @@ impl Simulation {
             l0,
             [s.geometry.periodic_x1, s.geometry.periodic_x3],
         );
-        let n = lattice.len();
         let offs = lattice_offsets(s.mesh.radius);
         let mps = Mps {
             re: s.mesh.radius * l0,
@@ -624,14 +631,23 @@ impl Simulation {
             .iter()
             .map(|c| CrackLine::new(&lattice, c.x1, c.x3, c.length, c.angle))
             .collect();
+        // Formulation 3 has particles of its own (the lattice's and the
+        // cracks' twins) and no MPS interaction lists.
+        let high = high_order::high_order_operator(&s, &lattice, &cracks)?;
+        let n = high.as_ref().map_or(lattice.len(), |h| h.0.len());
+        let mps_lists = if high.is_some() { 0 } else { lattice.len() };
         let mut nb = Neighbours {
-            start: Vec::with_capacity(n + 1),
-            index: Vec::with_capacity(n * offs.len()),
+            start: Vec::with_capacity(lattice.len() + 1),
+            index: Vec::with_capacity(mps_lists * offs.len()),
         };
-        let mut r0 = Vec::with_capacity(n * offs.len());
+        let mut r0 = Vec::with_capacity(mps_lists * offs.len());
         let mut cut: Vec<Vec<(u32, u32)>> = vec![Vec::new(); lines.len()];
         nb.start.push(0);
-        for i in 0..n {
+        for i in 0..lattice.len() {
+            if i >= mps_lists {
+                nb.start.push(0);
+                continue;
+            }
             let (ix, iz) = ((i % lattice.nx) as i64, (i / lattice.nx) as i64);
             let pi = lattice.position(i);
             for &(dx, dz) in &offs {
@@ -659,8 +675,12 @@ impl Simulation {
         let m = &s.material;
         let exact = exact_operator(&s, &nb, &r0, lattice.nx)?;
         // The paper's fixed stencil does not apply to formulation 2.
-        let stencil =
-            Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx).filter(|_| exact.is_none());
+        let stencil = Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx)
+            .filter(|_| exact.is_none() && high.is_none());
+        let (high, high_faces) = match high {
+            Some((h, f)) => (Some(h), Some(f)),
+            None => (None, None),
+        };
         let (runs, irregular) = classify(&lattice, &nb, stencil.as_ref());
         let row_runs = (0..=lattice.nz)
             .map(|q| runs.partition_point(|r| r.start < q * lattice.nx))
@@ -687,6 +707,7 @@ impl Simulation {
             row_runs,
             irregular,
             exact,
+            high,
         };
         let threads = match s.solver.threads {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -702,7 +723,7 @@ impl Simulation {
             1 => bands.clone(),
             t => self::bands(&lattice, t * TASKS_PER_THREAD),
         };
-        let slotted: &[u32] = if op.exact.is_some() {
+        let slotted: &[u32] = if op.exact.is_some() || op.high.is_some() {
             &[]
         } else {
             &op.irregular
@@ -726,19 +747,34 @@ impl Simulation {
         let n_rows = lattice.nz;
         let dt = s.time_step();
         let mass = s.material.density * l0 * l0;
-        let faces = CrackFaces::merge(
-            lines
-                .into_iter()
-                .zip(&cut)
-                .zip(&cracks)
-                .map(|((line, cut), c)| {
-                    let mut f = CrackFaces::new(line, &lattice, cut);
-                    let length = crack_length_inside(c, &s.geometry);
-                    set_contact(&mut f, c, length, l0, dt, mass);
-                    f
-                })
-                .collect(),
-        );
+        let faces = match high_faces {
+            // Formulation 3: eq. (9)'s spring k' m_i / dt^2 with the face
+            // particles' own mass m_i = m w_i (their quadrature weight), so
+            // its gain per unit mass is the other formulations'.
+            Some(all) => CrackFaces::merge(
+                all.into_iter()
+                    .zip(&cracks)
+                    .map(|(mut f, c)| {
+                        let length = crack_length_inside(c, &s.geometry);
+                        set_contact(&mut f, c, length, l0, dt, mass);
+                        f
+                    })
+                    .collect(),
+            ),
+            None => CrackFaces::merge(
+                lines
+                    .into_iter()
+                    .zip(&cut)
+                    .zip(&cracks)
+                    .map(|((line, cut), c)| {
+                        let mut f = CrackFaces::new(line, &lattice, cut);
+                        let length = crack_length_inside(c, &s.geometry);
+                        set_contact(&mut f, c, length, l0, dt, mass);
+                        f
+                    })
+                    .collect(),
+            ),
+        };
         if let Some(f) = &faces {
             let contact: Vec<u32> = f.pairs.iter().flat_map(|p| [p.i, p.j]).collect();
             ell.set_contact(&contact, lattice.nx);
@@ -783,9 +819,15 @@ impl Simulation {
                 t0: t_start,
             },
         };
+        let op_is_high = op.high.is_some();
         if let Some(f) = faces.as_ref().filter(|_| s.crack.enabled) {
             let shift = f.line.centre[1] - s.crack.x3;
-            if shift != 0.0 {
+            if shift != 0.0 && op_is_high {
+                advice.push(format!(
+                    "crack.x3 = {} m: formulation 3 puts a horizontal crack on the nearest particle row, here x3 = {} m ({shift:+.3e} m, at most half a spacing)",
+                    s.crack.x3, f.line.centre[1]
+                ));
+            } else if shift != 0.0 {
                 advice.push(format!(
                     "crack.x3 = {} m: a horizontal crack runs midway between two particle rows, here at x3 = {} m ({shift:+.3e} m, at most half a spacing: docs/method.md)",
                     s.crack.x3, f.line.centre[1]
@@ -883,7 +925,7 @@ impl Simulation {
         &self.lattice
     }
     pub fn particles(&self) -> usize {
-        self.lattice.len()
+        self.u1.len()
     }
     /// The internal time step dt [s].
     pub fn dt(&self) -> f64 {
@@ -988,7 +1030,9 @@ impl Simulation {
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
-        if self.single.is_some() {
+        if self.op.high.is_some() {
+            self.step_high();
+        } else if self.single.is_some() {
             // The scene check admits single precision only where the fused
             // sweep applies.
             self.step_fused();

@@ -7,7 +7,7 @@
 //! explicitly overrides the file's value.
 
 use crate::engine::resolve::Resolved;
-use crate::engine::scene::{DriveMode, Value, MAX_DRIVE_FRACTION};
+use crate::engine::scene::{DriveMode, Formulation, Value, MAX_DRIVE_FRACTION};
 use crate::engine::solver::{DriveState, Outputs, State as SimState};
 use crate::engine::{EngineError, Scene, Simulation};
 use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
@@ -853,12 +853,26 @@ impl Fmi2Model for MpsCrack {
                     sh.spacing,
                     [g.periodic_x1, g.periodic_x3],
                 );
-                if !(nx >= 1.0 && nz >= 1.0 && nx * nz <= crate::engine::scene::MAX_PARTICLES)
-                    || (nx * nz) as usize != sh.particles
-                {
+                if !(nx >= 1.0 && nz >= 1.0 && nx * nz <= crate::engine::scene::MAX_PARTICLES) {
                     return Err(bad(&format!(
-                        "the state holds {} particles; its scene's lattice at l0 = {} m has {nx} x {nz}",
-                        sh.particles, sh.spacing
+                        "its scene's lattice at l0 = {} m has {nx} x {nz} particles",
+                        sh.spacing
+                    )));
+                }
+                // Formulation 3 adds a twin per particle on a crack.
+                let (nx, nz) = (nx as usize, nz as usize);
+                let count = if header.scene.solver.formulation == Formulation::HighOrder {
+                    crate::engine::high_order::particle_count(&header.scene, nx, nz, sh.spacing)
+                        .map_err(|e| bad(&format!("{}: {}", e.field, e.message)))?
+                } else {
+                    nx * nz
+                };
+                if count != sh.particles {
+                    return Err(bad(&format!(
+                        "the state holds {} particles; its scene at l0 = {} m has {count} ({nx} x {nz}{})",
+                        sh.particles,
+                        sh.spacing,
+                        if count != nx * nz { " and the cracks' twins" } else { "" }
                     )));
                 }
                 let want = sh

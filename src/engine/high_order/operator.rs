@@ -204,8 +204,8 @@ impl HighOrder {
     /// The particles whose rows are the interior stencil: every lattice
     /// particle of the box of half-width s + 1 around them is "plain"
     /// (on a row and a column of the full order, at least max(r, s + 1)
-    /// from their ends, on no other line), and the box is inside the
-    /// lattice (no wrap).
+    /// from their ends, on no other line), and they are at least 2s from
+    /// the lattice's edges (no wrap within the stencil).
     fn regular(&self) -> Vec<bool> {
         let lay = &self.layout;
         let (nx, nz) = (lay.nx, lay.nz);
@@ -223,14 +223,16 @@ impl HighOrder {
                     })
             })
             .collect();
-        let b = self.s + 1;
+        // The stencil reaches 2s: no wrap within it either (a periodic
+        // lattice's lines have no ends to keep it off the seam).
+        let (b, e) = (self.s + 1, 2 * self.s);
         (0..lattice)
             .map(|i| {
                 let (ix, iz) = (i % nx, i / nx);
-                ix >= b
-                    && iz >= b
-                    && ix + b < nx
-                    && iz + b < nz
+                ix >= e
+                    && iz >= e
+                    && ix + e < nx
+                    && iz + e < nz
                     && (iz - b..=iz + b).all(|z| (ix - b..=ix + b).all(|x| plain[z * nx + x]))
             })
             .collect()
@@ -400,6 +402,17 @@ impl HighOrder {
             d[2] -= b[3] * c;
         }
         Some(d)
+    }
+}
+
+impl HighOrder {
+    /// The largest eigenvalue of the interior symbol over the Brillouin
+    /// zone [1/s^2] (0 without a stencil).
+    pub fn symbol_max(&self) -> f64 {
+        if self.stencil.is_none() {
+            return 0.0;
+        }
+        crate::engine::exact::symbol_max(|kx, kz| self.symbol(kx, kz).unwrap_or_default())
     }
 }
 

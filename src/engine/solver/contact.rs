@@ -81,7 +81,8 @@ impl Simulation {
                         let ft = cap.copysign(trial);
                         if mode == Contact::Step {
                             let anchor = tau - ft / g;
-                            self.dissipated += mass * cap * (anchor - self.slip[k]).abs();
+                            self.dissipated +=
+                                mass * self.pair_weight(p) * cap * (anchor - self.slip[k]).abs();
                             self.slip[k] = anchor;
                         }
                         ft

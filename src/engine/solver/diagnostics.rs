@@ -91,7 +91,7 @@ impl Simulation {
         } else {
             return Ok(());
         };
-        let p = self.lattice.position(i);
+        let p = self.lattice.position(self.site(i));
         Err(EngineError::BlowUp {
             step: self.step,
             time: self.time(),
@@ -117,7 +117,10 @@ impl Simulation {
             }
             None => {
                 for i in 0..self.u1.len() {
-                    strain -= 0.5 * m * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
+                    strain -= 0.5
+                        * m
+                        * self.mass_weight(i)
+                        * (self.u1[i] * self.a1[i] + self.u3[i] * self.a3[i]);
                 }
             }
         }
@@ -133,7 +136,7 @@ impl Simulation {
                 } else {
                     p.n[0] * du[0] + p.n[1] * du[1]
                 };
-                contact += m * contact_law(p.gain, d, p.offset).0;
+                contact += m * self.pair_weight(p) * contact_law(p.gain, d, p.offset).0;
             }
             // The tangential springs of friction, stretched from their
             // anchors (at most to the slip limit).
@@ -146,7 +149,7 @@ impl Simulation {
                     if pressed > 0.0 {
                         let tau = -p.n[1] * du[0] + p.n[0] * du[1];
                         let e = (tau - self.slip[k]).clamp(-mu * pressed, mu * pressed);
-                        contact += 0.5 * m * g * e * e;
+                        contact += 0.5 * m * self.pair_weight(p) * g * e * e;
                     }
                 }
             }
@@ -161,7 +164,7 @@ impl Simulation {
             } else {
                 self.v3[i] + self.dt * self.a3[i]
             };
-            kinetic += 0.5 * m * (self.v1[i] * w1 + self.v3[i] * w3);
+            kinetic += 0.5 * m * self.mass_weight(i) * (self.v1[i] * w1 + self.v3[i] * w3);
         }
         Energy {
             kinetic,

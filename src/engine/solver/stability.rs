@@ -113,12 +113,22 @@ impl Simulation {
         let mut x1: Vec<f64> = (0..n).map(|_| rnd()).collect();
         let mut x3: Vec<f64> = (0..n).map(|_| rnd()).collect();
         let saved = (std::mem::take(&mut self.u1), std::mem::take(&mut self.u3));
+        let weights: Option<Vec<f64>> = self.op.high.as_ref().map(|h| h.weight.clone());
+        let weights = weights.as_deref();
         let mut lambda = 0.0;
         for _ in 0..POWER_ITERATIONS {
             for &i in &self.driven {
                 x3[i as usize] = 0.0;
             }
-            let norm = x1.iter().chain(&x3).map(|v| v * v).sum::<f64>().sqrt();
+            // The norm and Rayleigh quotient of the mass inner product
+            // (formulation 3's masses differ; the others' weights are 1).
+            let norm = match weights {
+                Some(w) => (0..n)
+                    .map(|i| w[i] * (x1[i] * x1[i] + x3[i] * x3[i]))
+                    .sum::<f64>()
+                    .sqrt(),
+                None => x1.iter().chain(&x3).map(|v| v * v).sum::<f64>().sqrt(),
+            };
             if norm == 0.0 {
                 break;
             }
@@ -151,12 +161,17 @@ impl Simulation {
                 self.a3[i as usize] = 0.0;
             }
             // Rayleigh quotient of -A (unit x).
-            lambda = -x1
-                .iter()
-                .zip(&self.a1)
-                .chain(x3.iter().zip(&self.a3))
-                .map(|(x, a)| x * a)
-                .sum::<f64>();
+            lambda = match weights {
+                Some(w) => -(0..n)
+                    .map(|i| w[i] * (x1[i] * self.a1[i] + x3[i] * self.a3[i]))
+                    .sum::<f64>(),
+                None => -x1
+                    .iter()
+                    .zip(&self.a1)
+                    .chain(x3.iter().zip(&self.a3))
+                    .map(|(x, a)| x * a)
+                    .sum::<f64>(),
+            };
             for i in 0..n {
                 x1[i] = -self.a1[i];
                 x3[i] = -self.a3[i];
@@ -185,6 +200,9 @@ impl Simulation {
     pub(super) fn interior_symbol_max(&self) -> f64 {
         if let Some(x) = &self.op.exact {
             return x.symbol_max();
+        }
+        if let Some(h) = &self.op.high {
+            return h.symbol_max();
         }
         let l0 = self.lattice.l0;
         let offs = lattice_offsets(self.scene.mesh.radius);
