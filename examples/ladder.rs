@@ -5,11 +5,13 @@
 //! finest rung, wall time, and a Richardson extrapolation of each level
 //! from the three finest rungs with its observed order.
 //!
-//! cargo run --release --example ladder -- [FORMULATIONS] [SPACINGS_MM]
+//! cargo run --release --example ladder -- [FORMULATIONS] [SPACINGS_MM] [COURANT]
 //!
 //! FORMULATIONS e.g. "3" or "23" (default "3"); SPACINGS_MM a comma list
 //! from coarse to fine, each half the one before (default
-//! "0.5,0.25,0.125,0.0625").
+//! "0.5,0.25,0.125,0.0625"); COURANT the Courant number (default 0.6),
+//! with crack.penalty scaled by (C / 0.6)^2 to hold the contact stiffness
+//! k = k' m / dt^2 of the defaults.
 
 use mpscrack::engine::analysis::Gate;
 use mpscrack::engine::run::run;
@@ -25,6 +27,7 @@ fn main() {
         .split(',')
         .map(|v| v.parse::<f64>().expect("spacing in mm") * 1e-3)
         .collect();
+    let courant: f64 = args.get(3).map_or(0.6, |a| a.parse().expect("courant"));
     for (f, form) in [
         ('1', Formulation::Paper),
         ('2', Formulation::Exact),
@@ -33,16 +36,18 @@ fn main() {
         if !which.contains(f) {
             continue;
         }
-        println!("\nformulation {f}");
+        println!("\nformulation {f}, Courant {courant}");
         println!(
-            "| l0 [mm] | particles | steps | H2 [dB] | H3 [dB] | waveform vs finest | wall [s] |"
+            "| l0 [mm] | particles | steps | limit / dt | H2 [dB] | H3 [dB] | waveform vs finest | wall [s] |"
         );
-        println!("|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|");
         let mut rows = Vec::new();
         for &l0 in &spacings {
             let mut s = Scene::paper();
             s.mesh.spacing = l0;
             s.solver.formulation = form;
+            s.crack.penalty *= (courant / s.solver.courant).powi(2);
+            s.solver.courant = courant;
             let rec = run(&s, 55e-6, 2e-8, |_| {}).expect("run");
             let f0 = s.drive.frequency;
             let c3 = (s.material.C33 / s.material.density).sqrt();
@@ -57,11 +62,12 @@ fn main() {
                 h.h3_db,
                 rec.probe_u3(1),
                 rec.wall_seconds,
+                rec.stability_limit / rec.dt,
             ));
         }
         let finest = rows.last().expect("a rung").5.clone();
         let norm = finest.iter().map(|v| v * v).sum::<f64>().sqrt();
-        for (l0, n, steps, h2, h3, w, wall) in &rows {
+        for (l0, n, steps, h2, h3, w, wall, limit) in &rows {
             let d = w
                 .iter()
                 .zip(&finest)
@@ -70,7 +76,7 @@ fn main() {
                 .sqrt()
                 / norm;
             println!(
-                "| {} | {n} | {steps} | {h2:.2} | {h3:.2} | {:.1} % | {wall:.1} |",
+                "| {} | {n} | {steps} | {limit:.3} | {h2:.2} | {h3:.2} | {:.1} % | {wall:.1} |",
                 l0 * 1e3,
                 d * 100.0
             );

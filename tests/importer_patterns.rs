@@ -72,7 +72,8 @@ fn read_every_variable(inst: &Inst, when: &str) {
 /// Sets: the defaults (the paper's scene at l0 = 0.125 mm, its crack at
 /// x3 = 37.5 mm on a particle row), l0 = 0.25 and 0.5 mm, the automatic
 /// spacing (l0 = 0) at one harmonic, no crack, formulation 2 at 0.25 mm,
-/// the current configuration at 0.5 mm, single precision.
+/// formulation 3 at 0.5 mm, the current configuration at 0.5 mm, single
+/// precision.
 /// Reference: exitInit and the step return fmi2OK and nothing is logged
 /// with a status above fmi2OK; the crack's placement on the lattice is
 /// logged as advice (logAdvice, fmi2OK).
@@ -102,6 +103,12 @@ fn defaults_and_documented_sets_initialize_with_ok() {
             Setup::none()
                 .integer(vr::SOLVER_FORMULATION, 2)
                 .real(vr::MESH_SPACING, 0.25e-3),
+        ),
+        (
+            "formulation 3",
+            Setup::none()
+                .integer(vr::SOLVER_FORMULATION, 3)
+                .real(vr::MESH_SPACING, 0.5e-3),
         ),
         (
             "current configuration",

@@ -297,3 +297,53 @@ fn a_logger_calling_back_into_the_fmu_is_refused() {
         (fmu().free_instance)(c);
     }
 }
+
+/// Goal: formulation 3's states (the lattice's particles and the crack's
+/// twins) restore in a new instance and the run goes on as if never
+/// interrupted.
+/// Setup: the small scene (l0 = 1 mm, the crack) with formulation 3, 30
+/// steps of 0.1 us, its state serialized; a new instance deserializes and
+/// sets it; both run 30 more steps. Then the blob with its particle count
+/// one short (fields cut to match) is refused at deserialization.
+/// Reference: the outputs bit for bit; the damaged blob fmi2Error naming
+/// the twins.
+#[test]
+fn formulation_3_states_restore_with_their_twins() {
+    let setup = Setup::small(1e-5).integer(model_description::vr::SOLVER_FORMULATION, 3);
+    let a = instantiate("f3 a");
+    a.init(&setup);
+    a.run(0.0, 1e-7, 30);
+    let mut st: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(a.get_state(&mut st), fmi2OK);
+    let (s, blob) = a.serialize(st);
+    assert_eq!(s, fmi2OK, "{:?}", a.records());
+    assert_eq!(a.free_state(&mut st), fmi2OK);
+    let b = instantiate("f3 b");
+    b.init(&setup);
+    let mut restored: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        b.deserialize(&blob, &mut restored),
+        fmi2OK,
+        "{:?}",
+        b.records()
+    );
+    assert_eq!(b.set_state(restored), fmi2OK, "{:?}", b.records());
+    let bits = |r: Vec<(f64, Outputs)>| {
+        r.iter()
+            .map(|(t, o)| (t.to_bits(), format!("{o:?}")))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(a.run(3e-6, 1e-7, 30)), bits(b.run(3e-6, 1e-7, 30)));
+    let (state, phase, mut json, fields) = split(&blob);
+    let n = json["sim"]["particles"].as_u64().unwrap() as usize;
+    json["sim"]["particles"] = serde_json::json!(n - 1);
+    let short: Vec<u8> = (0..4)
+        .flat_map(|k| fields[k * 8 * n..(k * n + n - 1) * 8].to_vec())
+        .collect();
+    let bad = join(state, phase, &json, &short);
+    let mut st: fmi2FMUstate = std::ptr::null_mut();
+    b.clear_log();
+    assert_eq!(b.deserialize(&bad, &mut st), fmi2Error);
+    assert!(st.is_null());
+    assert!(b.logged_error(&["twins"]), "{:?}", b.records());
+}
