@@ -59,13 +59,18 @@ pub struct Material {
 pub type Block = [f64; 4];
 
 /// The interior stencil: index offsets and their blocks, split into the
-/// offsets along the axes (only b[0], b[3] nonzero) and the others (only
-/// b[1], b[2]).
+/// centre, the offsets along the axes (only b[0], b[3] nonzero) and the
+/// others (only b[1], b[2]). The interior operator is even (its blocks at
+/// o and -o are equal: products of two odd central differences), so each
+/// pair is one entry, applied to the sum u(i + o) + u(i - o): a quarter of
+/// the arithmetic.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stencil {
-    /// (offset, b11, b33) along the axes, the centre included.
+    /// (b11, b33) at the particle itself.
+    pub centre: (f64, f64),
+    /// (offset o > 0, b11, b33) along the axes, for o and -o.
     pub axes: Vec<(isize, f64, f64)>,
-    /// (offset, b13, b31) off the axes.
+    /// (offset o > 0, b13, b31) off the axes, for o and -o.
     pub mixed: Vec<(isize, f64, f64)>,
     /// (dx, dz, block) of every entry, for the symbol.
     pub entries: Vec<(i32, i32, Block)>,
@@ -135,7 +140,14 @@ impl HighOrder {
             let mut axes = Vec::new();
             let mut mixed = Vec::new();
             let mut entries = Vec::new();
-            for (j, k) in op.assemble_row(i0) {
+            let mut centre = (0.0, 0.0);
+            let row = op.assemble_row(i0);
+            let at = |off: isize| {
+                row.iter()
+                    .find(|e| e.0 as isize - i0 as isize == off)
+                    .map(|e| e.1.map(|v| v * scale))
+            };
+            for &(j, k) in &row {
                 let off = j as isize - i0 as isize;
                 let b = k.map(|v| v * scale);
                 let (dx, dz) = (
@@ -143,13 +155,30 @@ impl HighOrder {
                     (j as usize / nx) as i32 - (i0 / nx) as i32,
                 );
                 entries.push((dx, dz, b));
+                if off == 0 {
+                    centre = (b[0], b[3]);
+                    continue;
+                }
+                if off < 0 {
+                    continue;
+                }
+                // The pair's mean: the two differ by round-off only.
+                let m = at(-off).ok_or_else(|| format!("interior stencil: no entry at -{off}"))?;
+                let pair = [0, 1, 2, 3].map(|c| 0.5 * (b[c] + m[c]));
+                let scale = b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                if (0..4).any(|c| (b[c] - m[c]).abs() > 1e-12 * scale) {
+                    return Err(format!(
+                        "interior stencil not even at offset {off}: {b:?} vs {m:?}"
+                    ));
+                }
                 if dx == 0 || dz == 0 {
-                    axes.push((off, b[0], b[3]));
+                    axes.push((off, pair[0], pair[3]));
                 } else {
-                    mixed.push((off, b[1], b[2]));
+                    mixed.push((off, pair[1], pair[2]));
                 }
             }
             op.stencil = Some(Stencil {
+                centre,
                 axes,
                 mixed,
                 entries,
@@ -419,16 +448,16 @@ impl HighOrder {
 /// The stencil's acceleration at regular particle i.
 #[inline(always)]
 pub fn stencil_at(st: &Stencil, i: usize, u1: &[f64], u3: &[f64]) -> (f64, f64) {
-    let (mut x, mut z) = (0.0, 0.0);
+    let (mut x, mut z) = (st.centre.0 * u1[i], st.centre.1 * u3[i]);
     for &(o, b11, b33) in &st.axes {
-        let j = (i as isize + o) as usize;
-        x += b11 * u1[j];
-        z += b33 * u3[j];
+        let (j, k) = ((i as isize + o) as usize, (i as isize - o) as usize);
+        x += b11 * (u1[j] + u1[k]);
+        z += b33 * (u3[j] + u3[k]);
     }
     for &(o, b13, b31) in &st.mixed {
-        let j = (i as isize + o) as usize;
-        x += b13 * u3[j];
-        z += b31 * u1[j];
+        let (j, k) = ((i as isize + o) as usize, (i as isize - o) as usize);
+        x += b13 * (u3[j] + u3[k]);
+        z += b31 * (u1[j] + u1[k]);
     }
     (x, z)
 }
@@ -484,29 +513,36 @@ mod tests {
         }
     }
 
-    /// The explicit rows of the regular particles are the stencil.
+    /// The explicit rows of the regular particles are the stencil (its
+    /// pairs' means: to round-off).
     #[test]
     fn the_stencil_is_the_interior_row() {
         let op = cracked(3);
         let st = op.stencil.as_ref().unwrap();
         let scale = -1.0 / (CFRP.rho * op.l0 * op.l0);
+        let big = CFRP.c11 / CFRP.rho / (op.l0 * op.l0);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * big;
         let mut checked = 0;
         for &(a, b) in &op.runs {
             for i in a..b {
                 let row = op.assemble_row(i);
-                let want = st.axes.len() + st.mixed.len();
-                assert_eq!(row.len(), want, "particle {i}");
+                assert_eq!(
+                    row.len(),
+                    1 + 2 * (st.axes.len() + st.mixed.len()),
+                    "particle {i}"
+                );
                 for (j, k) in row {
                     let off = j as isize - i as isize;
                     let b = k.map(|v| v * scale);
-                    let ok = st
-                        .axes
-                        .iter()
-                        .any(|e| e.0 == off && e.1 == b[0] && e.2 == b[3] && b[1] == 0.0)
-                        || st
-                            .mixed
-                            .iter()
-                            .any(|e| e.0 == off && e.1 == b[1] && e.2 == b[2] && b[0] == 0.0);
+                    let ok = if off == 0 {
+                        close(b[0], st.centre.0) && close(b[3], st.centre.1) && b[1] == 0.0
+                    } else {
+                        st.axes.iter().any(|e| {
+                            e.0 == off.abs() && close(e.1, b[0]) && close(e.2, b[3]) && b[1] == 0.0
+                        }) || st.mixed.iter().any(|e| {
+                            e.0 == off.abs() && close(e.1, b[1]) && close(e.2, b[2]) && b[0] == 0.0
+                        })
+                    };
                     assert!(ok, "particle {i} offset {off}");
                 }
                 checked += 1;

@@ -228,24 +228,30 @@ fn run_block<const W: usize>(
     a: usize,
     [v1, v3, un1, un3]: [&mut [f64]; 4],
 ) {
+    let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
     let (mut x, mut z) = ([0.0; W], [0.0; W]);
+    for k in 0..W {
+        x[k] = st.centre.0 * c1[k];
+        z[k] = st.centre.1 * c3[k];
+    }
     for &(o, b11, b33) in &st.axes {
-        let lo = (a as isize + o) as usize;
-        let (p1, p3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
+        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
+        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
         for k in 0..W {
-            x[k] += b11 * p1[k];
-            z[k] += b33 * p3[k];
+            x[k] += b11 * (p1[k] + m1[k]);
+            z[k] += b33 * (p3[k] + m3[k]);
         }
     }
     for &(o, b13, b31) in &st.mixed {
-        let lo = (a as isize + o) as usize;
-        let (p1, p3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
+        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
+        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
         for k in 0..W {
-            x[k] += b13 * p3[k];
-            z[k] += b31 * p1[k];
+            x[k] += b13 * (p3[k] + m3[k]);
+            z[k] += b31 * (p1[k] + m1[k]);
         }
     }
-    let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
     let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
     for k in 0..W {
         un1[k] = advance(dt, c1[k], &mut v1[k], x[k]);
