@@ -409,6 +409,22 @@ impl Drop for Workers {
     }
 }
 
+/// `f` on each band of `bands` over the arrays: in parallel on the worker
+/// threads when the simulation has them, else the whole range at once.
+fn over_bands<const K: usize, F>(
+    pool: &Option<Arc<Workers>>,
+    bands: &[usize],
+    arrays: [&mut [f64]; K],
+    f: &F,
+) where
+    F: Fn(usize, usize, [&mut [f64]; K]) + Sync,
+{
+    match pool {
+        Some(p) => p.install(|| par_bands(bands, 0, arrays, f)),
+        None => f(bands[0], bands[bands.len() - 1], arrays),
+    }
+}
+
 /// Split `K` arrays at the same band boundaries and run `f` on each band in
 /// parallel (rayon join, no allocation): `f(start, end, chunks)` gets the
 /// band's particle range and the arrays' slices of it.
@@ -1161,10 +1177,7 @@ impl Simulation {
             }
         };
         let arrays = [&mut self.s1[..], &mut self.s3[..]];
-        match &self.pool {
-            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
-            None => pass1(0, u1.len(), arrays),
-        }
+        over_bands(&self.pool, bands, arrays, &pass1);
         let mps = op.current.then_some(&op.mps);
         self.ell
             .strain(&op.m, mps, u1, u3, &mut self.s1, &mut self.s3);
@@ -1220,10 +1233,7 @@ impl Simulation {
             &mut self.a1[..],
             &mut self.a3[..],
         ];
-        match &self.pool {
-            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass2)),
-            None => pass2(0, u1.len(), arrays),
-        }
+        over_bands(&self.pool, bands, arrays, &pass2);
         self.ell
             .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3, nx);
         // Contact (eq. 9) acts on face particles, which are never regular;

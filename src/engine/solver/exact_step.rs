@@ -3,7 +3,7 @@
 //! the interaction lists elsewhere; tested equal to
 //! [`Simulation::step_reference`] to round-off (tests/engine_exact.rs).
 
-use super::{par_bands, Simulation};
+use super::{over_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
 use crate::engine::stencil::advance;
 
@@ -96,10 +96,7 @@ impl Simulation {
             });
         };
         let arrays = [&mut self.s1[..], &mut self.s3[..]];
-        match &self.pool {
-            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
-            None => pass1(0, u1.len(), arrays),
-        }
+        over_bands(&self.pool, bands, arrays, &pass1);
         // Pass 2 and the update on the regular runs.
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
         let dt = self.dt;
@@ -136,10 +133,7 @@ impl Simulation {
             &mut self.a1[..],
             &mut self.a3[..],
         ];
-        match &self.pool {
-            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass2)),
-            None => pass2(0, u1.len(), arrays),
-        }
+        over_bands(&self.pool, bands, arrays, &pass2);
         // Contact (eq. 9) acts on face particles, which are never regular.
         self.add_contact(super::Contact::Step);
         self.update_off_runs();

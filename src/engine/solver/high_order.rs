@@ -154,10 +154,7 @@ impl Simulation {
             &mut self.a3[..],
         ];
         let bands = &self.bands[..];
-        match &self.pool {
-            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass)),
-            None => pass(0, lattice, arrays),
-        }
+        over_bands(&self.pool, bands, arrays, &pass);
         let first_twin = h
             .rows
             .irregular

@@ -5,7 +5,7 @@
 //! [`Simulation::step_reference`] (tests/engine_hyper.rs).
 
 use super::exact_step::{OverRuns, RunPass};
-use super::{par_bands, Simulation};
+use super::{over_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
 use crate::engine::hyper;
 
@@ -89,10 +89,7 @@ impl Simulation {
         };
         let [q11, q13, q31, q33] = &mut self.piola;
         let arrays = [&mut q11[..], &mut q13[..], &mut q31[..], &mut q33[..]];
-        match &self.pool {
-            Some(p) => p.install(|| par_bands(bands, 0, arrays, &pass1)),
-            None => pass1(0, n, arrays),
-        }
+        over_bands(&self.pool, bands, arrays, &pass1);
         // Pass 2 and the update on the regular runs.
         let p = [
             &self.piola[0][..],
@@ -133,10 +130,7 @@ impl Simulation {
             &mut self.a1[..],
             &mut self.a3[..],
         ];
-        match &self.pool {
-            Some(pool) => pool.install(|| par_bands(bands, 0, arrays, &pass2)),
-            None => pass2(0, n, arrays),
-        }
+        over_bands(&self.pool, bands, arrays, &pass2);
         // Contact (eq. 9) acts on face particles, which are never regular.
         self.add_contact(super::Contact::Step);
         self.update_off_runs();

@@ -195,8 +195,7 @@ impl Simulation {
     /// g_a = d/n0 sum w r_a sin(k.r) / r^2, the Laplacian -L(k),
     /// L = 2d/n0 sum w (1 - cos(k.r)) / r^2, so omega^2 is the larger
     /// eigenvalue of [[A11 g1^2 + G L, B13 g1 g3], [B13 g1 g3, A33 g3^2 + G L]]
-    /// (per rho). Scanned over the quarter of the Brillouin zone (the
-    /// symbol is even in k) on a 96 x 96 grid refined around the maximum.
+    /// (per rho), over the Brillouin zone by [`crate::engine::exact::symbol_max`].
     pub(super) fn interior_symbol_max(&self) -> f64 {
         if let Some(x) = &self.op.exact {
             return x.symbol_max();
@@ -217,7 +216,7 @@ impl Simulation {
             .collect();
         let n0: f64 = w.iter().map(|t| t.2).sum();
         let m = &self.op.m;
-        let omega2 = |kx: f64, kz: f64| {
+        let symbol = |kx: f64, kz: f64| {
             let (mut g1, mut g3, mut lap) = (0.0, 0.0, 0.0);
             for &(x, z, wt, r2) in &w {
                 let ph = kx * x + kz * z;
@@ -226,41 +225,13 @@ impl Simulation {
                 lap += wt * (1.0 - ph.cos()) / r2;
             }
             let (g1, g3, lap) = (2.0 / n0 * g1, 2.0 / n0 * g3, 4.0 / n0 * lap);
-            let a = m.a11 * g1 * g1 + m.g55 * lap;
-            let d = m.a33 * g3 * g3 + m.g55 * lap;
-            let b = m.b13 * g1 * g3;
-            (a + d) / 2.0 + (((a - d) / 2.0).powi(2) + b * b).sqrt()
+            [
+                m.a11 * g1 * g1 + m.g55 * lap,
+                m.b13 * g1 * g3,
+                m.a33 * g3 * g3 + m.g55 * lap,
+            ]
         };
-        let pi = std::f64::consts::PI;
-        let (mut best, mut at) = (0.0, (0.0, 0.0));
-        let n = 96;
-        for i in 0..=n {
-            for j in 0..=n {
-                let k = (pi * i as f64 / n as f64, pi * j as f64 / n as f64);
-                let v = omega2(k.0, k.1);
-                if v > best {
-                    best = v;
-                    at = k;
-                }
-            }
-        }
-        // Refine around the best grid point.
-        let mut h = pi / n as f64;
-        for _ in 0..30 {
-            let mut moved = false;
-            for (dx, dz) in [(h, 0.0), (-h, 0.0), (0.0, h), (0.0, -h)] {
-                let k = ((at.0 + dx).clamp(0.0, pi), (at.1 + dz).clamp(0.0, pi));
-                let v = omega2(k.0, k.1);
-                if v > best {
-                    best = v;
-                    at = k;
-                    moved = true;
-                }
-            }
-            if !moved {
-                h /= 2.0;
-            }
-        }
+        let best = crate::engine::exact::symbol_max(symbol);
         best / (l0 * l0)
     }
 }
