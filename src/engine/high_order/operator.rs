@@ -86,6 +86,20 @@ pub struct Rows {
     pub block: Vec<Block>,
 }
 
+/// The rows of their own grouped by equal coefficients at equal index
+/// offsets: along a flat face, and along a crack's twins, every particle
+/// at the same distance from it has the same row, so runs of them sweep
+/// like the interior (the particles near corners and crack tips make
+/// classes of their own).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Classes {
+    /// Each class's entries: (index offset, block), in the rows' order.
+    pub stencils: Vec<Vec<(isize, Block)>>,
+    /// Runs (a, b, class, k): particles a..b, consecutive in one lattice
+    /// row or among the twins, are rows k.. of `Rows::irregular`.
+    pub runs: Vec<(usize, usize, u32, usize)>,
+}
+
 /// The operator of formulation 3 on a layout.
 #[derive(Debug, Clone)]
 pub struct HighOrder {
@@ -103,6 +117,7 @@ pub struct HighOrder {
     /// Runs [a, b) of consecutive particles of one row on the stencil.
     pub runs: Vec<(usize, usize)>,
     pub rows: Rows,
+    pub classes: Classes,
 }
 
 impl HighOrder {
@@ -132,6 +147,7 @@ impl HighOrder {
             stencil: None,
             runs: Vec::new(),
             rows: Rows::default(),
+            classes: Classes::default(),
         };
         let regular = op.regular();
         let scale = -1.0 / (material.rho * l0 * l0);
@@ -202,6 +218,7 @@ impl HighOrder {
             }
             rows.start.push(rows.col.len() as u32);
         }
+        op.classes = classes(&rows, nx, lattice);
         op.rows = rows;
         Ok(op)
     }
@@ -445,6 +462,42 @@ impl HighOrder {
     }
 }
 
+/// Group the rows of their own into classes and runs ([`Classes`]).
+fn classes(rows: &Rows, nx: usize, lattice: usize) -> Classes {
+    let mut ids: HashMap<Vec<(isize, [u64; 4])>, u32> = HashMap::new();
+    let mut out = Classes::default();
+    for (k, &i) in rows.irregular.iter().enumerate() {
+        let i = i as usize;
+        let (s, e) = (rows.start[k] as usize, rows.start[k + 1] as usize);
+        let entries: Vec<(isize, Block)> = rows.col[s..e]
+            .iter()
+            .zip(&rows.block[s..e])
+            .map(|(&j, &b)| (j as isize - i as isize, b))
+            .collect();
+        let key: Vec<(isize, [u64; 4])> = entries
+            .iter()
+            .map(|(o, b)| (*o, b.map(f64::to_bits)))
+            .collect();
+        let next = ids.len() as u32;
+        let class = *ids.entry(key).or_insert_with(|| {
+            out.stencils.push(entries);
+            next
+        });
+        match out.runs.last_mut() {
+            Some(r)
+                if r.1 == i
+                    && r.2 == class
+                    && (i >= lattice || !i.is_multiple_of(nx))
+                    && (r.0 >= lattice) == (i >= lattice) =>
+            {
+                r.1 = i + 1
+            }
+            _ => out.runs.push((i, i + 1, class, k)),
+        }
+    }
+    out
+}
+
 /// The stencil's acceleration at regular particle i.
 #[inline(always)]
 pub fn stencil_at(st: &Stencil, i: usize, u1: &[f64], u3: &[f64]) -> (f64, f64) {
@@ -460,6 +513,77 @@ pub fn stencil_at(st: &Stencil, i: usize, u1: &[f64], u3: &[f64]) -> (f64, f64) 
         z += b31 * (u1[j] + u1[k]);
     }
     (x, z)
+}
+
+/// The accelerations of the class runs `runs` into a1, a3 (band slices from
+/// particle `b0`): per particle the sums of [`HighOrder::row_at`], in its
+/// order (the same bits), W particles at a time.
+pub struct ClassRuns<'a, 'b> {
+    pub classes: &'a Classes,
+    pub runs: &'a [(usize, usize, u32, usize)],
+    pub u1: &'a [f64],
+    pub u3: &'a [f64],
+    pub b0: usize,
+    pub out: [&'b mut [f64]; 2],
+}
+
+impl crate::simd::Kernel for ClassRuns<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        const W: usize = 8;
+        let [a1, a3] = self.out;
+        for &(a, b, class, _) in self.runs {
+            let st = &self.classes.stencils[class as usize];
+            let mut i = a;
+            while i < b {
+                let o = i - self.b0;
+                if i + W <= b {
+                    class_block::<W>(
+                        st,
+                        self.u1,
+                        self.u3,
+                        i,
+                        &mut a1[o..o + W],
+                        &mut a3[o..o + W],
+                    );
+                    i += W;
+                } else {
+                    class_block::<1>(
+                        st,
+                        self.u1,
+                        self.u3,
+                        i,
+                        &mut a1[o..o + 1],
+                        &mut a3[o..o + 1],
+                    );
+                    i += 1;
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn class_block<const W: usize>(
+    st: &[(isize, Block)],
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    a1: &mut [f64],
+    a3: &mut [f64],
+) {
+    let (mut x, mut z) = ([0.0; W], [0.0; W]);
+    for &(o, b) in st {
+        let lo = (a as isize + o) as usize;
+        let (p1, p3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        for k in 0..W {
+            x[k] += b[0] * p1[k] + b[1] * p3[k];
+            z[k] += b[2] * p1[k] + b[3] * p3[k];
+        }
+    }
+    a1[..W].copy_from_slice(&x);
+    a3[..W].copy_from_slice(&z);
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 use super::*;
 #[cfg(doc)]
 use crate::engine::high_order::operator::stencil_at;
-use crate::engine::high_order::operator::Stencil;
+use crate::engine::high_order::operator::{ClassRuns, Stencil};
 use crate::engine::high_order::{row_cracks, HighOrder, Layout, Material};
 
 /// Half the order of formulation 3's interior differences (order 2s = 6):
@@ -136,13 +136,17 @@ impl Simulation {
                         out: [v1, v3, un1, un3],
                     });
                 }
-                let irr = &h.rows.irregular;
-                let lo = irr.partition_point(|&i| (i as usize) < b0);
-                let hi = irr.partition_point(|&i| (i as usize) < b1.min(lattice));
-                for (k, &i) in irr.iter().enumerate().take(hi).skip(lo) {
-                    let i = i as usize;
-                    (a1[i - b0], a3[i - b0]) = h.row_at(k, u1, u3);
-                }
+                let runs = &h.classes.runs;
+                let lo = runs.partition_point(|r| r.1 <= b0);
+                let hi = runs.partition_point(|r| r.0 < b1.min(lattice));
+                crate::simd::dispatch(ClassRuns {
+                    classes: &h.classes,
+                    runs: &runs[lo..hi.max(lo)],
+                    u1,
+                    u3,
+                    b0,
+                    out: [a1, a3],
+                });
             });
         };
         let arrays = [
@@ -155,14 +159,16 @@ impl Simulation {
         ];
         let bands = &self.bands[..];
         over_bands(&self.pool, bands, arrays, &pass);
-        let first_twin = h
-            .rows
-            .irregular
-            .partition_point(|&i| (i as usize) < lattice);
-        for k in first_twin..h.rows.irregular.len() {
-            let i = h.rows.irregular[k] as usize;
-            (self.a1[i], self.a3[i]) = h.row_at(k, &self.u1, &self.u3);
-        }
+        let runs = &h.classes.runs;
+        let first_twin = runs.partition_point(|r| r.0 < lattice);
+        crate::simd::dispatch(ClassRuns {
+            classes: &h.classes,
+            runs: &runs[first_twin..],
+            u1: &self.u1,
+            u3: &self.u3,
+            b0: 0,
+            out: [&mut self.a1[..], &mut self.a3[..]],
+        });
         self.add_contact(Contact::Step);
         let h = self.op.high.as_ref().expect("formulation 3");
         for &i in &h.rows.irregular {
