@@ -1174,6 +1174,17 @@ fn communication_point_must_match_the_fmu_time() {
     // Passing the stop time is refused; the refusal changes nothing, and
     // the instance steps on (fmi2Error without the Error state).
     let s = inst.step(2.0 * h, 1e-6);
+    // The layer names the function once.
+    assert!(
+        inst.logged(&["fmi2DoStep: the step to"]),
+        "{:?}",
+        inst.records()
+    );
+    assert!(
+        !inst.logged(&["fmi2DoStep: fmi2DoStep"]),
+        "{:?}",
+        inst.records()
+    );
     assert_error_logged(&inst, s, &["passes stopTime"]);
     assert_eq!(inst.step(2.0 * h, h), fmi2OK, "{:?}", inst.records());
     // More than 1e-3 dt off: refused, likewise.

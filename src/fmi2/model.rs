@@ -501,7 +501,7 @@ impl Fmi2Model for MpsCrack {
             return Err(ModelError::refused(
                 ERR,
                 format!(
-                    "fmi2DoStep: currentCommunicationPoint = {current_time:.12e} s differs from the FMU time {:.12e} s by more than {tol:.3e} s (1e-3 of the internal step)",
+                    "currentCommunicationPoint = {current_time:.12e} s differs from the FMU time {:.12e} s by more than {tol:.3e} s (1e-3 of the internal step)",
                     self.time
                 ),
             ));
@@ -511,7 +511,7 @@ impl Fmi2Model for MpsCrack {
             if t_end > stop + tol {
                 return Err(ModelError::refused(
                     ERR,
-                    format!("fmi2DoStep: the step to {t_end:.6e} s passes stopTime = {stop:.6e} s"),
+                    format!("the step to {t_end:.6e} s passes stopTime = {stop:.6e} s"),
                 ));
             }
         }
@@ -522,7 +522,7 @@ impl Fmi2Model for MpsCrack {
             return Err(ModelError::refused(
                 ERR,
                 format!(
-                    "fmi2DoStep: h = {h:e} s is {steps:.3e} internal steps of {dt:.4e} s over {particles} particles, {updates:.3e} particle updates (with {STEP_OVERHEAD:e} a step for its fixed cost), more than the {MAX_UPDATES_PER_DO_STEP:e} one call may take; use communication steps of at most {:.4e} s",
+                    "h = {h:e} s is {steps:.3e} internal steps of {dt:.4e} s over {particles} particles, {updates:.3e} particle updates (with {STEP_OVERHEAD:e} a step for its fixed cost), more than the {MAX_UPDATES_PER_DO_STEP:e} one call may take; use communication steps of at most {:.4e} s",
                     MAX_UPDATES_PER_DO_STEP / (particles + STEP_OVERHEAD) * dt
                 ),
             ));
