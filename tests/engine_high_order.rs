@@ -239,3 +239,28 @@ fn the_energy_of_a_clapping_crack_stays_put() {
     assert!(closed, "the crack must clap in this scene");
     assert!(worst < 1e-3, "energy drift {worst:.2e}");
 }
+
+/// Without contact the discrete energy is conserved: free surfaces and
+/// free crack faces (the crack open: no pair in penetration is pushed
+/// when the faces never touch, so a gap keeps them apart), the driven face
+/// held still after the burst.
+#[test]
+fn the_energy_without_contact_is_conserved() {
+    for crack in [false, true] {
+        let mut s = small_box();
+        s.crack.enabled = crack;
+        s.crack.gap = 0.5 * s.mesh.spacing;
+        let mut sim = Simulation::new(&s, 0.0).unwrap();
+        let burst = s.drive.cycles / s.drive.frequency + 1e-6;
+        sim.advance_to(burst, |_| {}).unwrap();
+        let e0 = sim.energy().total();
+        let mut worst: f64 = 0.0;
+        for k in 1..=10 {
+            sim.advance_to(burst + k as f64 * 1e-6, |_| {}).unwrap();
+            worst = worst.max((sim.energy().total() / e0 - 1.0).abs());
+            assert_eq!(sim.outputs().contact_ratio, 0.0, "the faces must not touch");
+        }
+        println!("crack {crack}: energy drift over 10 us after the burst {worst:.2e}");
+        assert!(worst < 1e-9, "crack {crack}: energy drift {worst:.2e}");
+    }
+}
