@@ -501,16 +501,43 @@ fn classes(rows: &Rows, nx: usize, lattice: usize) -> Classes {
 /// The stencil's acceleration at regular particle i.
 #[inline(always)]
 pub fn stencil_at(st: &Stencil, i: usize, u1: &[f64], u3: &[f64]) -> (f64, f64) {
-    let (mut x, mut z) = (st.centre.0 * u1[i], st.centre.1 * u3[i]);
+    let (x, z) = stencil_block::<1>(st, i, u1, u3);
+    (x[0], z[0])
+}
+
+/// The stencil's accelerations at the W regular particles from a (the
+/// sweep's block and, at W = 1, [`stencil_at`]: one arithmetic, the same
+/// bits).
+#[inline(always)]
+pub fn stencil_block<const W: usize>(
+    st: &Stencil,
+    a: usize,
+    u1: &[f64],
+    u3: &[f64],
+) -> ([f64; W], [f64; W]) {
+    let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
+    let (mut x, mut z) = ([0.0; W], [0.0; W]);
+    for k in 0..W {
+        x[k] = st.centre.0 * c1[k];
+        z[k] = st.centre.1 * c3[k];
+    }
     for &(o, b11, b33) in &st.axes {
-        let (j, k) = ((i as isize + o) as usize, (i as isize - o) as usize);
-        x += b11 * (u1[j] + u1[k]);
-        z += b33 * (u3[j] + u3[k]);
+        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
+        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
+        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        for k in 0..W {
+            x[k] += b11 * (p1[k] + m1[k]);
+            z[k] += b33 * (p3[k] + m3[k]);
+        }
     }
     for &(o, b13, b31) in &st.mixed {
-        let (j, k) = ((i as isize + o) as usize, (i as isize - o) as usize);
-        x += b13 * (u3[j] + u3[k]);
-        z += b31 * (u1[j] + u1[k]);
+        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
+        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
+        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        for k in 0..W {
+            x[k] += b13 * (p3[k] + m3[k]);
+            z[k] += b31 * (p1[k] + m1[k]);
+        }
     }
     (x, z)
 }

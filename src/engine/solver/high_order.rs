@@ -5,9 +5,7 @@
 //! other formulations.
 
 use super::*;
-#[cfg(doc)]
-use crate::engine::high_order::operator::stencil_at;
-use crate::engine::high_order::operator::{ClassRuns, Stencil};
+use crate::engine::high_order::operator::{stencil_block, ClassRuns, Stencil};
 use crate::engine::high_order::{row_cracks, HighOrder, Layout, Material};
 
 /// Half the order of formulation 3's interior differences (order 2s = 6):
@@ -219,9 +217,8 @@ impl crate::simd::Kernel for Runs<'_, '_> {
     }
 }
 
-/// W particles from a: the stencil's accelerations (per particle in the
-/// stencil's order, as [`stencil_at`]: the same bits), then v += dt a,
-/// u_next = u + dt v.
+/// W particles from a: the stencil's accelerations ([`stencil_block`]),
+/// then v += dt a, u_next = u + dt v.
 #[inline(always)]
 fn run_block<const W: usize>(
     st: &Stencil,
@@ -231,30 +228,8 @@ fn run_block<const W: usize>(
     a: usize,
     [v1, v3, un1, un3]: [&mut [f64]; 4],
 ) {
+    let (x, z) = stencil_block::<W>(st, a, u1, u3);
     let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
-    let (mut x, mut z) = ([0.0; W], [0.0; W]);
-    for k in 0..W {
-        x[k] = st.centre.0 * c1[k];
-        z[k] = st.centre.1 * c3[k];
-    }
-    for &(o, b11, b33) in &st.axes {
-        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
-        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
-        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
-        for k in 0..W {
-            x[k] += b11 * (p1[k] + m1[k]);
-            z[k] += b33 * (p3[k] + m3[k]);
-        }
-    }
-    for &(o, b13, b31) in &st.mixed {
-        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
-        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
-        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
-        for k in 0..W {
-            x[k] += b13 * (p3[k] + m3[k]);
-            z[k] += b31 * (p1[k] + m1[k]);
-        }
-    }
     let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
     for k in 0..W {
         un1[k] = advance(dt, c1[k], &mut v1[k], x[k]);
