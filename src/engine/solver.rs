@@ -908,6 +908,9 @@ impl Simulation {
         // of the run (docs/performance.md, flush-to-zero table).
         sim.live.flush_subnormals =
             sim.scene.solver.flush_subnormals || sim.scene.solver.single_precision;
+        if let Some(h) = &sim.op.high {
+            sim.live.reach = h.row_reach;
+        }
         sim.stability_limit = sim.compute_stability_limit();
         let limit = sim.stability_limit * (1.0 - STABILITY_MARGIN);
         if check_stability && dt > limit {

@@ -98,6 +98,13 @@ pub struct Classes {
     /// Runs (a, b, class, k): particles a..b, consecutive in one lattice
     /// row or among the twins, are rows k.. of `Rows::irregular`.
     pub runs: Vec<(usize, usize, u32, usize)>,
+    /// Column runs (i, rows, class): particles i, i + nx, .., one above
+    /// the other, of one class. Near the left and right faces each
+    /// particle of a row has a class of its own (its distance from the
+    /// face), so these particles sweep in blocks up a column rather than
+    /// one at a time along the row. Every particle of a row of its own is
+    /// in exactly one run or column run.
+    pub columns: Vec<(usize, usize, u32)>,
 }
 
 /// The operator of formulation 3 on a layout.
@@ -118,6 +125,10 @@ pub struct HighOrder {
     pub runs: Vec<(usize, usize)>,
     pub rows: Rows,
     pub classes: Classes,
+    /// The most lattice rows any particle's row reaches (a twin counted on
+    /// the row it doubles): a row whose neighbourhood this far is at rest
+    /// stays at rest for a step.
+    pub row_reach: usize,
 }
 
 impl HighOrder {
@@ -148,6 +159,7 @@ impl HighOrder {
             runs: Vec::new(),
             rows: Rows::default(),
             classes: Classes::default(),
+            row_reach: 0,
         };
         let regular = op.regular();
         let scale = -1.0 / (material.rho * l0 * l0);
@@ -218,6 +230,17 @@ impl HighOrder {
             }
             rows.start.push(rows.col.len() as u32);
         }
+        let row_of = |j: usize| op.layout.site(j) / nx;
+        let mut reach = op.stencil.as_ref().map_or(0, |st| {
+            st.entries.iter().map(|e| e.1.unsigned_abs() as usize).max().unwrap_or(0)
+        });
+        for (k, &i) in rows.irregular.iter().enumerate() {
+            let (s, e) = (rows.start[k] as usize, rows.start[k + 1] as usize);
+            for &j in &rows.col[s..e] {
+                reach = reach.max(row_of(i as usize).abs_diff(row_of(j as usize)));
+            }
+        }
+        op.row_reach = reach;
         op.classes = classes(&rows, nx, lattice);
         op.rows = rows;
         Ok(op)
@@ -495,6 +518,31 @@ fn classes(rows: &Rows, nx: usize, lattice: usize) -> Classes {
             _ => out.runs.push((i, i + 1, class, k)),
         }
     }
+    // Lattice particles alone in their run go up their column with the
+    // particles of their class above them (also alone in theirs).
+    let single = |r: &(usize, usize, u32, usize)| r.1 - r.0 == 1 && r.0 < lattice;
+    let mut open: HashMap<usize, usize> = HashMap::new();
+    let mut columns: Vec<(usize, usize, u32)> = Vec::new();
+    for r in out.runs.iter().filter(|r| single(r)) {
+        let (i, class) = (r.0, r.2);
+        match open.get(&(i % nx)).copied() {
+            Some(c) if columns[c].0 + columns[c].1 * nx == i && columns[c].2 == class => {
+                columns[c].1 += 1;
+            }
+            _ => {
+                open.insert(i % nx, columns.len());
+                columns.push((i, 1, class));
+            }
+        }
+    }
+    columns.retain(|c| c.1 > 1);
+    let mut in_column = std::collections::HashSet::new();
+    for &(i, rows, _) in &columns {
+        in_column.extend((0..rows).map(|z| i + z * nx));
+    }
+    out.runs.retain(|r| !(single(r) && in_column.contains(&r.0)));
+    columns.sort_unstable();
+    out.columns = columns;
     out
 }
 
@@ -588,6 +636,86 @@ impl crate::simd::Kernel for ClassRuns<'_, '_> {
                 }
             }
         }
+    }
+}
+
+/// The accelerations of the column runs within lattice rows [r0, r1) into
+/// a1, a3 (band slices from particle `b0`): per particle the sums of
+/// [`HighOrder::row_at`], in its order (the same bits), W rows at a time.
+pub struct ColumnRuns<'a, 'b> {
+    pub classes: &'a Classes,
+    pub nx: usize,
+    pub rows: (usize, usize),
+    pub u1: &'a [f64],
+    pub u3: &'a [f64],
+    pub b0: usize,
+    pub out: [&'b mut [f64]; 2],
+}
+
+impl crate::simd::Kernel for ColumnRuns<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        const W: usize = 4;
+        let [a1, a3] = self.out;
+        let (nx, (r0, r1)) = (self.nx, self.rows);
+        for &(first, rows, class) in &self.classes.columns {
+            let z0 = first / nx;
+            let (lo, hi) = (z0.max(r0), (z0 + rows).min(r1));
+            if lo >= hi {
+                continue;
+            }
+            let st = &self.classes.stencils[class as usize];
+            let mut i = first + (lo - z0) * nx;
+            let mut z = lo;
+            while z < hi {
+                let o = i - self.b0;
+                if z + W <= hi {
+                    column_block::<W>(st, self.u1, self.u3, i, nx, &mut a1[o..], &mut a3[o..]);
+                    z += W;
+                    i += W * nx;
+                } else {
+                    class_block::<1>(
+                        st,
+                        self.u1,
+                        self.u3,
+                        i,
+                        &mut a1[o..o + 1],
+                        &mut a3[o..o + 1],
+                    );
+                    z += 1;
+                    i += nx;
+                }
+            }
+        }
+    }
+}
+
+/// W particles a, a + nx, .. of one class (the sums of [`class_block`]).
+#[inline(always)]
+fn column_block<const W: usize>(
+    st: &[(isize, Block)],
+    u1: &[f64],
+    u3: &[f64],
+    a: usize,
+    nx: usize,
+    a1: &mut [f64],
+    a3: &mut [f64],
+) {
+    let (mut x, mut z) = ([0.0; W], [0.0; W]);
+    let span = (W - 1) * nx + 1;
+    for &(o, b) in st {
+        let lo = (a as isize + o) as usize;
+        let (p1, p3) = (&u1[lo..lo + span], &u3[lo..lo + span]);
+        for k in 0..W {
+            x[k] += b[0] * p1[k * nx] + b[1] * p3[k * nx];
+            z[k] += b[2] * p1[k * nx] + b[3] * p3[k * nx];
+        }
+    }
+    let (a1, a3) = (&mut a1[..span], &mut a3[..span]);
+    for k in 0..W {
+        a1[k * nx] = x[k];
+        a3[k * nx] = z[k];
     }
 }
 

@@ -44,12 +44,12 @@ const REACH: usize = 2;
 #[derive(Debug, Clone)]
 pub(super) struct BandScratch {
     rings: Rings,
-    live: Vec<bool>,
+    pub(super) live: Vec<bool>,
     /// Current-configuration form: 1 / |r| of the forward bonds (j > i),
     /// [`FORWARD`] rings of rows.
     inv: Vec<f64>,
     /// Wall time of the band's last sweep [s] (for [`Live::balance`]).
-    busy: f64,
+    pub(super) busy: f64,
 }
 
 /// Bonds with j > i among the twelve.
@@ -107,6 +107,9 @@ pub(super) struct Live {
     /// Each band's share of the rows to compute, adapted to the measured
     /// band times (empty: equal shares).
     shares: Vec<f64>,
+    /// The rows a row's update reads either side (formulation 1's two
+    /// passes: 2 REACH; formulation 3 sets its operator's).
+    pub reach: usize,
 }
 
 impl Live {
@@ -122,14 +125,44 @@ impl Live {
             known: false,
             bands: Vec::new(),
             shares: Vec::new(),
+            reach: 2 * REACH,
         }
     }
 
     /// Whether the sweep computes row r this step (rows whose whole reach
     /// is at rest are skipped).
     #[inline(always)]
-    fn computes(&self, r: usize) -> bool {
-        !self.on || near(&self.cur, r, 2 * REACH)
+    pub(super) fn computes(&self, r: usize) -> bool {
+        !self.on || near(&self.cur, r, self.reach)
+    }
+
+    /// This step's bands over `count` threads, balanced by the rows to
+    /// compute (give them back with [`Live::step_done`]).
+    pub(super) fn step_bands(&mut self, count: usize, nx: usize) -> Vec<usize> {
+        let mut bands = std::mem::take(&mut self.bands);
+        self.balance(&mut bands, count, nx);
+        bands
+    }
+
+    /// The flags of the state being computed, to fill (all rows; give them
+    /// back with [`Live::step_done`]).
+    pub(super) fn take_next(&mut self) -> Vec<bool> {
+        std::mem::take(&mut self.next)
+    }
+
+    /// The step's sweep is done: its bands (with the bands' measured
+    /// times) and the flags of the new state.
+    pub(super) fn step_done(
+        &mut self,
+        bands: Vec<usize>,
+        busy: impl Iterator<Item = f64>,
+        nx: usize,
+        next: Vec<bool>,
+    ) {
+        self.adapt(&bands, busy, nx);
+        self.bands = bands;
+        self.next = next;
+        self.known = true;
     }
 
     /// Row-aligned bands (particle index boundaries) of `count` threads,
@@ -210,14 +243,14 @@ impl Live {
 
 /// Whether any row of `live` within `reach` of row r is live.
 #[inline(always)]
-fn near(live: &[bool], r: usize, reach: usize) -> bool {
+pub(super) fn near(live: &[bool], r: usize, reach: usize) -> bool {
     let (lo, hi) = (r.saturating_sub(reach), (r + reach + 1).min(live.len()));
     live[lo..hi].iter().any(|&l| l)
 }
 
 /// Whether any value is other than +0.
 #[inline(always)]
-fn moved<T: Real>(f: &[T]) -> bool {
+pub(super) fn moved<T: Real>(f: &[T]) -> bool {
     f.iter().fold(0u64, |a, x| a | x.bits()) != 0
 }
 

@@ -5,7 +5,8 @@
 //! other formulations.
 
 use super::*;
-use crate::engine::high_order::operator::{stencil_block, ClassRuns, Stencil};
+use super::fused::moved;
+use crate::engine::high_order::operator::{stencil_block, ClassRuns, ColumnRuns, Stencil};
 use crate::engine::high_order::{row_cracks, HighOrder, Layout, Material};
 
 /// Half the order of formulation 3's interior differences (order 2s = 6):
@@ -109,43 +110,67 @@ impl Simulation {
     }
 
     /// One time step of formulation 3: in row bands over the worker
-    /// threads, the stencil's runs in blocks (accelerations, then eq.
-    /// (7)-(8) at once) and the accelerations of the lattice particles with
-    /// rows of their own; then the twins' rows, the contact, and their
-    /// update.
+    /// threads (balanced by the rows to compute), the rows whose
+    /// neighbourhood is not at rest ([`rows_pass`]: the stencil's runs with
+    /// eq. (7)-(8), the accelerations of the rows of their own), the others
+    /// left at rest; then the twins' rows, the contact, and the update of
+    /// the particles with rows of their own.
+    ///
+    /// Rows at rest: a row whose displacements and velocities, and those
+    /// of every row within the operator's reach (`row_reach`), are all +0
+    /// gets a = +-0, so v = +0 + dt (+-0) = +0 and u = +0: skipping it and
+    /// writing +0 is what the full update computes (bit-identical; the
+    /// contact's force, added after, gives the same sums either way).
     pub(super) fn step_high(&mut self) {
         let h = self.op.high.as_ref().expect("formulation 3");
+        let nx = h.layout.nx;
+        let lattice = nx * h.layout.nz;
+        let mut bands = self.live.step_bands(self.bands.len() - 1, nx);
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let dt = self.dt;
         let ftz = self.live.flush_subnormals;
-        let lattice = h.layout.nx * h.layout.nz;
-        let pass = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
-            crate::simd::flushing(ftz, || {
-                if let Some(st) = &h.stencil {
-                    let lo = h.runs.partition_point(|r| r.1 <= b0);
-                    let hi = h.runs.partition_point(|r| r.0 < b1);
-                    crate::simd::dispatch(Runs {
-                        st,
-                        dt,
-                        u1,
-                        u3,
-                        runs: &h.runs[lo..hi.max(lo)],
-                        b0,
-                        out: [v1, v3, un1, un3],
-                    });
+        let live = &self.live;
+        let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
+            let started = std::time::Instant::now();
+            let [v1, v3, un1, un3, a1, a3] = arrays;
+            let (r0, r1) = (b0 / nx, b1.min(lattice) / nx);
+            let mut r = r0;
+            while r < r1 {
+                // A stretch of rows of the same kind.
+                let on = live.computes(r);
+                let mut e = r + 1;
+                while e < r1 && live.computes(e) == on && e - r < CHUNK {
+                    e += 1;
                 }
-                let runs = &h.classes.runs;
-                let lo = runs.partition_point(|r| r.1 <= b0);
-                let hi = runs.partition_point(|r| r.0 < b1.min(lattice));
-                crate::simd::dispatch(ClassRuns {
-                    classes: &h.classes,
-                    runs: &runs[lo..hi.max(lo)],
-                    u1,
-                    u3,
-                    b0,
-                    out: [a1, a3],
-                });
-            });
+                let (p, q) = (r * nx - b0, e * nx - b0);
+                if on {
+                    crate::simd::flushing(ftz, || {
+                        rows_pass::<true>(
+                            h,
+                            dt,
+                            u1,
+                            u3,
+                            b0,
+                            (r, e),
+                            [&mut *v1, &mut *v3, &mut *un1, &mut *un3, &mut *a1, &mut *a3],
+                        )
+                    });
+                    for z in r..e {
+                        let row = z * nx - b0..(z + 1) * nx - b0;
+                        sc.live[z] = moved(&v1[row.clone()])
+                            || moved(&v3[row.clone()])
+                            || moved(&un1[row.clone()])
+                            || moved(&un3[row]);
+                    }
+                } else {
+                    for x in [&mut *un1, &mut *un3, &mut *a1, &mut *a3] {
+                        x[p..q].fill(0.0);
+                    }
+                    sc.live[r..e].fill(false);
+                }
+                r = e;
+            }
+            sc.busy = started.elapsed().as_secs_f64();
         };
         let arrays = [
             &mut self.v1[..],
@@ -155,8 +180,20 @@ impl Simulation {
             &mut self.a1[..],
             &mut self.a3[..],
         ];
-        let bands = &self.bands[..];
-        over_bands(&self.pool, bands, arrays, &pass);
+        // The twins lie beyond the last band.
+        let last = bands.len() - 1;
+        let end = bands[last];
+        bands[last] = lattice;
+        match &self.pool {
+            Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),
+            None => band(0, lattice, arrays, &mut self.scratch[0]),
+        }
+        bands[last] = end;
+        let mut next = self.live.take_next();
+        for (k, sc) in self.scratch.iter().enumerate() {
+            let (r0, r1) = (bands[k] / nx, bands[k + 1].min(lattice) / nx);
+            next[r0..r1].copy_from_slice(&sc.live[r0..r1]);
+        }
         let runs = &h.classes.runs;
         let first_twin = runs.partition_point(|r| r.0 < lattice);
         crate::simd::dispatch(ClassRuns {
@@ -173,9 +210,113 @@ impl Simulation {
             let i = i as usize;
             self.un1[i] = advance(dt, self.u1[i], &mut self.v1[i], self.a1[i]);
             self.un3[i] = advance(dt, self.u3[i], &mut self.v3[i], self.a3[i]);
+            let bits = self.v1[i].to_bits()
+                | self.v3[i].to_bits()
+                | self.un1[i].to_bits()
+                | self.un3[i].to_bits();
+            next[h.layout.site(i) / nx] |= bits != 0;
         }
+        for &i in &self.driven {
+            next[i as usize / nx] = true;
+        }
+        let busy: Vec<f64> = self.scratch.iter().map(|sc| sc.busy).collect();
+        self.live.step_done(bands, busy.into_iter(), nx, next);
         self.finish_step();
     }
+
+    /// a = -(rho l0^2 w)^-1 K x for every particle into a1, a3 by the
+    /// sweep's kernels over the worker threads (the power iteration's
+    /// product; the same bits as [`HighOrder::apply`]).
+    pub(super) fn apply_high_fast(&mut self, x1: &[f64], x3: &[f64]) {
+        let h = self.op.high.as_ref().expect("formulation 3");
+        let nx = h.layout.nx;
+        let lattice = nx * h.layout.nz;
+        let mut bands = self.bands.clone();
+        let last = bands.len() - 1;
+        bands[last] = lattice;
+        let pass = |b0: usize, b1: usize, arrays: [&mut [f64]; 6]| {
+            rows_pass::<false>(h, 1.0, x1, x3, b0, (b0 / nx, b1 / nx), arrays);
+        };
+        let arrays = [
+            &mut self.v1[..],
+            &mut self.v3[..],
+            &mut self.un1[..],
+            &mut self.un3[..],
+            &mut self.a1[..],
+            &mut self.a3[..],
+        ];
+        over_bands(&self.pool, &bands, arrays, &pass);
+        let runs = &h.classes.runs;
+        let first_twin = runs.partition_point(|r| r.0 < lattice);
+        crate::simd::dispatch(ClassRuns {
+            classes: &h.classes,
+            runs: &runs[first_twin..],
+            u1: x1,
+            u3: x3,
+            b0: 0,
+            out: [&mut self.a1[..], &mut self.a3[..]],
+        });
+    }
+}
+
+/// Rows a band computes at a time (their state stays in cache for the
+/// check of which rows moved).
+const CHUNK: usize = 8;
+
+/// Formulation 3 on lattice rows [r0, r1) (band slices from particle b0 of
+/// v1, v3, un1, un3, a1, a3): the stencil's runs, with eq. (7)-(8)
+/// (`ADVANCE`) or their accelerations into a1, a3, and the accelerations
+/// of the rows of their own (runs along rows and up columns).
+#[inline(always)]
+fn rows_pass<const ADVANCE: bool>(
+    h: &HighOrder,
+    dt: f64,
+    u1: &[f64],
+    u3: &[f64],
+    b0: usize,
+    (r0, r1): (usize, usize),
+    [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6],
+) {
+    let nx = h.layout.nx;
+    let (p0, p1) = (r0 * nx, r1 * nx);
+    if let Some(st) = &h.stencil {
+        let lo = h.runs.partition_point(|r| r.1 <= p0);
+        let hi = h.runs.partition_point(|r| r.0 < p1);
+        let out = if ADVANCE {
+            [v1, v3, un1, un3]
+        } else {
+            [&mut *a1, &mut *a3, v1, v3]
+        };
+        crate::simd::dispatch(Runs::<ADVANCE> {
+            st,
+            dt,
+            u1,
+            u3,
+            runs: &h.runs[lo..hi.max(lo)],
+            b0,
+            out,
+        });
+    }
+    let runs = &h.classes.runs;
+    let lo = runs.partition_point(|r| r.1 <= p0);
+    let hi = runs.partition_point(|r| r.0 < p1);
+    crate::simd::dispatch(ClassRuns {
+        classes: &h.classes,
+        runs: &runs[lo..hi.max(lo)],
+        u1,
+        u3,
+        b0,
+        out: [&mut *a1, &mut *a3],
+    });
+    crate::simd::dispatch(ColumnRuns {
+        classes: &h.classes,
+        nx,
+        rows: (r0, r1),
+        u1,
+        u3,
+        b0,
+        out: [a1, a3],
+    });
 }
 
 /// Particles of a run whose sums stay in registers (one block).
@@ -183,8 +324,9 @@ const BLOCK: usize = 8;
 
 /// The stencil's runs of one band, for [`crate::simd::dispatch`]: the
 /// accelerations and eq. (7)-(8) into `out` (v1, v3, un1, un3 of the band,
-/// from particle `b0`).
-struct Runs<'a, 'b> {
+/// from particle `b0`), or without `ADVANCE` the accelerations into its
+/// first two (a1, a3).
+struct Runs<'a, 'b, const ADVANCE: bool> {
     st: &'a Stencil,
     dt: f64,
     u1: &'a [f64],
@@ -194,7 +336,7 @@ struct Runs<'a, 'b> {
     out: [&'b mut [f64]; 4],
 }
 
-impl crate::simd::Kernel for Runs<'_, '_> {
+impl<const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, ADVANCE> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
@@ -206,10 +348,10 @@ impl crate::simd::Kernel for Runs<'_, '_> {
                 let o = i - self.b0;
                 let out = [&mut v1[o..], &mut v3[o..], &mut un1[o..], &mut un3[o..]];
                 if i < a + full {
-                    run_block::<BLOCK>(self.st, self.dt, self.u1, self.u3, i, out);
+                    run_block::<BLOCK, ADVANCE>(self.st, self.dt, self.u1, self.u3, i, out);
                     i += BLOCK;
                 } else {
-                    run_block::<1>(self.st, self.dt, self.u1, self.u3, i, out);
+                    run_block::<1, ADVANCE>(self.st, self.dt, self.u1, self.u3, i, out);
                     i += 1;
                 }
             }
@@ -218,9 +360,10 @@ impl crate::simd::Kernel for Runs<'_, '_> {
 }
 
 /// W particles from a: the stencil's accelerations ([`stencil_block`]),
-/// then v += dt a, u_next = u + dt v.
+/// then v += dt a, u_next = u + dt v (without `ADVANCE`: a into the
+/// first two outputs).
 #[inline(always)]
-fn run_block<const W: usize>(
+fn run_block<const W: usize, const ADVANCE: bool>(
     st: &Stencil,
     dt: f64,
     u1: &[f64],
@@ -229,6 +372,11 @@ fn run_block<const W: usize>(
     [v1, v3, un1, un3]: [&mut [f64]; 4],
 ) {
     let (x, z) = stencil_block::<W>(st, a, u1, u3);
+    if !ADVANCE {
+        v1[..W].copy_from_slice(&x);
+        v3[..W].copy_from_slice(&z);
+        return;
+    }
     let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
     let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
     for k in 0..W {

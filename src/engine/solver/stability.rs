@@ -137,6 +137,8 @@ impl Simulation {
                 self.apply_linearised_fast(&x1, &x3);
             } else if elastic && self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
                 self.apply_exact_fast(&x1, &x3);
+            } else if elastic && self.op.high.is_some() {
+                self.apply_high_fast(&x1, &x3);
             } else if elastic {
                 self.op.apply(
                     &x1,
