@@ -1516,19 +1516,7 @@ pub fn report(opts: &Options) -> Result<()> {
 
     // --- choosing the defaults
     let lin1 = ladder_of(f1, GeometricForm::Linearised, true);
-    let within = |r: &PaperRun| {
-        (r.h_2.h2_db - rf1.values[0]).abs() <= CRITERION_DB
-            && (r.h_2.h3_db - rf1.values[1]).abs() <= CRITERION_DB
-    };
-    // coarsest rung such that it and every finer rung are within the criterion
-    let mut chosen: Option<&PaperRun> = None;
-    for r in lin1.iter().rev() {
-        if within(r) {
-            chosen = Some(r);
-        } else {
-            break;
-        }
-    }
+    let chosen = coarsest_within(&lin1, rf1);
     let reference_is_finest_only = rf1.how[..2]
         .iter()
         .all(|h| matches!(h, RefHow::Finest { .. }));
@@ -1660,6 +1648,20 @@ pub fn report(opts: &Options) -> Result<()> {
         );
     }
     d.push('\n');
+    let per_formulation: Vec<(i32, Vec<&PaperRun>, &Reference)> = formulations
+        .iter()
+        .zip(&refs)
+        .map(|(&f, (_, rf))| (f.0, ladder_of(f, GeometricForm::Linearised, true), rf))
+        .collect();
+    d.push_str(&formulations_md(
+        &per_formulation,
+        probe2_gate(&paper, stop),
+    ));
+    draw_formulations(
+        &fig_dir.join("pareto-formulations.png"),
+        &per_formulation,
+        probe2_gate(&paper, stop),
+    )?;
 
     let md = md
         .replace(&format!("{DEFAULTS}\n"), &d)
@@ -1668,6 +1670,172 @@ pub fn report(opts: &Options) -> Result<()> {
     std::fs::write(&path, &md).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {} and {}/*.png", path.display(), fig_dir.display());
     Ok(())
+}
+
+/// The coarsest rung of `ladder` (coarse to fine) whose probe 2 levels h2
+/// and h3 are within the criterion of `rf`, every finer rung too.
+fn coarsest_within<'a>(ladder: &[&'a PaperRun], rf: &Reference) -> Option<&'a PaperRun> {
+    let within = |r: &PaperRun| {
+        (r.h_2.h2_db - rf.values[0]).abs() <= CRITERION_DB
+            && (r.h_2.h3_db - rf.values[1]).abs() <= CRITERION_DB
+    };
+    let mut chosen = None;
+    for r in ladder.iter().rev() {
+        if within(r) {
+            chosen = Some(*r);
+        } else {
+            break;
+        }
+    }
+    chosen
+}
+
+/// How a reference level was obtained, in a few words.
+fn ref_how(h: &RefHow) -> String {
+    match h {
+        RefHow::Extrapolated { order, .. } => format!("extrapolated, order {}", fmt_order(*order)),
+        RefHow::Finest { .. } => "finest rung".into(),
+    }
+}
+
+/// The formulations side by side: the time to the criterion on both
+/// levels, each against its own converged levels (formulation 1 solves the
+/// paper's eq. 6, formulations 2 and 3 the exact orthotropic equations:
+/// their limits differ), and the rung it takes.
+fn formulations_md(per: &[(i32, Vec<&PaperRun>, &Reference)], gate: Gate) -> String {
+    let mut d = String::new();
+    let _ = writeln!(d, "### The formulations side by side\n");
+    let _ = writeln!(
+        d,
+        "Time to {CRITERION_DB} dB on h2 and h3 at probe 2 (gated), each formulation \
+         against its own reference (its converged levels: formulation 1 solves the paper's \
+         eq. 6, formulations 2 and 3 the exact orthotropic equations, so their limits \
+         differ; the last column gives formulation 1's and 2's levels against formulation \
+         3's reference, the exact physics converged). The waveform column is the probe 2 \
+         u3 record against the formulation's own finest rung.\n"
+    );
+    let _ = writeln!(
+        d,
+        "| formulation | reference h2, h3 [dB] | coarsest rung within {CRITERION_DB} dB | particles | steps | wall [s] | Δh2 | Δh3 | waveform vs own finest | levels against formulation 3's reference |"
+    );
+    let _ = writeln!(d, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let exact = per.iter().find(|p| p.0 == 3).map(|p| p.2.values);
+    for (f, ladder, rf) in per {
+        let refs = format!(
+            "{:.2} ({}), {:.2} ({})",
+            rf.values[0],
+            ref_how(&rf.how[0]),
+            rf.values[1],
+            ref_how(&rf.how[1])
+        );
+        let chosen = coarsest_within(ladder, rf);
+        let own = |r: &PaperRun| {
+            r.spec.l0 == rf.finest_l0
+                && rf.how[..2]
+                    .iter()
+                    .all(|h| matches!(h, RefHow::Finest { .. }))
+        };
+        match chosen {
+            Some(r) if !own(r) => {
+                let finest = ladder.last().expect("a rung");
+                let we = waveform_error(&r.probe2, &finest.probe2, gate);
+                let vs = match exact {
+                    Some(x) if *f != 3 => {
+                        format!("{:+.2}, {:+.2}", r.h_2.h2_db - x[0], r.h_2.h3_db - x[1])
+                    }
+                    _ => "-".into(),
+                };
+                let _ = writeln!(
+                    d,
+                    "| {f} | {refs} | {} mm | {} | {} | {:.1} | {:+.2} | {:+.2} | {} | {vs} |",
+                    mm(r.spec.l0),
+                    r.particles,
+                    r.steps,
+                    r.total(),
+                    r.h_2.h2_db - rf.values[0],
+                    r.h_2.h3_db - rf.values[1],
+                    if we > 0.0 {
+                        pct(we)
+                    } else {
+                        "0 (finest)".into()
+                    },
+                );
+            }
+            _ => {
+                let _ = writeln!(
+                    d,
+                    "| {f} | {refs} | not resolved by the ladder | | | | | | | |"
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        d,
+        "\n![The formulations on the same axes](accuracy-speed/pareto-formulations.png)\n"
+    );
+    d
+}
+
+/// Every formulation's ladder (linearised, with the crack) on the same
+/// axes: the larger of |Δh2|, |Δh3| at probe 2 against its own reference,
+/// and the probe 2 waveform against its own finest rung, over wall time.
+fn draw_formulations(
+    path: &Path,
+    per: &[(i32, Vec<&PaperRun>, &Reference)],
+    gate: Gate,
+) -> Result<()> {
+    let mut levels = Vec::new();
+    let mut waves = Vec::new();
+    for (k, (f, ladder, rf)) in per.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        levels.push(Series {
+            pts: ladder
+                .iter()
+                .map(|r| {
+                    let e = (r.h_2.h2_db - rf.values[0])
+                        .abs()
+                        .max((r.h_2.h3_db - rf.values[1]).abs());
+                    (r.total(), e)
+                })
+                .collect(),
+            colour,
+            triangle: false,
+            label: format!("formulation {f}"),
+        });
+        if let Some(finest) = ladder.last() {
+            waves.push(Series {
+                pts: ladder
+                    .iter()
+                    .map(|r| (r.total(), waveform_error(&r.probe2, &finest.probe2, gate)))
+                    .collect(),
+                colour,
+                triangle: true,
+                label: format!("formulation {f}"),
+            });
+        }
+    }
+    draw(
+        path,
+        "The formulations on the same axes: paper's scene with the crack, one point per rung \
+         (coarse to fine, left to right)",
+        SeriesLabelPosition::UpperRight,
+        &[
+            (
+                "max(|Δh2|, |Δh3|) at probe 2 against its own reference".into(),
+                "wall time per run [s]",
+                "|Δ level| [dB]",
+                levels,
+                vec![(CRITERION_DB, format!("{CRITERION_DB} dB"))],
+            ),
+            (
+                "probe 2 u3 waveform against its own finest rung (relative L2)".into(),
+                "wall time per run [s]",
+                "relative L2 error",
+                waves,
+                vec![],
+            ),
+        ],
+    )
 }
 
 /// The slope of log(error) against log(l0) between the two finest points

@@ -29,6 +29,8 @@ fn quick_report_writes_tables_and_figures() {
         "No-crack harmonic floor",
         "## The Courant number and the penalty stiffness",
         "| C | dt [ns] |",
+        "### The formulations side by side",
+        "| formulation | reference h2, h3 [dB] |",
     ] {
         assert!(md.contains(needle), "missing {needle:?} in\n{md}");
     }
@@ -36,7 +38,13 @@ fn quick_report_writes_tables_and_figures() {
         !md.contains(fmu::report::MARKER),
         "an unfilled placeholder in\n{md}"
     );
-    for png in ["plane_waves", "pareto", "convergence", "courant"] {
+    for png in [
+        "plane_waves",
+        "pareto",
+        "convergence",
+        "courant",
+        "pareto-formulations",
+    ] {
         let p = dir.path().join("accuracy-speed").join(format!("{png}.png"));
         let meta = std::fs::metadata(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         assert!(meta.len() > 1000, "{} is empty", p.display());

@@ -232,7 +232,11 @@ impl HighOrder {
         }
         let row_of = |j: usize| op.layout.site(j) / nx;
         let mut reach = op.stencil.as_ref().map_or(0, |st| {
-            st.entries.iter().map(|e| e.1.unsigned_abs() as usize).max().unwrap_or(0)
+            st.entries
+                .iter()
+                .map(|e| e.1.unsigned_abs() as usize)
+                .max()
+                .unwrap_or(0)
         });
         for (k, &i) in rows.irregular.iter().enumerate() {
             let (s, e) = (rows.start[k] as usize, rows.start[k + 1] as usize);
@@ -540,7 +544,8 @@ fn classes(rows: &Rows, nx: usize, lattice: usize) -> Classes {
     for &(i, rows, _) in &columns {
         in_column.extend((0..rows).map(|z| i + z * nx));
     }
-    out.runs.retain(|r| !(single(r) && in_column.contains(&r.0)));
+    out.runs
+        .retain(|r| !(single(r) && in_column.contains(&r.0)));
     columns.sort_unstable();
     out.columns = columns;
     out

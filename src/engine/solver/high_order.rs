@@ -4,8 +4,8 @@
 //! own rows, the contact of eq. (9), eq. (7)-(8) and the drive as for the
 //! other formulations.
 
-use super::*;
 use super::fused::moved;
+use super::*;
 use crate::engine::high_order::operator::{stencil_block, ClassRuns, ColumnRuns, Stencil};
 use crate::engine::high_order::{row_cracks, HighOrder, Layout, Material};
 
