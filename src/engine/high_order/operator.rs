@@ -74,6 +74,69 @@ pub struct Stencil {
     pub mixed: Vec<(isize, f64, f64)>,
     /// (dx, dz, block) of every entry, for the symbol.
     pub entries: Vec<(i32, i32, Block)>,
+    /// The mixed entries as a product of two central differences (see
+    /// [`Cross`]), which the sweep applies.
+    pub cross: Cross,
+    /// Particles per lattice row (the index offset of one row).
+    pub nx: usize,
+}
+
+/// The interior's mixed terms factored: b13(dx, dz) = g13 f(dx) f(dz) and
+/// b31 likewise, f odd with f(k) = e[k - 1] for k = 1..s (e[0] = 1). In
+/// the interior every mixed block is a product of a derivative along x1
+/// and one along x3 at a node of weight 1 (C13 Dx^T Dz + C55 Dz^T Dx, and
+/// central differences commute), so the factors reproduce the assembled
+/// entries to round-off (checked when the stencil is built). Applied as
+/// t(j) = sum_k e_k (u(j + k nx) - u(j - k nx)) along the block's row and
+/// g sum_k e_k (t(i + k) - t(i - k)): 4s loads and 2s products per
+/// component instead of the 2s^2 pairs' 4s^2 and 2s^2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cross {
+    pub g13: f64,
+    pub g31: f64,
+    pub e: Vec<f64>,
+}
+
+impl Cross {
+    /// The factors of the mixed entries `entries` ((dx, dz, block)), if
+    /// they are a product to within `tol` of their largest.
+    fn new(entries: &[(i32, i32, Block)], s: usize) -> Result<Cross, String> {
+        let at = |dx: i32, dz: i32| {
+            entries
+                .iter()
+                .find(|e| e.0 == dx && e.1 == dz)
+                .map(|e| e.2)
+                .unwrap_or_default()
+        };
+        if !(2..=4).contains(&s) {
+            return Err(format!(
+                "interior stencil of half-order {s}: the sweep takes s = 2, 3 or 4"
+            ));
+        }
+        let g = at(1, 1);
+        let (g13, g31) = (g[1], g[2]);
+        if g13 == 0.0 || g31 == 0.0 {
+            return Err("interior stencil: no mixed entry at (1, 1)".into());
+        }
+        let e: Vec<f64> = (1..=s as i32).map(|k| at(k, 1)[1] / g13).collect();
+        let f = |k: i32| match k {
+            0 => 0.0,
+            k if k > 0 => e.get(k as usize - 1).copied().unwrap_or(0.0),
+            k => -e.get((-k) as usize - 1).copied().unwrap_or(0.0),
+        };
+        let scale = entries
+            .iter()
+            .fold(0.0f64, |a, e| a.max(e.2[1].abs()).max(e.2[2].abs()));
+        for &(dx, dz, b) in entries {
+            let (p13, p31) = (g13 * f(dx) * f(dz), g31 * f(dx) * f(dz));
+            if (b[1] - p13).abs() > 1e-12 * scale || (b[2] - p31).abs() > 1e-12 * scale {
+                return Err(format!(
+                    "interior stencil: the mixed entry at ({dx}, {dz}) is not a product of central differences: {b:?}"
+                ));
+            }
+        }
+        Ok(Cross { g13, g31, e })
+    }
 }
 
 /// Rows of their own: particle `irregular[k]` has the entries
@@ -205,11 +268,14 @@ impl HighOrder {
                     mixed.push((off, pair[1], pair[2]));
                 }
             }
+            let cross = Cross::new(&entries, s)?;
             op.stencil = Some(Stencil {
                 centre,
                 axes,
                 mixed,
                 entries,
+                cross,
+                nx,
             });
         }
         let mut rows = Rows::default();
@@ -583,16 +649,61 @@ pub fn stencil_block<const W: usize>(
             z[k] += b33 * (p3[k] + m3[k]);
         }
     }
-    for &(o, b13, b31) in &st.mixed {
-        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
-        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
-        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
-        for k in 0..W {
-            x[k] += b13 * (p3[k] + m3[k]);
-            z[k] += b31 * (p1[k] + m1[k]);
-        }
+    let (c, nx) = (&st.cross, st.nx);
+    match c.e.len() {
+        2 => cross::<W, 2>(c, a, nx, u1, u3, &mut x, &mut z),
+        3 => cross::<W, 3>(c, a, nx, u1, u3, &mut x, &mut z),
+        4 => cross::<W, 4>(c, a, nx, u1, u3, &mut x, &mut z),
+        s => panic!("interior stencil of half-order {s}: the cross terms take s = 2, 3 or 4"),
     }
     (x, z)
+}
+
+/// The mixed terms of W particles from a ([`Cross`]), added to x, z.
+#[inline(always)]
+fn cross<const W: usize, const S: usize>(
+    c: &Cross,
+    a: usize,
+    nx: usize,
+    u1: &[f64],
+    u3: &[f64],
+    x: &mut [f64; W],
+    z: &mut [f64; W],
+) {
+    const MAX: usize = 32;
+    assert!(W + 2 * S <= MAX && c.e.len() == S);
+    let e = &c.e[..S];
+    // t along the row from a - S: the x3 differences of u3 (for a1) and
+    // u1 (for a3).
+    let (mut t1, mut t3) = ([0.0; MAX], [0.0; MAX]);
+    let j0 = a - S;
+    for (k, &ek) in e.iter().enumerate() {
+        let d = (k + 1) * nx;
+        let (p1, m1) = (
+            &u1[j0 + d..j0 + d + W + 2 * S],
+            &u1[j0 - d..j0 - d + W + 2 * S],
+        );
+        let (p3, m3) = (
+            &u3[j0 + d..j0 + d + W + 2 * S],
+            &u3[j0 - d..j0 - d + W + 2 * S],
+        );
+        for j in 0..W + 2 * S {
+            t1[j] += ek * (p1[j] - m1[j]);
+            t3[j] += ek * (p3[j] - m3[j]);
+        }
+    }
+    let (mut s1, mut s3) = ([0.0; W], [0.0; W]);
+    for (k, &ek) in e.iter().enumerate() {
+        let (hi, lo) = (S + k + 1, S - k - 1);
+        for w in 0..W {
+            s1[w] += ek * (t1[hi + w] - t1[lo + w]);
+            s3[w] += ek * (t3[hi + w] - t3[lo + w]);
+        }
+    }
+    for w in 0..W {
+        x[w] += c.g13 * s3[w];
+        z[w] += c.g31 * s1[w];
+    }
 }
 
 /// The accelerations of the class runs `runs` into a1, a3 (band slices from
@@ -794,6 +905,51 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// The stencil's arithmetic (the cross terms factored) applies the
+    /// assembled rows of the regular particles to round-off, on a random
+    /// field.
+    #[test]
+    fn the_stencil_applies_the_assembled_rows() {
+        for s in [2, 3] {
+            let op = cracked(s);
+            let st = op.stencil.as_ref().unwrap();
+            let n = op.len();
+            let mut seed = 0x2545F4914F6CDD1Du64;
+            let mut rnd = || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let u1: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            let u3: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            let scale = -1.0 / (CFRP.rho * op.l0 * op.l0);
+            let big = CFRP.c11 / CFRP.rho / (op.l0 * op.l0);
+            let mut checked = 0;
+            for &(a, b) in &op.runs {
+                for i in a..b {
+                    let (mut x, mut z) = (0.0, 0.0);
+                    for (j, k) in op.assemble_row(i) {
+                        let j = j as usize;
+                        x += scale * (k[0] * u1[j] + k[1] * u3[j]);
+                        z += scale * (k[2] * u1[j] + k[3] * u3[j]);
+                    }
+                    let (sx, sz) = stencil_at(st, i, &u1, &u3);
+                    assert!(
+                        (sx - x).abs() < 1e-12 * big,
+                        "s {s} particle {i}: {sx} vs {x}"
+                    );
+                    assert!(
+                        (sz - z).abs() < 1e-12 * big,
+                        "s {s} particle {i}: {sz} vs {z}"
+                    );
+                    checked += 1;
+                }
+            }
+            assert!(checked > 10, "s {s}: {checked} regular particles");
         }
     }
 
