@@ -105,6 +105,46 @@ fn a_lattice_that_does_not_match_its_scene_is_refused_at_deserialization() {
     );
 }
 
+/// Goal: a blob whose contact pairs do not match its scene's cracks is
+/// refused at fmi2DeSerializeFMUstate, not when it is set.
+/// Setup: the blob of a running instance (the paper's crack at 1 mm) with
+/// one friction anchor of its contact pairs dropped, and one with the
+/// saved scene's crack twice as long (the anchors of the original).
+/// Reference: fmi2Error naming the contact pairs for both, no state
+/// created; the untouched blob deserializes (fmi2OK).
+#[test]
+fn contact_pairs_that_do_not_match_the_cracks_are_refused_at_deserialization() {
+    let (inst, blob) = running("pairs", 2);
+    let (state, phase, json, fields) = split(&blob);
+    let slip = json["sim"]["slip"].as_array().expect("slip").clone();
+    assert!(!slip.is_empty(), "the scene must have contact pairs");
+    let mut fewer = json.clone();
+    fewer["sim"]["slip"] = serde_json::json!(slip[1..]);
+    let mut longer = json.clone();
+    let length = json["scene"]["crack"]["length"].as_f64().unwrap();
+    longer["scene"]["crack"]["length"] = serde_json::json!(2.0 * length);
+    for (what, j) in [("one anchor dropped", fewer), ("a longer crack", longer)] {
+        let bad = join(state, phase, &j, &fields);
+        let mut st: fmi2FMUstate = std::ptr::null_mut();
+        inst.clear_log();
+        assert_eq!(inst.deserialize(&bad, &mut st), fmi2Error, "{what}");
+        assert!(st.is_null(), "{what}");
+        assert!(
+            inst.logged_error(&["contact pairs"]),
+            "{what}: {:?}",
+            inst.records()
+        );
+    }
+    let mut st: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        inst.deserialize(&blob, &mut st),
+        fmi2OK,
+        "{:?}",
+        inst.records()
+    );
+    assert_eq!(inst.free_state(&mut st), fmi2OK);
+}
+
 /// Goal: a blob of another engine version, payload schema or state layout
 /// is refused, naming both versions; unknown header fields are refused.
 /// Setup: the blob of a running instance with (a) engine "0.0.9", (b) no

@@ -23,7 +23,9 @@
 //! diagonal interactions the cut removed. Each pair's rest length is its
 //! initial distance.
 
+use super::kernel::lattice_offsets;
 use super::lattice::Lattice;
+use super::scene::{Crack, FieldError, Formulation, Scene};
 
 /// The crack segment and its orientation.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,6 +85,93 @@ impl CrackLine {
             (x[0] - self.centre[0]) * self.tangent[0] + (x[1] - self.centre[1]) * self.tangent[1];
         along.abs() <= self.length / 2.0 * (1.0 + 1e-12) + 1e-12 * self.length
     }
+}
+
+/// The interactions (i, j), i < j, that each crack line cuts among the
+/// lattice `offsets` (the neighbour lists' offsets, in their order), per
+/// line in particle order then offset order (the order the neighbour lists
+/// meet them). Only the particles within the offsets' reach of a line are
+/// visited: every cut interaction has both ends there.
+pub fn cut_interactions(
+    lattice: &Lattice,
+    lines: &[CrackLine],
+    offsets: &[(i32, i32)],
+) -> Vec<Vec<(u32, u32)>> {
+    let l0 = lattice.l0;
+    let reach = offsets
+        .iter()
+        .map(|&(dx, dz)| dx.abs().max(dz.abs()))
+        .max()
+        .unwrap_or(0) as f64
+        + 1.0;
+    lines
+        .iter()
+        .map(|line| {
+            let h = line.length / 2.0;
+            let ends = [
+                [
+                    line.centre[0] - h * line.tangent[0],
+                    line.centre[1] - h * line.tangent[1],
+                ],
+                [
+                    line.centre[0] + h * line.tangent[0],
+                    line.centre[1] + h * line.tangent[1],
+                ],
+            ];
+            let span = |k: usize, n: usize| {
+                let lo = (ends[0][k].min(ends[1][k]) / l0 - reach).floor().max(0.0);
+                let hi = (ends[0][k].max(ends[1][k]) / l0 + reach)
+                    .ceil()
+                    .min(n as f64 - 1.0);
+                (lo as usize, hi.max(lo) as usize)
+            };
+            let ((x0, x1), (z0, z1)) = (span(0, lattice.nx), span(1, lattice.nz));
+            let mut cut = Vec::new();
+            for iz in z0..=z1.min(lattice.nz.saturating_sub(1)) {
+                for ix in x0..=x1.min(lattice.nx.saturating_sub(1)) {
+                    let i = iz * lattice.nx + ix;
+                    let pi = lattice.position(i);
+                    for &(dx, dz) in offsets {
+                        let Some(j) = lattice.index(ix as i64 + dx as i64, iz as i64 + dz as i64)
+                        else {
+                            continue;
+                        };
+                        let pj = [pi[0] + dx as f64 * l0, pi[1] + dz as f64 * l0];
+                        if i < j && line.cuts(pi, pj) {
+                            cut.push((i as u32, j as u32));
+                        }
+                    }
+                }
+            }
+            cut
+        })
+        .collect()
+}
+
+/// The contact pairs of a scene's enabled cracks on `lattice` (the length
+/// of a state's friction anchors), from the lattice and the crack lines
+/// alone: no operator is built.
+pub fn pair_count(s: &Scene, lattice: &Lattice) -> Result<usize, FieldError> {
+    let cracks: Vec<&Crack> = std::iter::once(&s.crack)
+        .chain(&s.cracks)
+        .filter(|c| c.enabled)
+        .collect();
+    if s.solver.formulation == Formulation::HighOrder {
+        // One pair per twin.
+        let (nx, nz) = (lattice.nx, lattice.nz);
+        return Ok(crate::engine::high_order::particle_count(s, nx, nz, lattice.l0)? - nx * nz);
+    }
+    let lines: Vec<CrackLine> = cracks
+        .iter()
+        .map(|c| CrackLine::new(lattice, c.x1, c.x3, c.length, c.angle))
+        .collect();
+    let cut = cut_interactions(lattice, &lines, &lattice_offsets(s.mesh.radius));
+    let faces = lines
+        .into_iter()
+        .zip(&cut)
+        .map(|(line, cut)| CrackFaces::new(line, lattice, cut))
+        .collect();
+    Ok(CrackFaces::merge(faces).map_or(0, |f| f.pairs.len()))
 }
 
 /// Only interactions up to this length (in l0) define the faces: the
@@ -214,6 +303,44 @@ impl CrackFaces {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The interactions cut, from the particles near each line only, are
+    /// those of a scan of every particle: horizontal, inclined, steep,
+    /// touching a face, on a periodic strip.
+    #[test]
+    fn cut_interactions_near_the_lines_are_those_of_every_particle() {
+        for periodic in [[false, false], [true, false]] {
+            let lat = Lattice::with_periodicity(0.02, 0.015, 0.5e-3, periodic);
+            let lines = [
+                CrackLine::new(&lat, 0.01, 0.0075, 0.004, 0.0),
+                CrackLine::new(&lat, 0.006, 0.005, 0.003, 0.5),
+                CrackLine::new(&lat, 0.014, 0.009, 0.005, 1.3),
+                CrackLine::new(&lat, 0.0005, 0.012, 0.004, -0.2),
+            ];
+            for radius in [2.1, 3.1] {
+                let offs = super::super::kernel::lattice_offsets(radius);
+                let near = cut_interactions(&lat, &lines, &offs);
+                for (line, near) in lines.iter().zip(&near) {
+                    let mut all = Vec::new();
+                    for i in 0..lat.len() {
+                        let [ix, iz] = [(i % lat.nx) as i64, (i / lat.nx) as i64];
+                        let pi = lat.position(i);
+                        for &(dx, dz) in &offs {
+                            let Some(j) = lat.index(ix + dx as i64, iz + dz as i64) else {
+                                continue;
+                            };
+                            let pj = [pi[0] + dx as f64 * lat.l0, pi[1] + dz as f64 * lat.l0];
+                            if i < j && line.cuts(pi, pj) {
+                                all.push((i as u32, j as u32));
+                            }
+                        }
+                    }
+                    assert!(!all.is_empty());
+                    assert_eq!(near, &all, "{line:?} radius {radius} periodic {periodic:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn horizontal_crack_sits_between_rows_and_pairs_face_to_face() {

@@ -47,7 +47,7 @@
 //! stays in contact and holds the face still, a rigid boundary for u3);
 //! its u1 is free. Outside the aperture the top face is free.
 
-use super::crack::{ContactPair, CrackFaces, CrackLine};
+use super::crack::{cut_interactions, ContactPair, CrackFaces, CrackLine};
 use super::exact::ExactOperator;
 use super::hyper;
 use super::irregular::Irregular;
@@ -657,28 +657,33 @@ impl Simulation {
             index: Vec::with_capacity(mps_lists * offs.len()),
         };
         let mut r0 = Vec::with_capacity(mps_lists * offs.len());
-        let mut cut: Vec<Vec<(u32, u32)>> = vec![Vec::new(); lines.len()];
+        let cut = if high.is_some() {
+            vec![Vec::new(); lines.len()]
+        } else {
+            cut_interactions(&lattice, &lines, &offs)
+        };
+        // The particles at an end of a cut interaction, and those
+        // interactions (severed from the lists).
+        let mut touches = vec![false; lattice.len()];
+        let severed: std::collections::HashSet<(u32, u32)> = cut
+            .iter()
+            .flatten()
+            .inspect(|&&(i, j)| {
+                touches[i as usize] = true;
+                touches[j as usize] = true;
+            })
+            .copied()
+            .collect();
         nb.start.push(0);
-        for i in 0..lattice.len() {
+        for (i, &near_cut) in touches.iter().enumerate() {
             if i >= mps_lists {
                 nb.start.push(0);
                 continue;
             }
             let (ix, iz) = ((i % lattice.nx) as i64, (i / lattice.nx) as i64);
-            let pi = lattice.position(i);
             for &(dx, dz) in &offs {
                 if let Some(j) = lattice.index(ix + dx as i64, iz + dz as i64) {
-                    let pj = [pi[0] + dx as f64 * l0, pi[1] + dz as f64 * l0];
-                    let mut severed = false;
-                    for (line, cut) in lines.iter().zip(&mut cut) {
-                        if line.cuts(pi, pj) {
-                            if i < j {
-                                cut.push((i as u32, j as u32));
-                            }
-                            severed = true;
-                        }
-                    }
-                    if severed {
+                    if near_cut && severed.contains(&(i.min(j) as u32, i.max(j) as u32)) {
                         continue;
                     }
                     nb.index.push(j as u32);

@@ -928,6 +928,26 @@ impl Fmi2Model for MpsCrack {
                 .scene
                 .validate()
                 .map_err(|e| bad(&format!("the saved scene is invalid: {e}")))?;
+            // Its cracks make the saved contact pairs (counted once the
+            // scene is known to be valid: its mesh.radius bounds the work).
+            if let Some(sh) = &header.sim {
+                let g = &header.scene.geometry;
+                let lattice = crate::engine::lattice::Lattice::with_periodicity(
+                    g.width,
+                    g.height,
+                    sh.spacing,
+                    [g.periodic_x1, g.periodic_x3],
+                );
+                let pairs = crate::engine::crack::pair_count(&header.scene, &lattice)
+                    .map_err(|e| bad(&format!("{}: {}", e.field, e.message)))?;
+                if sh.slip.len() != pairs {
+                    return Err(bad(&format!(
+                        "the state holds {} contact pairs; its scene's cracks at l0 = {} m make {pairs}",
+                        sh.slip.len(),
+                        sh.spacing
+                    )));
+                }
+            }
         }
         Ok(MpsCrackState { header, sim })
     }
