@@ -66,6 +66,21 @@ use std::borrow::Cow;
 use std::fmt;
 use std::sync::Arc;
 
+/// The six arrays a step's sweep writes (v1, v3, un1, un3, a1, a3) of a
+/// simulation or its [`Fields`], as disjoint mutable slices.
+macro_rules! step_arrays {
+    ($s:expr) => {
+        [
+            &mut $s.v1[..],
+            &mut $s.v3[..],
+            &mut $s.un1[..],
+            &mut $s.un3[..],
+            &mut $s.a1[..],
+            &mut $s.a3[..],
+        ]
+    };
+}
+
 mod contact;
 mod diagnostics;
 mod exact_step;
@@ -1233,14 +1248,7 @@ impl Simulation {
                 }
             }
         };
-        let arrays = [
-            &mut self.v1[..],
-            &mut self.v3[..],
-            &mut self.un1[..],
-            &mut self.un3[..],
-            &mut self.a1[..],
-            &mut self.a3[..],
-        ];
+        let arrays = step_arrays!(self);
         over_bands(&self.pool, bands, arrays, &pass2);
         self.ell
             .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3, nx);

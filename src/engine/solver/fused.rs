@@ -326,14 +326,7 @@ impl Simulation {
                 }
             }
         };
-        let arrays = [
-            &mut f.v1[..],
-            &mut f.v3[..],
-            &mut f.un1[..],
-            &mut f.un3[..],
-            &mut f.a1[..],
-            &mut f.a3[..],
-        ];
+        let arrays = step_arrays!(f);
         let n = u1.len();
         match &self.pool {
             Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),

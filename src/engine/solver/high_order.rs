@@ -172,14 +172,7 @@ impl Simulation {
             }
             sc.busy = started.elapsed().as_secs_f64();
         };
-        let arrays = [
-            &mut self.v1[..],
-            &mut self.v3[..],
-            &mut self.un1[..],
-            &mut self.un3[..],
-            &mut self.a1[..],
-            &mut self.a3[..],
-        ];
+        let arrays = step_arrays!(self);
         // The twins lie beyond the last band.
         let last = bands.len() - 1;
         let end = bands[last];
@@ -237,14 +230,7 @@ impl Simulation {
         let pass = |b0: usize, b1: usize, arrays: [&mut [f64]; 6]| {
             rows_pass::<false>(h, 1.0, x1, x3, b0, (b0 / nx, b1 / nx), arrays);
         };
-        let arrays = [
-            &mut self.v1[..],
-            &mut self.v3[..],
-            &mut self.un1[..],
-            &mut self.un3[..],
-            &mut self.a1[..],
-            &mut self.a3[..],
-        ];
+        let arrays = step_arrays!(self);
         over_bands(&self.pool, &bands, arrays, &pass);
         let runs = &h.classes.runs;
         let first_twin = runs.partition_point(|r| r.0 < lattice);
@@ -326,6 +312,12 @@ const BLOCK: usize = 8;
 /// accelerations and eq. (7)-(8) into `out` (v1, v3, un1, un3 of the band,
 /// from particle `b0`), or without `ADVANCE` the accelerations into its
 /// first two (a1, a3).
+///
+/// The walk over a run (blocks, then single particles) is written out here
+/// and in the operator's class kernels rather than shared through a helper
+/// taking a closure: the closure body was compiled without the dispatch's
+/// target features, and the run took 1.6 times as long (A/B pairs of
+/// `ladder 3 0.125`, 2026-12-21).
 struct Runs<'a, 'b, const ADVANCE: bool> {
     st: &'a Stencil,
     dt: f64,

@@ -122,14 +122,7 @@ impl Simulation {
                 }
             });
         };
-        let arrays = [
-            &mut self.v1[..],
-            &mut self.v3[..],
-            &mut self.un1[..],
-            &mut self.un3[..],
-            &mut self.a1[..],
-            &mut self.a3[..],
-        ];
+        let arrays = step_arrays!(self);
         over_bands(&self.pool, bands, arrays, &pass2);
         // Contact (eq. 9) acts on face particles, which are never regular.
         self.add_contact(super::Contact::Step);
