@@ -13,6 +13,8 @@
 //! ([`PairCoefficients`]) built with the same formulas.
 
 use super::kernel::weight;
+use super::lattice::Lattice;
+use std::collections::HashSet;
 
 /// Spatial dimension d.
 pub const DIM: f64 = 2.0;
@@ -26,6 +28,56 @@ pub struct Neighbours {
 }
 
 impl Neighbours {
+    /// The interaction lists of the first `lists` lattice particles (the
+    /// others get empty ones: formulation 3 has none): every lattice offset
+    /// of `offsets` that stays on the lattice, less the interactions the
+    /// cracks cut (`cut`: per crack, each once as (i, j), i < j), with
+    /// their initial vectors r0 [m] in the same order.
+    pub fn of_lattice(
+        lattice: &Lattice,
+        offsets: &[(i32, i32)],
+        cut: &[Vec<(u32, u32)>],
+        lists: usize,
+    ) -> (Neighbours, Vec<[f64; 2]>) {
+        let l0 = lattice.l0;
+        let mut nb = Neighbours {
+            start: Vec::with_capacity(lattice.len() + 1),
+            index: Vec::with_capacity(lists * offsets.len()),
+        };
+        let mut r0 = Vec::with_capacity(lists * offsets.len());
+        // The particles at an end of a cut interaction, and those
+        // interactions (severed from the lists).
+        let mut touches = vec![false; lattice.len()];
+        let severed: HashSet<(u32, u32)> = cut
+            .iter()
+            .flatten()
+            .inspect(|&&(i, j)| {
+                touches[i as usize] = true;
+                touches[j as usize] = true;
+            })
+            .copied()
+            .collect();
+        nb.start.push(0);
+        for (i, &near_cut) in touches.iter().enumerate() {
+            if i >= lists {
+                nb.start.push(0);
+                continue;
+            }
+            let (ix, iz) = ((i % lattice.nx) as i64, (i / lattice.nx) as i64);
+            for &(dx, dz) in offsets {
+                if let Some(j) = lattice.index(ix + dx as i64, iz + dz as i64) {
+                    if near_cut && severed.contains(&(i.min(j) as u32, i.max(j) as u32)) {
+                        continue;
+                    }
+                    nb.index.push(j as u32);
+                    r0.push([dx as f64 * l0, dz as f64 * l0]);
+                }
+            }
+            nb.start.push(nb.index.len() as u32);
+        }
+        (nb, r0)
+    }
+
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
         &self.index[self.start[i] as usize..self.start[i + 1] as usize]

@@ -667,46 +667,12 @@ impl Simulation {
         let high = high_order::high_order_operator(&s, &lattice, &cracks)?;
         let n = high.as_ref().map_or(lattice.len(), |h| h.0.len());
         let mps_lists = if high.is_some() { 0 } else { lattice.len() };
-        let mut nb = Neighbours {
-            start: Vec::with_capacity(lattice.len() + 1),
-            index: Vec::with_capacity(mps_lists * offs.len()),
-        };
-        let mut r0 = Vec::with_capacity(mps_lists * offs.len());
         let cut = if high.is_some() {
             vec![Vec::new(); lines.len()]
         } else {
             cut_interactions(&lattice, &lines, &offs)
         };
-        // The particles at an end of a cut interaction, and those
-        // interactions (severed from the lists).
-        let mut touches = vec![false; lattice.len()];
-        let severed: std::collections::HashSet<(u32, u32)> = cut
-            .iter()
-            .flatten()
-            .inspect(|&&(i, j)| {
-                touches[i as usize] = true;
-                touches[j as usize] = true;
-            })
-            .copied()
-            .collect();
-        nb.start.push(0);
-        for (i, &near_cut) in touches.iter().enumerate() {
-            if i >= mps_lists {
-                nb.start.push(0);
-                continue;
-            }
-            let (ix, iz) = ((i % lattice.nx) as i64, (i / lattice.nx) as i64);
-            for &(dx, dz) in &offs {
-                if let Some(j) = lattice.index(ix + dx as i64, iz + dz as i64) {
-                    if near_cut && severed.contains(&(i.min(j) as u32, i.max(j) as u32)) {
-                        continue;
-                    }
-                    nb.index.push(j as u32);
-                    r0.push([dx as f64 * l0, dz as f64 * l0]);
-                }
-            }
-            nb.start.push(nb.index.len() as u32);
-        }
+        let (nb, r0) = Neighbours::of_lattice(&lattice, &offs, &cut, mps_lists);
         let coef = r0.iter().map(|&d| mps.coefficients(d, d)).collect();
         let m = &s.material;
         let exact = exact_operator(&s, &nb, &r0, lattice.nx)?;
