@@ -730,24 +730,10 @@ impl crate::simd::Kernel for ClassRuns<'_, '_> {
             while i < b {
                 let o = i - self.b0;
                 if i + W <= b {
-                    class_block::<W>(
-                        st,
-                        self.u1,
-                        self.u3,
-                        i,
-                        &mut a1[o..o + W],
-                        &mut a3[o..o + W],
-                    );
+                    class_block::<W>(st, self.u1, self.u3, i, &mut a1[o..], &mut a3[o..]);
                     i += W;
                 } else {
-                    class_block::<1>(
-                        st,
-                        self.u1,
-                        self.u3,
-                        i,
-                        &mut a1[o..o + 1],
-                        &mut a3[o..o + 1],
-                    );
+                    class_block::<1>(st, self.u1, self.u3, i, &mut a1[o..], &mut a3[o..]);
                     i += 1;
                 }
             }
@@ -791,14 +777,7 @@ impl crate::simd::Kernel for ColumnRuns<'_, '_> {
                     z += W;
                     i += W * nx;
                 } else {
-                    class_block::<1>(
-                        st,
-                        self.u1,
-                        self.u3,
-                        i,
-                        &mut a1[o..o + 1],
-                        &mut a3[o..o + 1],
-                    );
+                    class_block::<1>(st, self.u1, self.u3, i, &mut a1[o..], &mut a3[o..]);
                     z += 1;
                     i += nx;
                 }
