@@ -1648,11 +1648,21 @@ pub fn report(opts: &Options) -> Result<()> {
         );
     }
     d.push('\n');
-    let per_formulation: Vec<(i32, Vec<&PaperRun>, &Reference)> = formulations
+    let mut per_formulation: Vec<(String, i32, Vec<&PaperRun>, &Reference)> = formulations
         .iter()
         .zip(&refs)
-        .map(|(&f, (_, rf))| (f.0, ladder_of(f, GeometricForm::Linearised, true), rf))
+        .map(|(&f, (_, rf))| {
+            let ladder = ladder_of(f, GeometricForm::Linearised, true);
+            (f.0.to_string(), f.0, ladder, rf)
+        })
         .collect();
+    // Formulation 1 in single precision, against its double-precision
+    // reference (the same equations).
+    let mut single_crack: Vec<&PaperRun> = single_runs.iter().filter(|r| r.spec.crack).collect();
+    single_crack.sort_by(|a, b| b.spec.l0.total_cmp(&a.spec.l0));
+    if !single_crack.is_empty() {
+        per_formulation.insert(1, ("1, single precision".into(), f1.0, single_crack, rf1));
+    }
     d.push_str(&formulations_md(
         &per_formulation,
         probe2_gate(&paper, stop),
@@ -1702,7 +1712,7 @@ fn ref_how(h: &RefHow) -> String {
 /// levels, each against its own converged levels (formulation 1 solves the
 /// paper's eq. 6, formulations 2 and 3 the exact orthotropic equations:
 /// their limits differ), and the rung it takes.
-fn formulations_md(per: &[(i32, Vec<&PaperRun>, &Reference)], gate: Gate) -> String {
+fn formulations_md(per: &[(String, i32, Vec<&PaperRun>, &Reference)], gate: Gate) -> String {
     let mut d = String::new();
     let _ = writeln!(d, "### The formulations side by side\n");
     let _ = writeln!(
@@ -1719,8 +1729,8 @@ fn formulations_md(per: &[(i32, Vec<&PaperRun>, &Reference)], gate: Gate) -> Str
         "| formulation | reference h2, h3 [dB] | coarsest rung within {CRITERION_DB} dB | particles | steps | wall [s] | Δh2 | Δh3 | waveform vs own finest | levels against formulation 3's reference |"
     );
     let _ = writeln!(d, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
-    let exact = per.iter().find(|p| p.0 == 3).map(|p| p.2.values);
-    for (f, ladder, rf) in per {
+    let exact = per.iter().find(|p| p.1 == 3).map(|p| p.3.values);
+    for (f, number, ladder, rf) in per {
         let refs = format!(
             "{:.2} ({}), {:.2} ({})",
             rf.values[0],
@@ -1740,7 +1750,7 @@ fn formulations_md(per: &[(i32, Vec<&PaperRun>, &Reference)], gate: Gate) -> Str
                 let finest = ladder.last().expect("a rung");
                 let we = waveform_error(&r.probe2, &finest.probe2, gate);
                 let vs = match exact {
-                    Some(x) if *f != 3 => {
+                    Some(x) if *number != 3 => {
                         format!("{:+.2}, {:+.2}", r.h_2.h2_db - x[0], r.h_2.h3_db - x[1])
                     }
                     _ => "-".into(),
@@ -1781,12 +1791,12 @@ fn formulations_md(per: &[(i32, Vec<&PaperRun>, &Reference)], gate: Gate) -> Str
 /// and the probe 2 waveform against its own finest rung, over wall time.
 fn draw_formulations(
     path: &Path,
-    per: &[(i32, Vec<&PaperRun>, &Reference)],
+    per: &[(String, i32, Vec<&PaperRun>, &Reference)],
     gate: Gate,
 ) -> Result<()> {
     let mut levels = Vec::new();
     let mut waves = Vec::new();
-    for (k, (f, ladder, rf)) in per.iter().enumerate() {
+    for (k, (f, _, ladder, rf)) in per.iter().enumerate() {
         let colour = PALETTE[k % PALETTE.len()];
         levels.push(Series {
             pts: ladder
