@@ -371,6 +371,16 @@ struct Reference {
     finest_l0: f64,
 }
 
+impl Reference {
+    /// Whether both probe 2 levels (h2, h3) are the finest rung's own,
+    /// not extrapolated.
+    fn finest_only(&self) -> bool {
+        self.how[..2]
+            .iter()
+            .all(|h| matches!(h, RefHow::Finest { .. }))
+    }
+}
+
 #[derive(Debug, Clone)]
 enum RefHow {
     Extrapolated { order: f64, three: [f64; 3] },
@@ -1517,9 +1527,7 @@ pub fn report(opts: &Options) -> Result<()> {
     // --- choosing the defaults
     let lin1 = ladder_of(f1, GeometricForm::Linearised, true);
     let chosen = coarsest_within(&lin1, rf1);
-    let reference_is_finest_only = rf1.how[..2]
-        .iter()
-        .all(|h| matches!(h, RefHow::Finest { .. }));
+    let reference_is_finest_only = rf1.finest_only();
     let mut d = String::new();
     let _ = writeln!(d, "## Choosing the defaults\n");
     match chosen {
@@ -1739,12 +1747,7 @@ fn formulations_md(per: &[(String, i32, Vec<&PaperRun>, &Reference)], gate: Gate
             ref_how(&rf.how[1])
         );
         let chosen = coarsest_within(ladder, rf);
-        let own = |r: &PaperRun| {
-            r.spec.l0 == rf.finest_l0
-                && rf.how[..2]
-                    .iter()
-                    .all(|h| matches!(h, RefHow::Finest { .. }))
-        };
+        let own = |r: &PaperRun| r.spec.l0 == rf.finest_l0 && rf.finest_only();
         match chosen {
             Some(r) if !own(r) => {
                 let finest = ladder.last().expect("a rung");

@@ -25,7 +25,7 @@
 
 use super::kernel::lattice_offsets;
 use super::lattice::Lattice;
-use super::scene::{Crack, FieldError, Formulation, Scene};
+use super::scene::{FieldError, Formulation, Scene};
 
 /// The crack segment and its orientation.
 #[derive(Debug, Clone, PartialEq)]
@@ -152,10 +152,7 @@ pub fn cut_interactions(
 /// of a state's friction anchors), from the lattice and the crack lines
 /// alone: no operator is built.
 pub fn pair_count(s: &Scene, lattice: &Lattice) -> Result<usize, FieldError> {
-    let cracks: Vec<&Crack> = std::iter::once(&s.crack)
-        .chain(&s.cracks)
-        .filter(|c| c.enabled)
-        .collect();
+    let cracks = s.enabled_cracks();
     if s.solver.formulation == Formulation::HighOrder {
         // One pair per twin.
         let (nx, nz) = (lattice.nx, lattice.nz);

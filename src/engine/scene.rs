@@ -528,6 +528,15 @@ impl Default for Scene {
 }
 
 impl Scene {
+    /// The enabled cracks: the first (the FMU's crack.* parameters), then
+    /// the scene file's further ones.
+    pub fn enabled_cracks(&self) -> Vec<&Crack> {
+        std::iter::once(&self.crack)
+            .chain(&self.cracks)
+            .filter(|c| c.enabled)
+            .collect()
+    }
+
     /// The paper's scene (section 5 of PAPER.md); the same as `default()`.
     pub fn paper() -> Self {
         Scene::default()

@@ -652,12 +652,7 @@ impl Simulation {
             re: s.mesh.radius * l0,
             n0: n0(s.mesh.radius, l0),
         };
-        // The first crack (the FMU's parameters) and the scene file's
-        // further ones.
-        let cracks: Vec<&Crack> = std::iter::once(&s.crack)
-            .chain(&s.cracks)
-            .filter(|c| c.enabled)
-            .collect();
+        let cracks = s.enabled_cracks();
         let lines: Vec<CrackLine> = cracks
             .iter()
             .map(|c| CrackLine::new(&lattice, c.x1, c.x3, c.length, c.angle))

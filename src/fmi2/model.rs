@@ -863,7 +863,7 @@ impl Fmi2Model for MpsCrack {
                 let (nx, nz) = (nx as usize, nz as usize);
                 let count = if header.scene.solver.formulation == Formulation::HighOrder {
                     crate::engine::high_order::particle_count(&header.scene, nx, nz, sh.spacing)
-                        .map_err(|e| bad(&format!("{}: {}", e.field, e.message)))?
+                        .map_err(|e| bad(&e.to_string()))?
                 } else {
                     nx * nz
                 };
@@ -939,7 +939,7 @@ impl Fmi2Model for MpsCrack {
                     [g.periodic_x1, g.periodic_x3],
                 );
                 let pairs = crate::engine::crack::pair_count(&header.scene, &lattice)
-                    .map_err(|e| bad(&format!("{}: {}", e.field, e.message)))?;
+                    .map_err(|e| bad(&e.to_string()))?;
                 if sh.slip.len() != pairs {
                     return Err(bad(&format!(
                         "the state holds {} contact pairs; its scene's cracks at l0 = {} m make {pairs}",

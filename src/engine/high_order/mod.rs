@@ -61,10 +61,7 @@ pub fn row_cracks(
 /// The particles of formulation 3 for a scene at spacing l0 on an nx x nz
 /// lattice: the lattice's plus one twin per column its cracks cut.
 pub fn particle_count(s: &Scene, nx: usize, nz: usize, l0: f64) -> Result<usize, FieldError> {
-    let cracks: Vec<&Crack> = std::iter::once(&s.crack)
-        .chain(&s.cracks)
-        .filter(|c| c.enabled)
-        .collect();
+    let cracks = s.enabled_cracks();
     let twins: usize = row_cracks(s, &cracks, nx, nz, l0)?
         .iter()
         .map(|r| r.columns.1 - r.columns.0 + 1)

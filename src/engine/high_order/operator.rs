@@ -99,7 +99,8 @@ pub struct Cross {
 
 impl Cross {
     /// The factors of the mixed entries `entries` ((dx, dz, block)), if
-    /// they are a product to within `tol` of their largest.
+    /// they are a product to 1e-12 of their largest (s = 2, 3 or 4: the
+    /// sweep's [`cross`] is compiled for those).
     fn new(entries: &[(i32, i32, Block)], s: usize) -> Result<Cross, String> {
         let at = |dx: i32, dz: i32| {
             entries
@@ -671,7 +672,7 @@ fn cross<const W: usize, const S: usize>(
     z: &mut [f64; W],
 ) {
     const MAX: usize = 32;
-    assert!(W + 2 * S <= MAX && c.e.len() == S);
+    const { assert!(W + 2 * S <= MAX) };
     let e = &c.e[..S];
     // t along the row from a - S: the x3 differences of u3 (for a1) and
     // u1 (for a3).

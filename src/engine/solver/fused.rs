@@ -109,7 +109,7 @@ pub(super) struct Live {
     shares: Vec<f64>,
     /// The rows a row's update reads either side (formulation 1's two
     /// passes: 2 REACH; formulation 3 sets its operator's).
-    pub reach: usize,
+    pub(super) reach: usize,
 }
 
 impl Live {
@@ -144,23 +144,29 @@ impl Live {
         bands
     }
 
-    /// The flags of the state being computed, to fill (all rows; give them
-    /// back with [`Live::step_done`]).
-    pub(super) fn take_next(&mut self) -> Vec<bool> {
-        std::mem::take(&mut self.next)
-    }
-
-    /// The step's sweep is done: its bands (with the bands' measured
-    /// times) and the flags of the new state.
-    pub(super) fn step_done(
+    /// The bands' sweep is done: adapt the shares to the bands' measured
+    /// times, keep the bands for the next step, and hand out the flags of
+    /// the state being computed with the rows the bands found live (the
+    /// caller adds the particles it updates itself, then gives them back
+    /// with [`Live::step_done`]).
+    pub(super) fn swept(
         &mut self,
         bands: Vec<usize>,
-        busy: impl Iterator<Item = f64>,
+        scratch: &[BandScratch],
         nx: usize,
-        next: Vec<bool>,
-    ) {
-        self.adapt(&bands, busy, nx);
+    ) -> Vec<bool> {
+        self.adapt(&bands, scratch.iter().map(|sc| sc.busy), nx);
+        let mut next = std::mem::take(&mut self.next);
+        for (k, sc) in scratch.iter().enumerate().take(bands.len() - 1) {
+            let (r0, r1) = (bands[k] / nx, bands[k + 1] / nx);
+            next[r0..r1].copy_from_slice(&sc.live[r0..r1]);
+        }
         self.bands = bands;
+        next
+    }
+
+    /// The flags of the new state are complete.
+    pub(super) fn step_done(&mut self, next: Vec<bool>) {
         self.next = next;
         self.known = true;
     }
@@ -278,8 +284,7 @@ impl Simulation {
         // Bands of equal work: rows at rest cost next to nothing, so the
         // bands split the rows to compute, in shares adapted to the
         // measured band times (any layout gives the same results).
-        let mut bands = std::mem::take(&mut self.live.bands);
-        self.live.balance(&mut bands, self.bands.len() - 1, nx);
+        let bands = self.live.step_bands(self.bands.len() - 1, nx);
         let op = &self.op;
         let ell = &self.ell;
         let dt = self.dt;
@@ -332,15 +337,9 @@ impl Simulation {
             Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),
             None => band(0, n, arrays, &mut self.scratch[0]),
         }
-        self.live
-            .adapt(&bands, self.scratch.iter().map(|sc| sc.busy), nx);
         // The rows the bands found live, then those of the irregular
         // particles and the drive.
-        let mut next = std::mem::take(&mut self.live.next);
-        for (k, sc) in self.scratch.iter().enumerate() {
-            let (r0, r1) = (bands[k] / nx, bands[k + 1] / nx);
-            next[r0..r1].copy_from_slice(&sc.live[r0..r1]);
-        }
+        let mut next = self.live.swept(bands, &self.scratch, nx);
         // Contact (eq. 9) acts on face particles, which are never regular;
         // then eq. (7)-(8) for them (the other irregular particles were
         // updated with their rows).
@@ -356,9 +355,7 @@ impl Simulation {
         for &i in &self.driven {
             next[i as usize / nx] = true;
         }
-        self.live.next = next;
-        self.live.bands = bands;
-        self.live.known = true;
+        self.live.step_done(next);
         self.finish_step_in(f);
     }
 }

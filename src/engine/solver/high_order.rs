@@ -125,7 +125,7 @@ impl Simulation {
         let h = self.op.high.as_ref().expect("formulation 3");
         let nx = h.layout.nx;
         let lattice = nx * h.layout.nz;
-        let mut bands = self.live.step_bands(self.bands.len() - 1, nx);
+        let bands = self.live.step_bands(self.bands.len() - 1, nx);
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let dt = self.dt;
         let ftz = self.live.flush_subnormals;
@@ -133,7 +133,7 @@ impl Simulation {
         let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
             let started = std::time::Instant::now();
             let [v1, v3, un1, un3, a1, a3] = arrays;
-            let (r0, r1) = (b0 / nx, b1.min(lattice) / nx);
+            let (r0, r1) = (b0 / nx, b1 / nx);
             let mut r = r0;
             while r < r1 {
                 // A stretch of rows of the same kind.
@@ -172,21 +172,14 @@ impl Simulation {
             }
             sc.busy = started.elapsed().as_secs_f64();
         };
+        // The bands end at the lattice's last row (the twins, beyond it,
+        // follow on this thread).
         let arrays = step_arrays!(self);
-        // The twins lie beyond the last band.
-        let last = bands.len() - 1;
-        let end = bands[last];
-        bands[last] = lattice;
         match &self.pool {
             Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),
             None => band(0, lattice, arrays, &mut self.scratch[0]),
         }
-        bands[last] = end;
-        let mut next = self.live.take_next();
-        for (k, sc) in self.scratch.iter().enumerate() {
-            let (r0, r1) = (bands[k] / nx, bands[k + 1].min(lattice) / nx);
-            next[r0..r1].copy_from_slice(&sc.live[r0..r1]);
-        }
+        let mut next = self.live.swept(bands, &self.scratch, nx);
         let runs = &h.classes.runs;
         let first_twin = runs.partition_point(|r| r.0 < lattice);
         crate::simd::dispatch(ClassRuns {
@@ -212,8 +205,7 @@ impl Simulation {
         for &i in &self.driven {
             next[i as usize / nx] = true;
         }
-        let busy: Vec<f64> = self.scratch.iter().map(|sc| sc.busy).collect();
-        self.live.step_done(bands, busy.into_iter(), nx, next);
+        self.live.step_done(next);
         self.finish_step();
     }
 
@@ -224,14 +216,10 @@ impl Simulation {
         let h = self.op.high.as_ref().expect("formulation 3");
         let nx = h.layout.nx;
         let lattice = nx * h.layout.nz;
-        let mut bands = self.bands.clone();
-        let last = bands.len() - 1;
-        bands[last] = lattice;
         let pass = |b0: usize, b1: usize, arrays: [&mut [f64]; 6]| {
             rows_pass::<false>(h, 1.0, x1, x3, b0, (b0 / nx, b1 / nx), arrays);
         };
-        let arrays = step_arrays!(self);
-        over_bands(&self.pool, &bands, arrays, &pass);
+        over_bands(&self.pool, &self.bands, step_arrays!(self), &pass);
         let runs = &h.classes.runs;
         let first_twin = runs.partition_point(|r| r.0 < lattice);
         crate::simd::dispatch(ClassRuns {
