@@ -43,6 +43,7 @@
 //! bytes). No sweep that streams its state once per step can beat these
 //! rates.
 
+use mpscrack::engine::leap::Leap;
 use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::stencil::{
     accelerate_laplacian_run, strain_laplacian_run, Coefficients, Moduli, Real, SRows, Stencil,
@@ -88,6 +89,7 @@ fn on_off(flag: &'static str) -> impl Fn(&str) -> bool {
 /// give).
 struct KernelsOnly<'a, T> {
     k: Coefficients<T>,
+    leap: Leap<T>,
     u: [&'a [T]; 2],
     out: [&'a mut [T]; 4],
     ring: [&'a mut [T]; 2],
@@ -100,6 +102,7 @@ impl<T: Real> mpscrack::simd::Kernel for KernelsOnly<'_, T> {
     fn run(self) {
         let KernelsOnly {
             k,
+            leap,
             u,
             out,
             ring,
@@ -122,16 +125,16 @@ impl<T: Real> mpscrack::simd::Kernel for KernelsOnly<'_, T> {
             let (s1, s3) = (SRows::ring(&r1[..], nx), SRows::ring(&r3[..], nx));
             let (w1, w3) = (&mut v1[a..b], &mut v3[a..b]);
             let (n1, n3) = (&mut un1[a..b], &mut un3[a..b]);
-            let dt = T::of(1e-9);
-            accelerate_laplacian_run(&k, dt, s1, s3, u[0], u[1], a, w1, w3, n1, n3);
+            accelerate_laplacian_run(&k, leap, s1, s3, u[0], u[1], a, w1, w3, n1, n3);
         }
     }
 }
 
 /// Interior particle updates per second of [`KernelsOnly`] in precision T
 /// on the paper's lattice at spacing l0 (the best of 5 rounds of 40
-/// sweeps).
-fn kernel_rate<T: Real>(l0: f64) -> f64 {
+/// sweeps), with the flush of tiny values (`solver.flushSubnormals`) or
+/// without.
+fn kernel_rate<T: Real>(l0: f64, flush: bool) -> f64 {
     let s = Scene::paper();
     let nx = (s.geometry.width / l0).round() as usize + 1;
     let nz = (s.geometry.height / l0).round() as usize + 1;
@@ -164,6 +167,7 @@ fn kernel_rate<T: Real>(l0: f64) -> f64 {
         for _ in 0..sweeps {
             mpscrack::simd::dispatch(KernelsOnly {
                 k,
+                leap: Leap::new(1e-9, flush),
                 u: [&u1, &u3],
                 out: [&mut v1, &mut v3, &mut un1, &mut un3],
                 ring: [&mut r1, &mut r3],
@@ -294,11 +298,14 @@ fn main() {
     println!("SIMD level: {:?}", mpscrack::simd::level());
     if list(&args, "--kernels", on_off("--kernels"), vec![true])[0] {
         println!("\nKernel ceiling (the fused linearised sweep's two kernels alone, one thread, interior only):\n");
-        println!("| l0 [mm] | f64 [M interior updates/s] | f32 [M interior updates/s] |");
-        println!("|---|---|---|");
+        println!("| l0 [mm] | flush | f64 [M interior updates/s] | f32 [M interior updates/s] |");
+        println!("|---|---|---|---|");
         for &l0 in &spacings {
-            let (a, b) = (kernel_rate::<f64>(l0), kernel_rate::<f32>(l0));
-            println!("| {} | {:.1} | {:.1} |", l0 * 1e3, a / 1e6, b / 1e6);
+            for flush in [false, true] {
+                let (a, b) = (kernel_rate::<f64>(l0, flush), kernel_rate::<f32>(l0, flush));
+                let f = if flush { "on" } else { "off" };
+                println!("| {} | {f} | {:.1} | {:.1} |", l0 * 1e3, a / 1e6, b / 1e6);
+            }
         }
         println!();
     }

@@ -1,4 +1,5 @@
-//! The error of flushing subnormals to zero (`set_flush_subnormals`) on
+//! The error of the flush of tiny values (`set_flush_subnormals`: below
+//! 1.0e-289 stored as +0, src/engine/leap.rs) on
 //! the paper's scene: the probe signals of the whole default run (55 us)
 //! with and without it, and their largest difference relative to the
 //! signal's peak; also whether the rows skipped at rest change anything.

@@ -12,7 +12,9 @@
 //! This module holds the crate's only `unsafe` outside the FMI exports:
 //! calling a `#[target_feature]` function is unsafe because the processor
 //! might lack the feature; each call below is guarded by the runtime
-//! detection of exactly the features the callee enables.
+//! detection of exactly the features the callee enables. The processor's
+//! floating-point mode is never changed: the flush of tiny values is
+//! arithmetic in the kernels ([`crate::engine::leap`]).
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -106,51 +108,4 @@ fn with_avx512<K: Kernel>(k: K) -> K::Output {
 #[target_feature(enable = "avx2,avx")]
 fn with_avx2<K: Kernel>(k: K) -> K::Output {
     k.run()
-}
-
-/// Run `f` with subnormal numbers flushed to zero (the x86 MXCSR bits FTZ
-/// and DAZ) when `on`, restoring the thread's previous mode afterwards
-/// (also if `f` panics). Far ahead of the wave the numerical precursor
-/// decays through the subnormal range (below 2.2e-308), where x86
-/// processors take a slow microcode path for every operation touching
-/// such a value; flushing them to 0 changes the fields by less than
-/// 1e-307 m. Off by default: it is not bit-identical to IEEE arithmetic.
-pub fn flushing<R>(on: bool, f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if on {
-        struct Restore(u32);
-        impl Drop for Restore {
-            fn drop(&mut self) {
-                set_mxcsr(self.0);
-            }
-        }
-        let old = mxcsr();
-        let _restore = Restore(old);
-        // FTZ (bit 15) and DAZ (bit 6).
-        set_mxcsr(old | 0x8040);
-        return f();
-    }
-    let _ = on;
-    f()
-}
-
-#[cfg(target_arch = "x86_64")]
-fn mxcsr() -> u32 {
-    let mut x: u32 = 0;
-    // SAFETY: stmxcsr stores the 32-bit control register to the given
-    // address, a valid u32 on the stack.
-    unsafe {
-        std::arch::asm!("stmxcsr [{}]", in(reg) &mut x, options(nostack, preserves_flags));
-    }
-    x
-}
-
-#[cfg(target_arch = "x86_64")]
-fn set_mxcsr(x: u32) {
-    // SAFETY: ldmxcsr loads the control register from a valid u32; the
-    // values written are the saved one or it with FTZ and DAZ set (no
-    // reserved bits).
-    unsafe {
-        std::arch::asm!("ldmxcsr [{}]", in(reg) &x, options(nostack, preserves_flags, readonly));
-    }
 }

@@ -301,31 +301,52 @@ fn formulation_2_is_bit_identical_for_any_thread_count() {
     }
 }
 
-/// Goal: `solver.flushSubnormals` is the engine's flush-to-zero switch, and
-/// flushing changes the fields only below the subnormal range.
+/// Goal: `solver.flushSubnormals` is the engine's flush switch: it stores
+/// every velocity and displacement below the floor (2^-960 = 1.0e-289) as
+/// +0, in the kernels' arithmetic (so no value below the floor survives a
+/// step, which the processor's flush-to-zero mode, flushing below
+/// 2.2e-308 only, did not give), changes the fields only at that scale,
+/// and gives the same bits on any thread count and SIMD level.
 /// Setup: the scene above made 40 mm tall (crack 3 mm below the top),
-/// linearised, both formulations, 300 steps: the numerical precursor ahead of the wave
-/// passes through the subnormal range (the IEEE run is checked to hold
-/// subnormal values at some step).
-/// Reference: the IEEE run, and the run switched by
-/// `Simulation::set_flush_subnormals(true)`. Tolerance: bit-identical to
-/// the switched run at every step; different from the IEEE run at some
-/// step (measured, formulation 1: 3 of the 300), and no displacement or
-/// velocity ever further from it than 1e-300 (measured 2.4e-304).
+/// linearised, the three formulations (formulation 3 at a drive of
+/// 1e-180 m), 300 steps: the numerical precursor ahead of the wave passes
+/// through the subnormal range (the IEEE run is checked to hold subnormal
+/// values at some step).
+/// Reference: the IEEE run; the run switched by
+/// `Simulation::set_flush_subnormals(true)`; the parameter's run on 3
+/// threads at the baseline level. Tolerance: bit-identical to the
+/// switched run at every step and to the 3-thread baseline run at the
+/// end; no non-zero magnitude below the floor at any step; different
+/// from the IEEE run at some step, and no displacement or velocity ever
+/// further from it than 1e-260 (measured 6e-282, 1e-280 and 2e-276 for the
+/// three; velocities in m/s are some 1e8 times the displacements).
 #[test]
-fn flush_subnormals_parameter_switches_flush_to_zero() {
-    for formulation in [Formulation::Paper, Formulation::Exact] {
+fn flush_subnormals_parameter_switches_the_flush() {
+    for formulation in [
+        Formulation::Paper,
+        Formulation::Exact,
+        Formulation::HighOrder,
+    ] {
         flush_case(formulation);
     }
 }
 
 /// The test above for one formulation.
 fn flush_case(formulation: Formulation) {
+    use mpscrack::engine::stencil::Real;
+    use mpscrack::simd::{set_max_level, Level};
     let mut s = scene(1);
     s.solver.formulation = formulation;
     s.geometry.height = 0.04;
     s.crack.x3 = 0.037;
     s.probe2.x3 = 0.02;
+    if formulation == Formulation::HighOrder {
+        // Its wider operator fills this small lattice within 30 steps,
+        // the precursor then no smaller than about 1e-120 of the drive:
+        // a drive of 1e-180 m takes it through the subnormal range (the
+        // linearised equations scale with the drive).
+        s.drive.amplitude *= 1e-171;
+    }
     let mut flushed_scene = s.clone();
     flushed_scene
         .set(
@@ -337,14 +358,6 @@ fn flush_case(formulation: Formulation) {
     let mut switched = Simulation::new(&s, 0.0).unwrap();
     switched.set_flush_subnormals(true);
     let mut by_parameter = Simulation::new(&flushed_scene, 0.0).unwrap();
-    let bits = |sim: &Simulation| {
-        let (u1, u3) = sim.displacements();
-        let (v1, v3) = sim.velocities();
-        [u1, u3, v1, v3]
-            .iter()
-            .flat_map(|f| f.iter().map(|x| x.to_bits()))
-            .collect::<Vec<u64>>()
-    };
     let fields = |sim: &Simulation| {
         let (u1, u3) = sim.displacements();
         let (v1, v3) = sim.velocities();
@@ -352,6 +365,12 @@ fn flush_case(formulation: Formulation) {
             .iter()
             .flat_map(|f| f.iter().copied())
             .collect::<Vec<f64>>()
+    };
+    let bits = |sim: &Simulation| {
+        fields(sim)
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<u64>>()
     };
     let (mut saw_subnormal, mut differed, mut worst) = (false, 0, 0.0f64);
     for _ in 0..300 {
@@ -361,6 +380,13 @@ fn flush_case(formulation: Formulation) {
         saw_subnormal |= fields(&ieee).iter().any(|x| x.is_subnormal());
         let p = bits(&by_parameter);
         assert!(p == bits(&switched), "the parameter is the switch");
+        let below = fields(&by_parameter)
+            .into_iter()
+            .find(|x| *x != 0.0 && x.abs() < f64::FLOOR);
+        assert!(
+            below.is_none(),
+            "{formulation:?}: {below:?} kept below the floor"
+        );
         differed += (p != bits(&ieee)) as usize;
         let (a, b) = (fields(&ieee), fields(&by_parameter));
         worst = a
@@ -377,5 +403,17 @@ fn flush_case(formulation: Formulation) {
         "{formulation:?}: flushed state differs from IEEE in {differed} of 300 steps, by at most {worst:e}"
     );
     assert!(differed > 0, "{formulation:?}: flushing changed nothing");
-    assert!(worst < 1e-300, "{formulation:?}: {worst:e}");
+    assert!(worst < 1e-260, "{formulation:?}: {worst:e}");
+    // Three threads at the baseline level: the same bits.
+    flushed_scene.solver.threads = 3;
+    set_max_level(Level::Baseline);
+    let mut other = Simulation::new(&flushed_scene, 0.0).unwrap();
+    for _ in 0..300 {
+        other.step();
+    }
+    set_max_level(Level::Avx512);
+    assert!(
+        bits(&other) == bits(&by_parameter),
+        "{formulation:?}: threads or level"
+    );
 }

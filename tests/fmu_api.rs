@@ -1573,7 +1573,7 @@ fn automatic_spacing_through_the_fmu() {
 /// Setup: the small scene, 300 communication steps of 50 ns, with the
 /// parameter false (the default) and true.
 /// Reference: the run with the parameter false. Tolerance: every output
-/// within 1e-250 (flushing touches values below 2.2e-308 only; the drive
+/// within 1e-250 (flushing touches values below 1.0e-289 only; the drive
 /// moves the probes by about 1e-9 m).
 #[test]
 fn flush_subnormals_through_the_fmu() {

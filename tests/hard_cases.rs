@@ -710,14 +710,19 @@ fn stiff_penalty_keeps_the_energy_bounded_on_a_long_run() {
 /// Reference: the double-precision run's energy drift after the burst.
 /// Tolerance: every output finite at every sample (measure); the
 /// single-precision drift no worse than the double-precision one by more
-/// than 1e-3 on either side, and within 5e-2 (no growth). Measured: at the
-/// Courant edge (dt 0.98 of the limit with the springs, k' = 1.66) the
-/// leapfrog energy of the double-precision run itself swings within
-/// [-1.5e-3, +1.3e-2] (the contact transitions near the limit), single
-/// precision within [-1.5e-3, +1.1e-2]; k' = 1.9: [-7.5e-4, +1.6e-3] and
-/// [-7.5e-4, +3.8e-4]; 30 degrees: [-4.5e-4, +3.3e-4] and [-4.5e-4,
-/// +3.1e-4] (which pairs change sides in which step is sensitive to
-/// round-off, so the swings differ while their envelope does not grow).
+/// than 5e-3 on either side, and within 5e-2 (no growth). Which pairs
+/// change sides in which step is sensitive to round-off, so the swings
+/// differ while their envelope does not grow; the 5e-3 covers the spread
+/// measured under perturbations at round-off level: k' = 1.9's upper
+/// swing in single precision is +3.8e-4 with subnormals flushed by the
+/// processor's mode, +3.4e-3 and +3.8e-3 with the kernels' flush at
+/// 2^-80 and at 2^-90 (the floor), against +1.6e-3 in double precision.
+/// Measured (floor 2^-90): at the Courant edge (dt 0.98 of the limit with
+/// the springs, k' = 1.66) the leapfrog energy of the double-precision run
+/// itself swings within [-1.5e-3, +1.3e-2] (the contact transitions near
+/// the limit), single precision within [-1.5e-3, +1.2e-2]; k' = 1.9:
+/// [-7.5e-4, +1.6e-3] and [-7.3e-4, +3.8e-3]; 30 degrees: [-4.5e-4,
+/// +3.3e-4] and [-4.5e-4, +4.2e-4].
 #[test]
 fn single_precision_on_the_hard_cases() {
     let mut cases = Vec::new();
@@ -750,7 +755,7 @@ fn single_precision_on_the_hard_cases() {
         );
         assert!(f.drift.0 > -5e-2 && f.drift.1 < 5e-2, "{name}: {f:?}");
         assert!(
-            f.drift.0 > d.drift.0 - 1e-3 && f.drift.1 < d.drift.1 + 1e-3,
+            f.drift.0 > d.drift.0 - 5e-3 && f.drift.1 < d.drift.1 + 5e-3,
             "{name}: f32 {:?} against f64 {:?}",
             f.drift,
             d.drift

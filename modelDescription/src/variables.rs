@@ -829,12 +829,14 @@ pub const VARIABLES: &[Variable] = &[
         Start::Boolean(false),
         None,
         None,
-        "Flush subnormal numbers (below 2.2e-308) to zero in the sweeps (either \
-         solver.formulation): the numerical precursor ahead of the wave decays through that range, which the \
-         processor computes slowly. In double precision 14 % (one thread) to 19 % (two) faster \
-         over the paper's run (docs/performance.md); the outputs then \
-         differ from IEEE arithmetic by at most about 1e-282 m. Off: bit-identical to the \
-         reference implementation. Always on with solver.singlePrecision.",
+        "Store velocities and displacements smaller in magnitude than 1.0e-289 (m/s, m) as +0 \
+         in the sweeps (every solver.formulation), by a compare and select in the kernels' \
+         arithmetic: the numerical precursor ahead of the wave decays through the subnormal range \
+         (below 2.2e-308), which the processor computes slowly, and rows flushed to +0 count as \
+         at rest. On the paper's run at 0.125 mm, double precision, 2 threads: 5 to 20 % faster \
+         (docs/performance.md, \"The flush in the kernels\"); the outputs then differ from IEEE \
+         arithmetic by at most about 1e-279 m (examples/flush_error.rs). Off: bit-identical to \
+         the reference implementation. Always on with solver.singlePrecision (floor 8.1e-28).",
     ),
     param(
         "solver.singlePrecision",
@@ -844,7 +846,7 @@ pub const VARIABLES: &[Variable] = &[
         None,
         None,
         "Hold the state (displacements, velocities, accelerations) in single precision, \
-         subnormal numbers flushed to zero: about 2.4 times the particle updates per second \
+         values below 8.1e-28 flushed to +0 (solver.flushSubnormals): about 2.4 times the particle updates per second \
          (the paper's scene at 0.125 mm on 2 cores: 664 against 278 million per second, \
          docs/performance.md). Positions, coefficients, contact, drive and probes stay in \
          double precision. On the paper's scene from 0.5 to 0.0625 mm the harmonic levels move \

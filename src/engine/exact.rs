@@ -52,8 +52,8 @@
 //! solver as for formulation 1.
 
 use super::kernel::{lattice_offsets, weight};
+use super::leap::Leap;
 use super::operators::Neighbours;
-use super::stencil::advance;
 
 /// The split of the stiffness into bonds and remainder (all in Pa).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -333,7 +333,7 @@ impl ExactOperator {
     pub fn accelerate_run(
         &self,
         sw: &Sweep,
-        dt: f64,
+        leap: Leap,
         u1: &[f64],
         u3: &[f64],
         s1: &[f64],
@@ -347,9 +347,9 @@ impl ExactOperator {
         for (k0, full) in blocks(v1.len()) {
             let out = [&mut v1[k0..], &mut v3[k0..], &mut un1[k0..], &mut un3[k0..]];
             if full {
-                self.accelerate_block::<BLOCK>(sw, dt, u1, u3, s1, s3, a + k0, out);
+                self.accelerate_block::<BLOCK>(sw, leap, u1, u3, s1, s3, a + k0, out);
             } else {
-                self.accelerate_block::<1>(sw, dt, u1, u3, s1, s3, a + k0, out);
+                self.accelerate_block::<1>(sw, leap, u1, u3, s1, s3, a + k0, out);
             }
         }
     }
@@ -360,7 +360,7 @@ impl ExactOperator {
     fn accelerate_block<const W: usize>(
         &self,
         sw: &Sweep,
-        dt: f64,
+        leap: Leap,
         u1: &[f64],
         u3: &[f64],
         s1: &[f64],
@@ -383,8 +383,8 @@ impl ExactOperator {
         }
         let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
         for k in 0..W {
-            un1[k] = advance(dt, c1[k], &mut v1[k], a1[k]);
-            un3[k] = advance(dt, c3[k], &mut v3[k], a3[k]);
+            un1[k] = leap.advance(c1[k], &mut v1[k], a1[k]);
+            un3[k] = leap.advance(c3[k], &mut v3[k], a3[k]);
         }
     }
 

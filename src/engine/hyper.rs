@@ -38,8 +38,8 @@
 //! two paths agree to the last bit), the rest through their lists.
 
 use super::exact::{blocks, ExactOperator, ExactPair, Sweep, BLOCK};
+use super::leap::Leap;
 use super::operators::Neighbours;
-use super::stencil::advance;
 
 /// The four first Piola stress components / rho [m^2/s^2] of the
 /// remainder per particle: P11, P13, P31, P33, each of the particle count.
@@ -242,7 +242,7 @@ fn stress_block<const W: usize>(
 pub fn accelerate_run(
     sw: &Sweep,
     r0: &[[f64; 2]],
-    dt: f64,
+    leap: Leap,
     u1: &[f64],
     u3: &[f64],
     p: Piola,
@@ -255,9 +255,9 @@ pub fn accelerate_run(
     for (k0, full) in blocks(v1.len()) {
         let out = [&mut v1[k0..], &mut v3[k0..], &mut un1[k0..], &mut un3[k0..]];
         if full {
-            accelerate_block::<BLOCK>(sw, r0, dt, u1, u3, p, a + k0, out);
+            accelerate_block::<BLOCK>(sw, r0, leap, u1, u3, p, a + k0, out);
         } else {
-            accelerate_block::<1>(sw, r0, dt, u1, u3, p, a + k0, out);
+            accelerate_block::<1>(sw, r0, leap, u1, u3, p, a + k0, out);
         }
     }
 }
@@ -268,7 +268,7 @@ pub fn accelerate_run(
 fn accelerate_block<const W: usize>(
     sw: &Sweep,
     r0: &[[f64; 2]],
-    dt: f64,
+    leap: Leap,
     u1: &[f64],
     u3: &[f64],
     p: Piola,
@@ -298,8 +298,8 @@ fn accelerate_block<const W: usize>(
     }
     let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
     for k in 0..W {
-        un1[k] = advance(dt, c1[k], &mut v1[k], a1[k]);
-        un3[k] = advance(dt, c3[k], &mut v3[k], a3[k]);
+        un1[k] = leap.advance(c1[k], &mut v1[k], a1[k]);
+        un3[k] = leap.advance(c3[k], &mut v3[k], a3[k]);
     }
 }
 

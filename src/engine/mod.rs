@@ -14,6 +14,7 @@ pub mod hyper;
 pub mod irregular;
 pub mod kernel;
 pub mod lattice;
+pub mod leap;
 pub mod operators;
 pub mod resolve;
 pub mod run;

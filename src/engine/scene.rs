@@ -276,12 +276,14 @@ pub struct Solver {
     pub formulation: Formulation,
     /// Worker threads (0 = all cores).
     pub threads: u32,
-    /// Flush subnormal numbers to zero in the sweeps (the
-    /// numerical precursor ahead of the wave decays through the subnormal
-    /// range, which x86 computes slowly): faster, and different from IEEE
-    /// arithmetic only by values below 2.2e-308 (at the probes by at most
-    /// 1.7e-282 m on the paper's scene, examples/flush_error.rs). Off by
-    /// default: the results are then bit-identical to the reference path.
+    /// Store velocities and displacements below the flush floor
+    /// (1.0e-289 in double precision) as +0 in the sweeps
+    /// ([`crate::engine::leap`]: the numerical precursor ahead of the wave
+    /// decays through the subnormal range, which x86 computes slowly):
+    /// faster, and different from IEEE arithmetic only at that scale (at
+    /// the probes by at most 9e-280 m on the paper's scene at 0.25 mm,
+    /// examples/flush_error.rs). Off by default: the results are then
+    /// bit-identical to the reference path.
     #[serde(rename = "flushSubnormals")]
     pub flush_subnormals: bool,
     /// Hold the state (displacements, velocities, accelerations) in single

@@ -53,14 +53,15 @@ use super::hyper;
 use super::irregular::Irregular;
 use super::kernel::{lattice_offsets, n0};
 use super::lattice::Lattice;
+use super::leap::Leap;
 use super::operators::{Mps, Neighbours, PairCoefficients};
 use super::resolve::Resolved;
 use super::scene::{
     Crack, DriveMode, FieldError, Formulation, GeometricForm, Geometry, Scene, SceneError,
 };
 use super::stencil::{
-    accelerate_run, accelerate_run_current, advance, bonds, strain_run, strain_run_current, Bond,
-    Moduli, Real, SRows, Stencil,
+    accelerate_run, accelerate_run_current, bonds, strain_run, strain_run_current, Bond, Moduli,
+    Real, SRows, Stencil,
 };
 use std::borrow::Cow;
 use std::fmt;
@@ -883,10 +884,10 @@ impl Simulation {
             piola: Default::default(),
             scene: s,
         };
-        // In single precision always: f32's subnormals (below 1.2e-38) are
-        // some 22 orders of magnitude below the state's own round-off at
-        // any drive of the scene, and computing them costs about a fifth
-        // of the run (docs/performance.md, flush-to-zero table).
+        // In single precision always: f32's floor (8.1e-28) is some 8
+        // orders of magnitude below the state's own round-off at any drive
+        // of the scene (6e-20 m at 1e-12 m), and its subnormals (below
+        // 1.2e-38) would be computed slowly.
         sim.live.flush_subnormals =
             sim.scene.solver.flush_subnormals || sim.scene.solver.single_precision;
         if let Some(h) = &sim.op.high {
@@ -1051,10 +1052,10 @@ impl Simulation {
         }
     }
 
-    /// Flush subnormal numbers (below 2.2e-308) to zero in the sweeps
-    /// (off by default; see [`crate::simd::flushing`]): the
-    /// numerical precursor far ahead of the wave then costs no more than
-    /// the rest, at a change of the fields below 1e-307 m.
+    /// Store velocities and displacements below the flush floor (1.0e-289
+    /// in double, 8.1e-28 in single precision) as +0 (off by default; see
+    /// [`crate::engine::leap`]): the numerical precursor far ahead of the
+    /// wave then costs no more than the rest.
     pub fn set_flush_subnormals(&mut self, on: bool) {
         self.live.flush_subnormals = on;
     }
@@ -1100,9 +1101,15 @@ impl Simulation {
     /// next displacement u + dt v.
     #[inline(always)]
     fn update(&mut self, i: usize) {
-        let dt = self.dt;
-        self.un1[i] = advance(dt, self.u1[i], &mut self.v1[i], self.a1[i]);
-        self.un3[i] = advance(dt, self.u3[i], &mut self.v3[i], self.a3[i]);
+        let leap = self.leap();
+        self.un1[i] = leap.advance(self.u1[i], &mut self.v1[i], self.a1[i]);
+        self.un3[i] = leap.advance(self.u3[i], &mut self.v3[i], self.a3[i]);
+    }
+
+    /// This step's update: dt and the flush floor (0 unless
+    /// `solver.flushSubnormals` or single precision).
+    pub(crate) fn leap(&self) -> Leap {
+        Leap::new(self.dt, self.live.flush_subnormals)
     }
 
     /// The fields of the state in double precision, taken out of the
@@ -1167,7 +1174,7 @@ impl Simulation {
             .strain(&op.m, mps, u1, u3, &mut self.s1, &mut self.s3);
         // Pass 2, eq. (2)-(3); the regular runs also update, eq. (7)-(8).
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
-        let dt = self.dt;
+        let leap = self.leap();
         let nx = self.lattice.nx;
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             for r in runs_in(&op.runs, b0, b1) {
@@ -1177,7 +1184,7 @@ impl Simulation {
                         &op.bonds,
                         re,
                         &op.m,
-                        dt,
+                        leap,
                         SRows::full(s1, nx),
                         SRows::full(s3, nx),
                         u1,
@@ -1195,7 +1202,7 @@ impl Simulation {
                     accelerate_run(
                         st,
                         &op.m,
-                        dt,
+                        leap,
                         SRows::full(s1, nx),
                         SRows::full(s3, nx),
                         u1,

@@ -19,6 +19,7 @@
 //! round-off; a test checks it.
 
 use super::kernel::{lattice_offsets, weight};
+use super::leap::Leap;
 use super::operators::DIM;
 
 /// The coefficients shared by every regular particle.
@@ -103,6 +104,10 @@ pub trait Real:
     fn wide(self) -> f64;
     /// The bit pattern (zero exactly for +0).
     fn bits(self) -> u64;
+    /// The flush floor of this precision ([`crate::engine::leap`]).
+    const FLOOR: Self;
+    /// +0 if |self| < floor, else self (a compare and a select).
+    fn flushed(self, floor: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -118,6 +123,16 @@ impl Real for f64 {
     fn bits(self) -> u64 {
         self.to_bits()
     }
+    /// 2^-960 = 1.0e-289.
+    const FLOOR: f64 = f64::from_bits(63 << 52);
+    #[inline(always)]
+    fn flushed(self, floor: f64) -> f64 {
+        if self.abs() < floor {
+            0.0
+        } else {
+            self
+        }
+    }
 }
 
 impl Real for f32 {
@@ -132,6 +147,16 @@ impl Real for f32 {
     #[inline(always)]
     fn bits(self) -> u64 {
         self.to_bits() as u64
+    }
+    /// 2^-90 = 8.1e-28.
+    const FLOOR: f32 = f32::from_bits(37 << 23);
+    #[inline(always)]
+    fn flushed(self, floor: f32) -> f32 {
+        if self.abs() < floor {
+            0.0
+        } else {
+            self
+        }
     }
 }
 
@@ -168,15 +193,6 @@ impl<T: Real> Coefficients<T> {
             g55: T::of(m.g55),
         }
     }
-}
-
-/// eq. (7)-(8) at one particle: v += dt a, and the next displacement
-/// u + dt v (every sweep's update, so every path does the same
-/// arithmetic).
-#[inline(always)]
-pub fn advance<T: Real>(dt: T, u: T, v: &mut T, a: T) -> T {
-    *v += dt * a;
-    u + dt * *v
 }
 
 /// The `n` values of `f` starting at index `a + off`.
@@ -421,7 +437,7 @@ fn laplacian_run(k: &Coefficients<f64>, f: &[f64], a: usize, out: &mut [f64]) {
 pub fn accelerate_run(
     st: &Stencil,
     m: &Moduli,
-    dt: f64,
+    leap: Leap,
     s1: SRows,
     s3: SRows,
     u1: &[f64],
@@ -437,7 +453,7 @@ pub fn accelerate_run(
     // The Laplacians go through the output slices first (no allocation).
     laplacian_run(&k, u1, a, &mut un1[..n]);
     laplacian_run(&k, u3, a, &mut un3[..n]);
-    accelerate_laplacian_run(&k, dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
+    accelerate_laplacian_run(&k, leap, s1, s3, u1, u3, a, v1, v3, un1, un3);
 }
 
 /// [`accelerate_run`] with the Laplacians of u1, u3 already in `un1`,
@@ -448,7 +464,7 @@ pub fn accelerate_run(
 #[inline(always)]
 pub fn accelerate_laplacian_run<T: Real>(
     k: &Coefficients<T>,
-    dt: T,
+    leap: Leap<T>,
     s1: SRows<T>,
     s3: SRows<T>,
     u1: &[T],
@@ -478,8 +494,8 @@ pub fn accelerate_laplacian_run<T: Real>(
         );
         let a1 = d1 + k.g55 * un1[i];
         let a3 = d3 + k.g55 * un3[i];
-        un1[i] = advance(dt, c1[i], &mut v1[i], a1);
-        un3[i] = advance(dt, c3[i], &mut v3[i], a3);
+        un1[i] = leap.advance(c1[i], &mut v1[i], a1);
+        un3[i] = leap.advance(c3[i], &mut v3[i], a3);
     }
 }
 
@@ -610,7 +626,7 @@ pub fn accelerate_run_current<'s>(
     bonds: &[Bond],
     re: f64,
     m: &Moduli,
-    dt: f64,
+    leap: Leap,
     s1: SRows,
     s3: SRows,
     u1: &[f64],
@@ -664,7 +680,7 @@ pub fn accelerate_run_current<'s>(
     for k in 0..n {
         let a1 = d1[k] + m.g55 * un1[k];
         let a3 = d3[k] + m.g55 * un3[k];
-        un1[k] = advance(dt, c1[k], &mut v1[k], a1);
-        un3[k] = advance(dt, c3[k], &mut v3[k], a3);
+        un1[k] = leap.advance(c1[k], &mut v1[k], a1);
+        un3[k] = leap.advance(c3[k], &mut v3[k], a3);
     }
 }

@@ -5,7 +5,7 @@
 
 use super::{over_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
-use crate::engine::stencil::advance;
+use crate::engine::leap::Leap;
 
 /// One pass of formulation 2 over the regular run of particles from `a`,
 /// writing the run's slices of K arrays.
@@ -53,7 +53,7 @@ impl RunPass<2> for Stress<'_> {
 struct Accelerate<'a> {
     x: &'a ExactOperator,
     sw: &'a Sweep,
-    dt: f64,
+    leap: Leap,
     u1: &'a [f64],
     u3: &'a [f64],
     s: [&'a [f64]; 2],
@@ -64,7 +64,7 @@ impl RunPass<4> for Accelerate<'_> {
     fn run(&self, a: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]) {
         let (x, [s1, s3]) = (self.x, self.s);
         x.accelerate_run(
-            self.sw, self.dt, self.u1, self.u3, s1, s3, a, v1, v3, un1, un3,
+            self.sw, self.leap, self.u1, self.u3, s1, s3, a, v1, v3, un1, un3,
         );
     }
 }
@@ -76,11 +76,10 @@ impl Simulation {
         let sw = x.sweep.as_ref().expect("sweep");
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let bands = &self.tasks[..];
-        let ftz = self.live.flush_subnormals;
         // Pass 1: the remainder stresses.
         let pass1 = |b0: usize, b1: usize, [s1, s3]: [&mut [f64]; 2]| {
             let runs = sw.runs_in(b0, b1);
-            crate::simd::flushing(ftz, || {
+            {
                 let out = [&mut *s1, &mut *s3];
                 let pass = Stress { x, sw, u1, u3 };
                 crate::simd::dispatch(OverRuns {
@@ -93,22 +92,22 @@ impl Simulation {
                     let i = i as usize;
                     (s1[i - b0], s3[i - b0]) = x.stress_at(&op.nb, i, u1, u3);
                 }
-            });
+            }
         };
         let arrays = [&mut self.s1[..], &mut self.s3[..]];
         over_bands(&self.pool, bands, arrays, &pass1);
         // Pass 2 and the update on the regular runs.
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
-        let dt = self.dt;
+        let leap = self.leap();
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             let runs = sw.runs_in(b0, b1);
             let s = [s1, s3];
-            crate::simd::flushing(ftz, || {
+            {
                 let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
                 let pass = Accelerate {
                     x,
                     sw,
-                    dt,
+                    leap,
                     u1,
                     u3,
                     s,
@@ -123,7 +122,7 @@ impl Simulation {
                     let i = i as usize;
                     (a1[i - b0], a3[i - b0]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
                 }
-            });
+            }
         };
         let arrays = step_arrays!(self);
         over_bands(&self.pool, bands, arrays, &pass2);
@@ -138,14 +137,14 @@ impl Simulation {
     /// eq. (7)-(8) at formulation 2's particles off the regular runs, after
     /// the contact forces.
     pub(super) fn update_off_runs(&mut self) {
-        let (sw, dt) = (
+        let (sw, leap) = (
             self.op.exact.as_ref().and_then(|x| x.sweep.as_ref()),
-            self.dt,
+            self.leap(),
         );
         for &i in &sw.expect("sweep").irregular {
             let i = i as usize;
-            self.un1[i] = advance(dt, self.u1[i], &mut self.v1[i], self.a1[i]);
-            self.un3[i] = advance(dt, self.u3[i], &mut self.v3[i], self.a3[i]);
+            self.un1[i] = leap.advance(self.u1[i], &mut self.v1[i], self.a1[i]);
+            self.un3[i] = leap.advance(self.u3[i], &mut self.v3[i], self.a3[i]);
         }
     }
 
@@ -187,7 +186,10 @@ impl Simulation {
         let pass = Accelerate {
             x,
             sw,
-            dt: 1.0,
+            leap: Leap {
+                dt: 1.0,
+                floor: 0.0,
+            },
             u1: x1,
             u3: x3,
             s: [s1, s3],

@@ -30,10 +30,10 @@
 
 use super::{par_bands_with, Fields, Operator, Simulation};
 use crate::engine::irregular::Irregular;
+use crate::engine::leap::Leap;
 use crate::engine::stencil::{
-    accelerate_laplacian_run, accelerate_run_current, advance, inverse_lengths,
-    strain_laplacian_run, strain_run_current, strain_run_with, Bond, Coefficients, Real, SRows,
-    RING,
+    accelerate_laplacian_run, accelerate_run_current, inverse_lengths, strain_laplacian_run,
+    strain_run_current, strain_run_with, Bond, Coefficients, Real, SRows, RING,
 };
 
 /// Two rows below and above for pass 1, four for both passes.
@@ -92,7 +92,7 @@ pub(super) struct Live {
     /// Skip the rows at rest.
     pub on: bool,
     /// Flush subnormal numbers to zero in the sweep
-    /// ([`crate::simd::flushing`]).
+    /// ([`crate::engine::leap`]).
     pub flush_subnormals: bool,
     /// The current state u_k, v_k.
     cur: Vec<bool>,
@@ -287,31 +287,28 @@ impl Simulation {
         let bands = self.live.step_bands(self.bands.len() - 1, nx);
         let op = &self.op;
         let ell = &self.ell;
-        let dt = self.dt;
+        let leap = self.leap();
         let (u1, u3) = (&f.u1[..], &f.u3[..]);
         let (skip, live, buf) = (self.live.on, &self.live.cur[..], &self.live.buf[..]);
-        let ftz = self.live.flush_subnormals;
         let (finished, count) = (std::sync::atomic::AtomicUsize::new(0), bands.len() - 1);
         let spin = count <= self.cores;
         let band = |b0: usize, b1: usize, arrays: [&mut [T]; 6], sc: &mut BandScratch| {
             let started = std::time::Instant::now();
-            crate::simd::flushing(ftz, || {
-                crate::simd::dispatch(Band {
-                    parts: Parts {
-                        op,
-                        ell,
-                        rest: Rest { skip, live, buf },
-                        nx,
-                        nz,
-                        dt,
-                        u1,
-                        u3,
-                        b0,
-                        b1,
-                    },
-                    arrays,
-                    sc,
-                })
+            crate::simd::dispatch(Band {
+                parts: Parts {
+                    op,
+                    ell,
+                    rest: Rest { skip, live, buf },
+                    nx,
+                    nz,
+                    leap,
+                    u1,
+                    u3,
+                    b0,
+                    b1,
+                },
+                arrays,
+                sc,
             });
             sc.busy = started.elapsed().as_secs_f64();
             // Wait for the other bands here rather than in the pool: a
@@ -344,11 +341,11 @@ impl Simulation {
         // then eq. (7)-(8) for them (the other irregular particles were
         // updated with their rows).
         self.add_contact_in(f, super::Contact::Step);
-        let dt = T::of(self.dt);
+        let leap = self.leap().to::<T>();
         for &i in self.ell.held() {
             let i = i as usize;
-            f.un1[i] = advance(dt, f.u1[i], &mut f.v1[i], f.a1[i]);
-            f.un3[i] = advance(dt, f.u3[i], &mut f.v3[i], f.a3[i]);
+            f.un1[i] = leap.advance(f.u1[i], &mut f.v1[i], f.a1[i]);
+            f.un3[i] = leap.advance(f.u3[i], &mut f.v3[i], f.a3[i]);
             let bits = f.v1[i].bits() | f.v3[i].bits() | f.un1[i].bits() | f.un3[i].bits();
             next[i / nx] |= bits != 0;
         }
@@ -381,7 +378,12 @@ impl Precision for f64 {
         } = sc;
         let (ring1, ring3) = Self::rings(rings);
         let Parts {
-            op, nx, nz, dt, b0, ..
+            op,
+            nx,
+            nz,
+            leap,
+            b0,
+            ..
         } = parts;
         if op.current {
             let form = Current {
@@ -391,12 +393,12 @@ impl Precision for f64 {
                 ring_len: RING * nx,
                 nx,
                 nz,
-                dt,
+                leap,
                 p: (b0 / nx).saturating_sub(2 * REACH),
             };
             sweep_band(parts, arrays, ring1, ring3, live, form);
         } else {
-            let form = Linear::new(op, dt);
+            let form = Linear::new(op, leap);
             sweep_band(parts, arrays, ring1, ring3, live, form);
         }
     }
@@ -414,7 +416,7 @@ impl Precision for f32 {
         debug_assert!(!parts.op.current, "single precision in the current form");
         let BandScratch { rings, live, .. } = sc;
         let (ring1, ring3) = Self::rings(rings);
-        let form = Linear::new(parts.op, parts.dt);
+        let form = Linear::new(parts.op, parts.leap);
         sweep_band(parts, arrays, ring1, ring3, live, form);
     }
 }
@@ -444,7 +446,7 @@ pub(super) struct Parts<'a, T> {
     rest: Rest<'a>,
     nx: usize,
     nz: usize,
-    dt: f64,
+    leap: Leap,
     u1: &'a [T],
     u3: &'a [T],
     b0: usize,
@@ -495,16 +497,16 @@ trait Form<T: Real> {
 /// The linearised form: the fixed stencil's coefficients in precision T.
 struct Linear<T> {
     k: Coefficients<T>,
-    dt: T,
+    leap: Leap<T>,
 }
 
 impl<T: Real> Linear<T> {
     #[inline(always)]
-    fn new(op: &Operator, dt: f64) -> Self {
+    fn new(op: &Operator, leap: Leap) -> Self {
         let st = op.stencil.as_ref().expect("stencil path");
         Linear {
             k: Coefficients::new(st, &op.m),
-            dt: T::of(dt),
+            leap: leap.to(),
         }
     }
 }
@@ -539,7 +541,7 @@ impl<T: Real> Form<T> for Linear<T> {
         out: [&mut [T]; 6],
     ) {
         let [v1, v3, un1, un3, _, _] = out;
-        accelerate_laplacian_run(&self.k, self.dt, s1, s3, u1, u3, a, v1, v3, un1, un3);
+        accelerate_laplacian_run(&self.k, self.leap, s1, s3, u1, u3, a, v1, v3, un1, un3);
     }
 }
 
@@ -554,7 +556,7 @@ struct Current<'a> {
     ring_len: usize,
     nx: usize,
     nz: usize,
-    dt: f64,
+    leap: Leap,
     /// The next row whose inverse lengths are due.
     p: usize,
 }
@@ -617,7 +619,7 @@ impl Form<f64> for Current<'_> {
         let (op, n) = (self.op, v1.len());
         let at = |k| self.at(a, n, k);
         accelerate_run_current(
-            &op.bonds, op.mps.re, &op.m, self.dt, s1, s3, u1, u3, a, v1, v3, un1, un3, a1, a3, at,
+            &op.bonds, op.mps.re, &op.m, self.leap, s1, s3, u1, u3, a, v1, v3, un1, un3, a1, a3, at,
         );
     }
 }
@@ -641,7 +643,7 @@ fn sweep_band<T: Real, F: Form<T>>(
         rest,
         nx,
         nz,
-        dt,
+        leap,
         u1,
         u3,
         b0,
@@ -706,7 +708,7 @@ fn sweep_band<T: Real, F: Form<T>>(
                 a1[i as usize - b0] = zero;
                 a3[i as usize - b0] = zero;
             }
-            update_free(ell, r, dt, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
+            update_free(ell, r, leap, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
             next[r] = false;
             continue;
         }
@@ -726,7 +728,7 @@ fn sweep_band<T: Real, F: Form<T>>(
             a1[i - b0] = T::of(a);
             a3[i - b0] = T::of(b);
         });
-        update_free(ell, r, dt, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
+        update_free(ell, r, leap, u1, u3, b0, [v1, v3, un1, un3, a1, a3]);
         // (The row's particles in contact are still the last step's here:
         // a conservative flag; their update adds its own.)
         next[r] =
@@ -742,17 +744,17 @@ fn sweep_band<T: Real, F: Form<T>>(
 fn update_free<T: Real>(
     ell: &Irregular,
     r: usize,
-    dt: f64,
+    leap: Leap,
     u1: &[T],
     u3: &[T],
     b0: usize,
     [v1, v3, un1, un3, a1, a3]: [&mut [T]; 6],
 ) {
-    let dt = T::of(dt);
+    let leap = leap.to::<T>();
     for &i in ell.free_row(r) {
         let (i, k) = (i as usize, i as usize - b0);
-        un1[k] = advance(dt, u1[i], &mut v1[k], a1[k]);
-        un3[k] = advance(dt, u3[i], &mut v3[k], a3[k]);
+        un1[k] = leap.advance(u1[i], &mut v1[k], a1[k]);
+        un3[k] = leap.advance(u3[i], &mut v3[k], a3[k]);
     }
 }
 

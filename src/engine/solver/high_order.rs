@@ -127,8 +127,7 @@ impl Simulation {
         let lattice = nx * h.layout.nz;
         let bands = self.live.step_bands(self.bands.len() - 1, nx);
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
-        let dt = self.dt;
-        let ftz = self.live.flush_subnormals;
+        let leap = self.leap();
         let live = &self.live;
         let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
             let started = std::time::Instant::now();
@@ -144,17 +143,15 @@ impl Simulation {
                 }
                 let (p, q) = (r * nx - b0, e * nx - b0);
                 if on {
-                    crate::simd::flushing(ftz, || {
-                        rows_pass::<true>(
-                            h,
-                            dt,
-                            u1,
-                            u3,
-                            b0,
-                            (r, e),
-                            [&mut *v1, &mut *v3, &mut *un1, &mut *un3, &mut *a1, &mut *a3],
-                        )
-                    });
+                    rows_pass::<true>(
+                        h,
+                        leap,
+                        u1,
+                        u3,
+                        b0,
+                        (r, e),
+                        [&mut *v1, &mut *v3, &mut *un1, &mut *un3, &mut *a1, &mut *a3],
+                    );
                     for z in r..e {
                         let row = z * nx - b0..(z + 1) * nx - b0;
                         sc.live[z] = moved(&v1[row.clone()])
@@ -194,8 +191,8 @@ impl Simulation {
         let h = self.op.high.as_ref().expect("formulation 3");
         for &i in &h.rows.irregular {
             let i = i as usize;
-            self.un1[i] = advance(dt, self.u1[i], &mut self.v1[i], self.a1[i]);
-            self.un3[i] = advance(dt, self.u3[i], &mut self.v3[i], self.a3[i]);
+            self.un1[i] = leap.advance(self.u1[i], &mut self.v1[i], self.a1[i]);
+            self.un3[i] = leap.advance(self.u3[i], &mut self.v3[i], self.a3[i]);
             let bits = self.v1[i].to_bits()
                 | self.v3[i].to_bits()
                 | self.un1[i].to_bits()
@@ -217,7 +214,18 @@ impl Simulation {
         let nx = h.layout.nx;
         let lattice = nx * h.layout.nz;
         let pass = |b0: usize, b1: usize, arrays: [&mut [f64]; 6]| {
-            rows_pass::<false>(h, 1.0, x1, x3, b0, (b0 / nx, b1 / nx), arrays);
+            rows_pass::<false>(
+                h,
+                Leap {
+                    dt: 1.0,
+                    floor: 0.0,
+                },
+                x1,
+                x3,
+                b0,
+                (b0 / nx, b1 / nx),
+                arrays,
+            );
         };
         over_bands(&self.pool, &self.bands, step_arrays!(self), &pass);
         let runs = &h.classes.runs;
@@ -244,7 +252,7 @@ const CHUNK: usize = 8;
 #[inline(always)]
 fn rows_pass<const ADVANCE: bool>(
     h: &HighOrder,
-    dt: f64,
+    leap: Leap,
     u1: &[f64],
     u3: &[f64],
     b0: usize,
@@ -263,7 +271,7 @@ fn rows_pass<const ADVANCE: bool>(
         };
         crate::simd::dispatch(Runs::<ADVANCE> {
             st,
-            dt,
+            leap,
             u1,
             u3,
             runs: &h.runs[lo..hi.max(lo)],
@@ -308,7 +316,7 @@ const BLOCK: usize = 8;
 /// `ladder 3 0.125`, 2026-12-21).
 struct Runs<'a, 'b, const ADVANCE: bool> {
     st: &'a Stencil,
-    dt: f64,
+    leap: Leap,
     u1: &'a [f64],
     u3: &'a [f64],
     runs: &'a [(usize, usize)],
@@ -328,10 +336,10 @@ impl<const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, ADVANCE> {
                 let o = i - self.b0;
                 let out = [&mut v1[o..], &mut v3[o..], &mut un1[o..], &mut un3[o..]];
                 if i < a + full {
-                    run_block::<BLOCK, ADVANCE>(self.st, self.dt, self.u1, self.u3, i, out);
+                    run_block::<BLOCK, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
                     i += BLOCK;
                 } else {
-                    run_block::<1, ADVANCE>(self.st, self.dt, self.u1, self.u3, i, out);
+                    run_block::<1, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
                     i += 1;
                 }
             }
@@ -345,7 +353,7 @@ impl<const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, ADVANCE> {
 #[inline(always)]
 fn run_block<const W: usize, const ADVANCE: bool>(
     st: &Stencil,
-    dt: f64,
+    leap: Leap,
     u1: &[f64],
     u3: &[f64],
     a: usize,
@@ -360,7 +368,7 @@ fn run_block<const W: usize, const ADVANCE: bool>(
     let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
     let (v1, v3, un1, un3) = (&mut v1[..W], &mut v3[..W], &mut un1[..W], &mut un3[..W]);
     for k in 0..W {
-        un1[k] = advance(dt, c1[k], &mut v1[k], x[k]);
-        un3[k] = advance(dt, c3[k], &mut v3[k], z[k]);
+        un1[k] = leap.advance(c1[k], &mut v1[k], x[k]);
+        un3[k] = leap.advance(c3[k], &mut v3[k], z[k]);
     }
 }

@@ -8,6 +8,7 @@ use super::exact_step::{OverRuns, RunPass};
 use super::{over_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
 use crate::engine::hyper;
+use crate::engine::leap::Leap;
 
 /// Pass 1: the first Piola stresses P11, P13, P31, P33.
 struct Stress<'a> {
@@ -29,7 +30,7 @@ impl RunPass<4> for Stress<'_> {
 struct Accelerate<'a> {
     sw: &'a Sweep,
     r0: &'a [[f64; 2]],
-    dt: f64,
+    leap: Leap,
     u1: &'a [f64],
     u3: &'a [f64],
     p: hyper::Piola<'a>,
@@ -40,7 +41,7 @@ impl RunPass<4> for Accelerate<'_> {
     fn run(&self, a: usize, [v1, v3, un1, un3]: [&mut [f64]; 4]) {
         let (u1, u3) = (self.u1, self.u3);
         hyper::accelerate_run(
-            self.sw, self.r0, self.dt, u1, u3, self.p, a, v1, v3, un1, un3,
+            self.sw, self.r0, self.leap, u1, u3, self.p, a, v1, v3, un1, un3,
         );
     }
 }
@@ -65,11 +66,10 @@ impl Simulation {
         };
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let bands = &self.tasks[..];
-        let ftz = self.live.flush_subnormals;
         // Pass 1: the first Piola stresses.
         let pass1 = |b0: usize, b1: usize, mut out: [&mut [f64]; 4]| {
             let runs = sw.runs_in(b0, b1);
-            crate::simd::flushing(ftz, || {
+            {
                 let band = out.each_mut().map(|p| &mut **p);
                 let pass = Stress { x, sw, u1, u3 };
                 crate::simd::dispatch(OverRuns {
@@ -85,7 +85,7 @@ impl Simulation {
                         pk[i - b0] = qk;
                     }
                 }
-            });
+            }
         };
         let [q11, q13, q31, q33] = &mut self.piola;
         let arrays = [&mut q11[..], &mut q13[..], &mut q31[..], &mut q33[..]];
@@ -97,15 +97,15 @@ impl Simulation {
             &self.piola[2][..],
             &self.piola[3][..],
         ];
-        let dt = self.dt;
+        let leap = self.leap();
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             let runs = sw.runs_in(b0, b1);
-            crate::simd::flushing(ftz, || {
+            {
                 let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
                 let pass = Accelerate {
                     sw,
                     r0,
-                    dt,
+                    leap,
                     u1,
                     u3,
                     p,
@@ -120,7 +120,7 @@ impl Simulation {
                     let i = i as usize;
                     (a1[i - b0], a3[i - b0]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
                 }
-            });
+            }
         };
         let arrays = step_arrays!(self);
         over_bands(&self.pool, bands, arrays, &pass2);

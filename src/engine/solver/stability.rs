@@ -76,7 +76,10 @@ impl Simulation {
             accelerate_run(
                 st,
                 &op.m,
-                1.0,
+                Leap {
+                    dt: 1.0,
+                    floor: 0.0,
+                },
                 SRows::full(&self.s1, nx),
                 SRows::full(&self.s3, nx),
                 x1,
