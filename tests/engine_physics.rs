@@ -46,8 +46,9 @@ fn energy_is_conserved_after_the_burst_without_a_crack() {
 /// default stop time). Reference: the post-burst energy. Tolerance: the
 /// penalty spring under symplectic Euler changes the energy by O(k dt^2)
 /// at each contact transition, of either sign; measured on the paper's scene
-/// at l0 = 0.5 mm over ten times the default stop time the total stays within
-/// 3.3e-4 of its post-burst value with no trend (see docs); here 1e-3.
+/// at l0 = 0.5 mm over 450 us the total stays within [-3.3e-6, +1.9e-7] of
+/// its post-burst value with no trend (examples/long_energy.rs, since the
+/// transition correction of docs/method.md); here 1e-3.
 #[test]
 fn contact_keeps_the_energy_bounded() {
     let s = paper_at(1e-3);
