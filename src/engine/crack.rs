@@ -152,23 +152,37 @@ pub fn cut_interactions(
 /// of a state's friction anchors), from the lattice and the crack lines
 /// alone: no operator is built.
 pub fn pair_count(s: &Scene, lattice: &Lattice) -> Result<usize, FieldError> {
-    let cracks = s.enabled_cracks();
     if s.solver.formulation == Formulation::HighOrder {
         // One pair per twin.
         let (nx, nz) = (lattice.nx, lattice.nz);
         return Ok(crate::engine::high_order::particle_count(s, nx, nz, lattice.l0)? - nx * nz);
     }
-    let lines: Vec<CrackLine> = cracks
+    let lines = crack_lines(s, lattice);
+    let cut = cut_interactions(lattice, &lines, &lattice_offsets(s.mesh.radius));
+    let faces = crack_faces(lattice, lines, &cut);
+    Ok(CrackFaces::merge(faces).map_or(0, |f| f.pairs.len()))
+}
+
+/// The lines of the scene's enabled cracks on `lattice`, in order.
+pub fn crack_lines(s: &Scene, lattice: &Lattice) -> Vec<CrackLine> {
+    s.enabled_cracks()
         .iter()
         .map(|c| CrackLine::new(lattice, c.x1, c.x3, c.length, c.angle))
-        .collect();
-    let cut = cut_interactions(lattice, &lines, &lattice_offsets(s.mesh.radius));
-    let faces = lines
+        .collect()
+}
+
+/// Each crack's faces and contact pairs from its line and its cut
+/// interactions ([`cut_interactions`]), their contact laws not yet set.
+pub fn crack_faces(
+    lattice: &Lattice,
+    lines: Vec<CrackLine>,
+    cut: &[Vec<(u32, u32)>],
+) -> Vec<CrackFaces> {
+    lines
         .into_iter()
-        .zip(&cut)
+        .zip(cut)
         .map(|(line, cut)| CrackFaces::new(line, lattice, cut))
-        .collect();
-    Ok(CrackFaces::merge(faces).map_or(0, |f| f.pairs.len()))
+        .collect()
 }
 
 /// Only interactions up to this length (in l0) define the faces: the

@@ -33,21 +33,29 @@
 //! contact, drive, probes and blow-up check are written for either
 //! precision, everything else reads the state through f64 copies.
 //!
-//! The rooms of this folder: `contact.rs` eq. (9) and every crack-face law
-//! (penalty, gap, closure pressure, roughness, friction, the transition
-//! correction) and the face pairs' stiffness; `stability.rs` the stability
-//! limit (power iteration on the linearised operator, the contact's own
-//! limit); `state.rs` the saved state and its restore; `diagnostics.rs`
-//! energy and the blow-up check; `fused.rs`, `exact_step.rs` and
-//! `hyper_step.rs` the sweeps of the three operators. This file holds the
-//! simulation, its building and its time loop.
+//! The rooms of this folder: `build.rs` the simulation built from a
+//! resolved scene (lattice, crack cut and faces, operator, threads, drive
+//! and probes, the time step's check); `contact.rs` eq. (9) and every
+//! crack-face law (penalty, gap, closure pressure, roughness, friction, the
+//! transition correction) and the face pairs' stiffness; `drive.rs` eq.
+//! (10); `probes.rs` the outputs; `stability.rs` the stability limit (power
+//! iteration on the linearised operator, the contact's own limit);
+//! `state.rs` the saved state and its restore; `diagnostics.rs` energy and
+//! the blow-up check; `rest.rs` the rows at rest and the bands' balance;
+//! `bands.rs` the worker threads and the parallel passes over row bands;
+//! `fused.rs` and `passes.rs` formulation 1's sweeps (fused, and the
+//! separate passes), `exact_step.rs` and `hyper_step.rs` formulation 2's,
+//! `high_order.rs` formulation 3's. This file holds the simulation, its
+//! accessors and its time loop.
 //!
 //! The top face inside the transducer aperture has its u3 prescribed at
 //! every step: the burst of eq. (10) while it lasts, then 0 (the transducer
 //! stays in contact and holds the face still, a rigid boundary for u3);
 //! its u1 is free. Outside the aperture the top face is free.
 
-use super::crack::{cut_interactions, ContactPair, CrackFaces, CrackLine};
+use super::crack::{
+    crack_faces, crack_lines, cut_interactions, ContactPair, CrackFaces, CrackLine,
+};
 use super::exact::ExactOperator;
 use super::hyper;
 use super::irregular::Irregular;
@@ -82,19 +90,30 @@ macro_rules! step_arrays {
     };
 }
 
+mod bands;
+mod build;
 mod contact;
 mod diagnostics;
+mod drive;
 mod exact_step;
 mod fused;
 mod high_order;
 mod hyper_step;
+mod passes;
+mod probes;
+mod rest;
 mod stability;
 mod state;
 
+use bands::{over_bands, par_bands_with, runs_in, Workers};
 use contact::{contact_law, crack_length_inside, pair_stretch, set_contact, Contact, Transition};
-use fused::{BandScratch, Live};
+use fused::BandScratch;
+use probes::ProbeStencil;
+use rest::Live;
 
 pub use diagnostics::Energy;
+pub use drive::DriveState;
+pub use probes::Outputs;
 pub use state::State;
 
 /// Steps between two checks for a numerical blow-up.
@@ -164,83 +183,6 @@ impl std::error::Error for EngineError {}
 impl From<SceneError> for EngineError {
     fn from(e: SceneError) -> Self {
         EngineError::Scene(e)
-    }
-}
-
-/// What the probes and crack diagnostics read at one time.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Outputs {
-    /// Probe A displacement u1, u3 [m].
-    pub probe: [f64; 2],
-    /// Second probe displacement u1, u3 [m].
-    pub probe2: [f64; 2],
-    /// Mean normal opening of the crack face pairs [m] (0 without a crack).
-    pub opening: f64,
-    /// Fraction of face pairs in contact (pressed together by more than
-    /// [`CONTACT_REPORT_THRESHOLD`] l0) [1].
-    pub contact_ratio: f64,
-    /// The top-face displacement u3 applied by the drive [m].
-    pub drive_u3: f64,
-    /// Energy dissipated by friction on the crack faces since the start,
-    /// per unit thickness [J/m].
-    pub friction_energy: f64,
-}
-
-impl Outputs {
-    fn lerp(a: &Outputs, b: &Outputs, t: f64) -> Outputs {
-        let l = |x: f64, y: f64| x + (y - x) * t;
-        Outputs {
-            probe: [l(a.probe[0], b.probe[0]), l(a.probe[1], b.probe[1])],
-            probe2: [l(a.probe2[0], b.probe2[0]), l(a.probe2[1], b.probe2[1])],
-            opening: l(a.opening, b.opening),
-            contact_ratio: l(a.contact_ratio, b.contact_ratio),
-            drive_u3: l(a.drive_u3, b.drive_u3),
-            friction_energy: l(a.friction_energy, b.friction_energy),
-        }
-    }
-}
-
-/// Bilinear interpolation from four particles.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct ProbeStencil {
-    idx: [u32; 4],
-    w: [f64; 4],
-}
-
-impl ProbeStencil {
-    fn new(lat: &Lattice, x1: f64, x3: f64) -> Self {
-        let fx = (x1 / lat.l0).clamp(0.0, (lat.nx - 1) as f64);
-        let fz = (x3 / lat.l0).clamp(0.0, (lat.nz - 1) as f64);
-        let ix = (fx.floor() as usize).min(lat.nx - 2);
-        let iz = (fz.floor() as usize).min(lat.nz - 2);
-        let (tx, tz) = (fx - ix as f64, fz - iz as f64);
-        let i = iz * lat.nx + ix;
-        ProbeStencil {
-            idx: [
-                i as u32,
-                (i + 1) as u32,
-                (i + lat.nx) as u32,
-                (i + lat.nx + 1) as u32,
-            ],
-            w: [
-                (1.0 - tx) * (1.0 - tz),
-                tx * (1.0 - tz),
-                (1.0 - tx) * tz,
-                tx * tz,
-            ],
-        }
-    }
-
-    #[inline]
-    fn read<T: Real>(&self, f: &[T]) -> f64 {
-        let mut s = 0.0;
-        for k in 0..4 {
-            if self.w[k] != 0.0 {
-                s += self.w[k] * f[self.idx[k] as usize].wide();
-            }
-        }
-        s
     }
 }
 
@@ -374,131 +316,6 @@ impl Operator {
     }
 }
 
-/// The worker threads of one simulation: a rayon pool whose threads this
-/// simulation spawns itself, so that dropping it joins them. A plain rayon
-/// pool only signals its threads to stop; inside an FMU an importer may
-/// unload the library right after fmi2FreeInstance, and a thread still on
-/// its way out would then run unmapped code.
-struct Workers {
-    pool: Option<rayon::ThreadPool>,
-    handles: std::sync::Mutex<Vec<std::thread::JoinHandle<()>>>,
-}
-
-impl Workers {
-    fn new(threads: usize) -> Result<Self, EngineError> {
-        let handles = std::sync::Mutex::new(Vec::new());
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .spawn_handler(|thread| {
-                let h = std::thread::Builder::new()
-                    .name("mpscrack-worker".into())
-                    .spawn(|| thread.run())?;
-                handles.lock().expect("not poisoned").push(h);
-                Ok(())
-            })
-            .build()
-            .map_err(|e| {
-                EngineError::Usage(format!("cannot start {threads} worker threads: {e}"))
-            })?;
-        Ok(Workers {
-            pool: Some(pool),
-            handles,
-        })
-    }
-
-    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
-        self.pool
-            .as_ref()
-            .expect("pool alive until drop")
-            .install(f)
-    }
-}
-
-impl Drop for Workers {
-    fn drop(&mut self) {
-        // Dropping the pool tells its threads to finish; then wait for them.
-        drop(self.pool.take());
-        let handles = std::mem::take(self.handles.get_mut().unwrap_or_else(|e| e.into_inner()));
-        for h in handles {
-            let _ = h.join();
-        }
-    }
-}
-
-/// `f` on each band of `bands` over the arrays: in parallel on the worker
-/// threads when the simulation has them, else the whole range at once.
-fn over_bands<const K: usize, F>(
-    pool: &Option<Arc<Workers>>,
-    bands: &[usize],
-    arrays: [&mut [f64]; K],
-    f: &F,
-) where
-    F: Fn(usize, usize, [&mut [f64]; K]) + Sync,
-{
-    match pool {
-        Some(p) => p.install(|| par_bands(bands, 0, arrays, f)),
-        None => f(bands[0], bands[bands.len() - 1], arrays),
-    }
-}
-
-/// Split `K` arrays at the same band boundaries and run `f` on each band in
-/// parallel (rayon join, no allocation): `f(start, end, chunks)` gets the
-/// band's particle range and the arrays' slices of it.
-fn par_bands<const K: usize, F>(bands: &[usize], base: usize, arrays: [&mut [f64]; K], f: &F)
-where
-    F: Fn(usize, usize, [&mut [f64]; K]) + Sync,
-{
-    // bands = [b0, b1, ..., bT]: band k is [b_k, b_{k+1}).
-    if bands.len() <= 2 {
-        f(bands[0], bands[bands.len() - 1], arrays);
-        return;
-    }
-    let mid = bands.len() / 2;
-    let cut = bands[mid] - base;
-    let mut left: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
-    let mut right: [&mut [f64]; K] = [(); K].map(|_| <&mut [f64]>::default());
-    for (k, a) in arrays.into_iter().enumerate() {
-        let (l, r) = a.split_at_mut(cut);
-        left[k] = l;
-        right[k] = r;
-    }
-    rayon::join(
-        || par_bands(&bands[..=mid], base, left, f),
-        || par_bands(&bands[mid..], bands[mid], right, f),
-    );
-}
-
-/// As [`par_bands`], each band also getting its own element of `scratch`
-/// (one per band).
-fn par_bands_with<const K: usize, E: Send, S: Send, F>(
-    bands: &[usize],
-    base: usize,
-    arrays: [&mut [E]; K],
-    scratch: &mut [S],
-    f: &F,
-) where
-    F: Fn(usize, usize, [&mut [E]; K], &mut S) + Sync,
-{
-    if bands.len() <= 2 {
-        f(bands[0], bands[bands.len() - 1], arrays, &mut scratch[0]);
-        return;
-    }
-    let mid = bands.len() / 2;
-    let cut = bands[mid] - base;
-    let mut left: [&mut [E]; K] = [(); K].map(|_| <&mut [E]>::default());
-    let mut right: [&mut [E]; K] = [(); K].map(|_| <&mut [E]>::default());
-    for (k, a) in arrays.into_iter().enumerate() {
-        let (l, r) = a.split_at_mut(cut);
-        left[k] = l;
-        right[k] = r;
-    }
-    let (sl, sr) = scratch.split_at_mut(mid);
-    rayon::join(
-        || par_bands_with(&bands[..=mid], base, left, sl, f),
-        || par_bands_with(&bands[mid..], bands[mid], right, sr, f),
-    );
-}
-
 /// f32 values in f64 (exact).
 fn widened(f: &[f32]) -> Vec<f64> {
     f.iter().map(|x| x.wide()).collect()
@@ -509,16 +326,6 @@ fn convert<A: Real, B: Real>(from: &[A], to: &mut [B]) {
     for (t, x) in to.iter_mut().zip(from) {
         *t = B::of(x.wide());
     }
-}
-
-/// How the drive is given, and its state (saved with the fields).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum DriveState {
-    /// Eq. (10) with the current amplitude.
-    Burst { amplitude: f64 },
-    /// u3 = value + slope (t - t0) for t >= t0 (value before t0).
-    Direct { value: f64, slope: f64, t0: f64 },
 }
 
 /// A running simulation of a scene.
@@ -568,9 +375,11 @@ pub struct Simulation {
     scratch: Vec<BandScratch>,
     /// Use the fused sweep (passes 1 and 2 in one pass over the rows).
     fused: bool,
-    /// The rows that may be away from rest (the fused sweep skips the
-    /// others).
+    /// The rows that may be away from rest (the sweeps skip the others).
     live: Live,
+    /// Store values below the flush floor as +0 ([`crate::engine::leap`]:
+    /// `solver.flushSubnormals`, always in single precision).
+    flush: bool,
     /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
     prev: Outputs,
     cur: Outputs,
@@ -627,298 +436,6 @@ impl<T: Real> Fields<T> {
 }
 
 impl Simulation {
-    /// Build the simulation of a resolved scene (every automatic choice
-    /// made: [`Scene::resolve`], which [`Simulation::new`] calls) starting
-    /// at time `t_start` [s]: validate, lay out the lattice, cut the crack,
-    /// compute the stability limit and, with `check_stability`, refuse a
-    /// time step above it.
-    pub(crate) fn from_resolved(
-        resolved: &Resolved,
-        t_start: f64,
-        check_stability: bool,
-    ) -> Result<Self, EngineError> {
-        let scene = &resolved.scene;
-        let notes = resolved.notes.clone();
-        let advice = scene.validate()?;
-        let s = scene.clone();
-        let l0 = s.mesh.spacing;
-        let lattice = Lattice::with_periodicity(
-            s.geometry.width,
-            s.geometry.height,
-            l0,
-            [s.geometry.periodic_x1, s.geometry.periodic_x3],
-        );
-        let offs = lattice_offsets(s.mesh.radius);
-        let mps = Mps {
-            re: s.mesh.radius * l0,
-            n0: n0(s.mesh.radius, l0),
-        };
-        let cracks = s.enabled_cracks();
-        let lines: Vec<CrackLine> = cracks
-            .iter()
-            .map(|c| CrackLine::new(&lattice, c.x1, c.x3, c.length, c.angle))
-            .collect();
-        // Formulation 3 has particles of its own (the lattice's and the
-        // cracks' twins) and no MPS interaction lists.
-        let high = high_order::high_order_operator(&s, &lattice, &cracks)?;
-        let n = high.as_ref().map_or(lattice.len(), |h| h.0.len());
-        let mps_lists = if high.is_some() { 0 } else { lattice.len() };
-        let cut = if high.is_some() {
-            vec![Vec::new(); lines.len()]
-        } else {
-            cut_interactions(&lattice, &lines, &offs)
-        };
-        let (nb, r0) = Neighbours::of_lattice(&lattice, &offs, &cut, mps_lists);
-        let coef = r0.iter().map(|&d| mps.coefficients(d, d)).collect();
-        let m = &s.material;
-        let exact = exact_operator(&s, &nb, &r0, lattice.nx)?;
-        // The paper's fixed stencil does not apply to formulation 2.
-        let stencil = Stencil::new(s.mesh.radius, l0, mps.n0, lattice.nx)
-            .filter(|_| exact.is_none() && high.is_none());
-        let (high, high_faces) = match high {
-            Some((h, f)) => (Some(h), Some(f)),
-            None => (None, None),
-        };
-        let (runs, irregular) = classify(&lattice, &nb, stencil.as_ref());
-        let row_runs = (0..=lattice.nz)
-            .map(|q| runs.partition_point(|r| r.start < q * lattice.nx))
-            .collect();
-        let bonds = stencil
-            .as_ref()
-            .map(|st| bonds(st, l0, mps.n0))
-            .unwrap_or_default();
-        let op = Operator {
-            nb,
-            r0,
-            coef,
-            mps,
-            m: Moduli {
-                a11: (m.C11 - 2.0 * m.C55) / m.density,
-                b13: m.C13 / m.density,
-                a33: (m.C33 - 2.0 * m.C55) / m.density,
-                g55: 2.0 * m.C55 / m.density,
-            },
-            stencil,
-            bonds,
-            current: s.solver.geometry == GeometricForm::Current,
-            runs,
-            row_runs,
-            irregular,
-            exact,
-            high,
-        };
-        let threads = match s.solver.threads {
-            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-            t => t as usize,
-        };
-        let pool = if threads > 1 {
-            Some(Arc::new(Workers::new(threads)?))
-        } else {
-            None
-        };
-        let bands = bands(&lattice, threads);
-        let tasks = match threads {
-            1 => bands.clone(),
-            t => self::bands(&lattice, t * TASKS_PER_THREAD),
-        };
-        let slotted: &[u32] = if op.exact.is_some() || op.high.is_some() {
-            &[]
-        } else {
-            &op.irregular
-        };
-        let mut ell = Irregular::new(
-            slotted, &op.nb, &op.r0, &op.coef, l0, lattice.nx, lattice.nz,
-        );
-        let scratch = (0..bands.len() - 1)
-            .map(|_| {
-                BandScratch::new(
-                    lattice.nx,
-                    lattice.nz,
-                    op.current,
-                    s.solver.single_precision,
-                )
-            })
-            .collect();
-        // The fused sweep keeps pass-1 rows in a ring, so a row's
-        // neighbours must be the rows next to it (no wrap along x3).
-        let fused = !lattice.periodic[1];
-        let n_rows = lattice.nz;
-        let dt = s.time_step();
-        let mass = s.material.density * l0 * l0;
-        let faces = match high_faces {
-            // Formulation 3: eq. (9)'s spring k' m_i / dt^2 with the face
-            // particles' own mass m_i = m w_i (their quadrature weight), so
-            // its gain per unit mass is the other formulations'.
-            Some(all) => CrackFaces::merge(
-                all.into_iter()
-                    .zip(&cracks)
-                    .map(|(mut f, c)| {
-                        let length = crack_length_inside(c, &s.geometry);
-                        set_contact(&mut f, c, length, l0, dt, mass);
-                        f
-                    })
-                    .collect(),
-            ),
-            None => CrackFaces::merge(
-                lines
-                    .into_iter()
-                    .zip(&cut)
-                    .zip(&cracks)
-                    .map(|((line, cut), c)| {
-                        let mut f = CrackFaces::new(line, &lattice, cut);
-                        let length = crack_length_inside(c, &s.geometry);
-                        set_contact(&mut f, c, length, l0, dt, mass);
-                        f
-                    })
-                    .collect(),
-            ),
-        };
-        if let Some(f) = &faces {
-            let contact: Vec<u32> = f.pairs.iter().flat_map(|p| [p.i, p.j]).collect();
-            ell.set_contact(&contact, lattice.nx);
-        }
-        let top = lattice.nz - 1;
-        let (a0, a1) = (
-            s.drive.x1 - s.drive.width / 2.0,
-            s.drive.x1 + s.drive.width / 2.0,
-        );
-        let tol = 1e-9 * l0;
-        let drive_on = s.drive.width > 0.0 && !s.geometry.periodic_x3;
-        let driven: Vec<u32> = (0..lattice.nx)
-            .filter(|_| drive_on)
-            .filter(|&ix| {
-                let x = ix as f64 * l0;
-                x >= a0 - tol && x <= a1 + tol
-            })
-            .map(|ix| (top * lattice.nx + ix) as u32)
-            .collect();
-        let mut advice = advice;
-        if drive_on && driven.is_empty() {
-            return Err(SceneError(vec![FieldError {
-                field: "drive.width",
-                message: format!(
-                    "{} m: the aperture holds no particle of the top face (spacing {l0} m); widen it",
-                    s.drive.width
-                ),
-            }])
-            .into());
-        }
-        let probes = [
-            ProbeStencil::new(&lattice, s.probe.x1, s.probe.x3),
-            ProbeStencil::new(&lattice, s.probe2.x1, s.probe2.x3),
-        ];
-        let drive = match s.drive.mode {
-            DriveMode::Burst => DriveState::Burst {
-                amplitude: s.drive.amplitude,
-            },
-            DriveMode::Direct => DriveState::Direct {
-                value: 0.0,
-                slope: 0.0,
-                t0: t_start,
-            },
-        };
-        let op_is_high = op.high.is_some();
-        if let Some(f) = faces.as_ref().filter(|_| s.crack.enabled) {
-            let shift = f.line.centre[1] - s.crack.x3;
-            if shift != 0.0 && op_is_high {
-                advice.push(format!(
-                    "crack.x3 = {} m: formulation 3 puts a horizontal crack on the nearest particle row, here x3 = {} m ({shift:+.3e} m, at most half a spacing)",
-                    s.crack.x3, f.line.centre[1]
-                ));
-            } else if shift != 0.0 {
-                advice.push(format!(
-                    "crack.x3 = {} m: a horizontal crack runs midway between two particle rows, here at x3 = {} m ({shift:+.3e} m, at most half a spacing: docs/method.md)",
-                    s.crack.x3, f.line.centre[1]
-                ));
-            }
-        }
-        if s.solver.single_precision && op.stencil.is_none() {
-            return Err(SceneError(vec![FieldError {
-                field: "solver.singlePrecision",
-                message: format!(
-                    "true needs the fixed stencil of twelve neighbours (2 < mesh.radius < sqrt 5); mesh.radius = {} gives {}",
-                    s.mesh.radius,
-                    offs.len()
-                ),
-            }])
-            .into());
-        }
-        let faces_pairs = faces.as_ref().map_or(0, |f| f.pairs.len());
-        let mut sim = Simulation {
-            lattice,
-            op,
-            faces,
-            dt,
-            stability_limit: f64::INFINITY,
-            t_start,
-            step: 0,
-            driven,
-            drive,
-            probes,
-            u1: vec![0.0; n],
-            u3: vec![0.0; n],
-            v1: vec![0.0; n],
-            v3: vec![0.0; n],
-            s1: vec![0.0; n],
-            s3: vec![0.0; n],
-            a1: vec![0.0; n],
-            a3: vec![0.0; n],
-            un1: vec![0.0; n],
-            un3: vec![0.0; n],
-            single: None,
-            ell,
-            pool,
-            bands,
-            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            tasks,
-            scratch,
-            fused,
-            live: Live::new(n_rows),
-            prev: Outputs::default(),
-            cur: Outputs::default(),
-            advice,
-            notes,
-            transitions: Vec::with_capacity(faces_pairs),
-            slip: vec![0.0; faces_pairs],
-            dissipated: 0.0,
-            piola: Default::default(),
-            scene: s,
-        };
-        // In single precision always: f32's floor (8.1e-28) is some 8
-        // orders of magnitude below the state's own round-off at any drive
-        // of the scene (6e-20 m at 1e-12 m), and its subnormals (below
-        // 1.2e-38) would be computed slowly.
-        sim.live.flush_subnormals =
-            sim.scene.solver.flush_subnormals || sim.scene.solver.single_precision;
-        if let Some(h) = &sim.op.high {
-            sim.live.reach = h.row_reach;
-        }
-        sim.stability_limit = sim.compute_stability_limit();
-        let limit = sim.stability_limit * (1.0 - STABILITY_MARGIN);
-        if check_stability && dt > limit {
-            if let Some(e) = sim.contact_stability_error() {
-                return Err(SceneError(vec![e]).into());
-            }
-            let max_courant = sim.max_stable_courant();
-            return Err(SceneError(vec![FieldError {
-                field: "solver.courant",
-                message: format!(
-                    "{} gives dt = {dt:.4e} s, above the stability limit {:.4e} s of this scene (with the {:.0}% margin: allowed range (0, {max_courant:.4}])",
-                    sim.scene.solver.courant,
-                    sim.stability_limit,
-                    STABILITY_MARGIN * 100.0
-                ),
-            }])
-            .into());
-        }
-        if sim.scene.solver.single_precision {
-            sim.single = Some(Box::new(Fields::zeros(n)));
-        }
-        sim.cur = sim.measure();
-        sim.prev = sim.cur;
-        Ok(sim)
-    }
-
     pub fn scene(&self) -> &Scene {
         &self.scene
     }
@@ -991,43 +508,6 @@ impl Simulation {
         self.prev = self.cur;
     }
 
-    /// Burst mode: the amplitude A of eq. (10) from now on [m].
-    pub fn set_amplitude(&mut self, amplitude: f64) {
-        if let DriveState::Burst { amplitude: a } = &mut self.drive {
-            *a = amplitude;
-        }
-    }
-
-    /// Direct mode: the face displacement u3 = value + slope (t - t0) from
-    /// t0 on [m, m/s, s]. The grid point that lands just past the end of a
-    /// communication step continues the same line, so the output
-    /// interpolated at the communication point lies on it.
-    pub fn set_direct_drive(&mut self, value: f64, slope: f64, t0: f64) {
-        if let DriveState::Direct { .. } = self.drive {
-            self.drive = DriveState::Direct { value, slope, t0 };
-        }
-    }
-
-    /// The drive displacement at step n (time t_start + n dt), eq. (10).
-    pub fn drive_at(&self, n: u64) -> f64 {
-        match self.drive {
-            DriveState::Burst { amplitude } => {
-                let d = &self.scene.drive;
-                // alpha = n dt / T
-                let alpha = n as f64 * self.dt * d.frequency;
-                if (0.0..=d.cycles).contains(&alpha) {
-                    -amplitude * (2.0 * std::f64::consts::PI * alpha).sin()
-                } else {
-                    0.0
-                }
-            }
-            DriveState::Direct { value, slope, t0 } => {
-                let t = (self.t_start + n as f64 * self.dt).max(t0);
-                value + slope * (t - t0)
-            }
-        }
-    }
-
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
@@ -1057,13 +537,13 @@ impl Simulation {
     /// [`crate::engine::leap`]): the numerical precursor far ahead of the
     /// wave then costs no more than the rest.
     pub fn set_flush_subnormals(&mut self, on: bool) {
-        self.live.flush_subnormals = on;
+        self.flush = on;
     }
 
     /// Whether the sweeps flush subnormal numbers to zero
     /// (`solver.flushSubnormals`, or single precision).
     pub fn flush_subnormals(&self) -> bool {
-        self.live.flush_subnormals
+        self.flush
     }
 
     /// Let the fused sweep skip the rows whose neighbourhood is exactly at
@@ -1109,7 +589,7 @@ impl Simulation {
     /// This step's update: dt and the flush floor (0 unless
     /// `solver.flushSubnormals` or single precision).
     pub(crate) fn leap(&self) -> Leap {
-        Leap::new(self.dt, self.live.flush_subnormals)
+        Leap::new(self.dt, self.flush)
     }
 
     /// The fields of the state in double precision, taken out of the
@@ -1132,101 +612,6 @@ impl Simulation {
     fn put_fields(&mut self, f: Fields<f64>) {
         (self.u1, self.u3, self.v1, self.v3) = (f.u1, f.u3, f.v1, f.v3);
         (self.a1, self.a3, self.un1, self.un3) = (f.a1, f.a3, f.un1, f.un3);
-    }
-
-    /// One time step with the fixed stencil on the regular runs, in row
-    /// bands over the worker threads, pass 1 and pass 2 separately (the
-    /// fused sweep of `solver/fused.rs` is the default; this path serves
-    /// lattices periodic along x3 and the tests). Every particle's
-    /// arithmetic is the same whatever the band layout, so results do not
-    /// depend on the thread count.
-    pub(super) fn step_stencil(&mut self) {
-        let op = &self.op;
-        let re = op.mps.re;
-        let st = op.stencil.as_ref().expect("stencil path");
-        let (u1, u3) = (&self.u1[..], &self.u3[..]);
-        let bands = &self.bands[..];
-        // Pass 1, eq. (1).
-        let pass1 = |b0: usize, _b1: usize, [s1, s3]: [&mut [f64]; 2]| {
-            for r in runs_in(&op.runs, b0, _b1) {
-                let (lo, hi) = (r.start - b0, r.end - b0);
-                if r.regular && op.current {
-                    strain_run_current(
-                        &op.bonds,
-                        re,
-                        &op.m,
-                        u1,
-                        u3,
-                        r.start,
-                        &mut s1[lo..hi],
-                        &mut s3[lo..hi],
-                        |_| None,
-                    );
-                } else if r.regular {
-                    strain_run(st, &op.m, u1, u3, r.start, &mut s1[lo..hi], &mut s3[lo..hi]);
-                }
-            }
-        };
-        let arrays = [&mut self.s1[..], &mut self.s3[..]];
-        over_bands(&self.pool, bands, arrays, &pass1);
-        let mps = op.current.then_some(&op.mps);
-        self.ell
-            .strain(&op.m, mps, u1, u3, &mut self.s1, &mut self.s3);
-        // Pass 2, eq. (2)-(3); the regular runs also update, eq. (7)-(8).
-        let (s1, s3) = (&self.s1[..], &self.s3[..]);
-        let leap = self.leap();
-        let nx = self.lattice.nx;
-        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
-            for r in runs_in(&op.runs, b0, b1) {
-                let (lo, hi) = (r.start - b0, r.end - b0);
-                if r.regular && op.current {
-                    accelerate_run_current(
-                        &op.bonds,
-                        re,
-                        &op.m,
-                        leap,
-                        SRows::full(s1, nx),
-                        SRows::full(s3, nx),
-                        u1,
-                        u3,
-                        r.start,
-                        &mut v1[lo..hi],
-                        &mut v3[lo..hi],
-                        &mut un1[lo..hi],
-                        &mut un3[lo..hi],
-                        &mut a1[lo..hi],
-                        &mut a3[lo..hi],
-                        |_| None,
-                    );
-                } else if r.regular {
-                    accelerate_run(
-                        st,
-                        &op.m,
-                        leap,
-                        SRows::full(s1, nx),
-                        SRows::full(s3, nx),
-                        u1,
-                        u3,
-                        r.start,
-                        &mut v1[lo..hi],
-                        &mut v3[lo..hi],
-                        &mut un1[lo..hi],
-                        &mut un3[lo..hi],
-                    );
-                }
-            }
-        };
-        let arrays = step_arrays!(self);
-        over_bands(&self.pool, bands, arrays, &pass2);
-        self.ell
-            .accel(&op.m, mps, u1, u3, s1, s3, &mut self.a1, &mut self.a3, nx);
-        // Contact (eq. 9) acts on face particles, which are never regular;
-        // then eq. (7)-(8) for the particles off the regular runs.
-        self.add_contact(Contact::Step);
-        for k in 0..self.op.irregular.len() {
-            self.update(self.op.irregular[k] as usize);
-        }
-        self.finish_step();
     }
 
     /// The drive constraint on the new displacements, then they become the
@@ -1305,62 +690,6 @@ impl Simulation {
         );
     }
 
-    fn measure(&self) -> Outputs {
-        match &self.single {
-            Some(f) => self.measure_in(&f.u1, &f.u3),
-            None => self.measure_in(&self.u1, &self.u3),
-        }
-    }
-
-    /// The outputs of the displacements u1, u3 (either precision).
-    fn measure_in<T: Real>(&self, u1: &[T], u3: &[T]) -> Outputs {
-        let (mut opening, mut ratio) = (0.0, 0.0);
-        if let Some(f) = &self.faces {
-            if !f.pairs.is_empty() {
-                let current = self.scene.solver.geometry == GeometricForm::Current;
-                let mut closed = 0usize;
-                for p in &f.pairs {
-                    let (i, j) = (p.i as usize, p.j as usize);
-                    let du = [u1[j].wide() - u1[i].wide(), u3[j].wide() - u3[i].wide()];
-                    let delta = if current {
-                        pair_stretch(p.n, p.rest, du).0
-                    } else {
-                        p.n[0] * du[0] + p.n[1] * du[1]
-                    };
-                    opening += delta;
-                    closed +=
-                        (delta + p.offset < -CONTACT_REPORT_THRESHOLD * self.lattice.l0) as usize;
-                }
-                opening /= f.pairs.len() as f64;
-                ratio = closed as f64 / f.pairs.len() as f64;
-            }
-        }
-        let drive_u3 = self.driven.first().map_or(0.0, |&d| u3[d as usize].wide());
-        Outputs {
-            probe: [self.probes[0].read(u1), self.probes[0].read(u3)],
-            probe2: [self.probes[1].read(u1), self.probes[1].read(u3)],
-            opening,
-            contact_ratio: ratio,
-            drive_u3,
-            friction_energy: self.dissipated,
-        }
-    }
-
-    /// The outputs at the current state t_k.
-    pub fn outputs(&self) -> Outputs {
-        self.cur
-    }
-
-    /// The outputs at time t in [t_{k-1}, t_k], interpolated linearly.
-    pub fn outputs_at(&self, t: f64) -> Outputs {
-        let tk = self.time();
-        if self.step == 0 || t >= tk {
-            return self.cur;
-        }
-        let a = ((t - (tk - self.dt)) / self.dt).clamp(0.0, 1.0);
-        Outputs::lerp(&self.prev, &self.cur, a)
-    }
-
     /// Step until the grid time reaches `t_end` (within 1e-6 dt), checking
     /// for a blow-up; `progress` is called with the fraction done every
     /// 1/64th of the way.
@@ -1436,76 +765,4 @@ impl Simulation {
             convert(&f.v3, &mut self.v3);
         }
     }
-}
-
-/// The operator of formulation 2 for the scene, if it asks for it.
-fn exact_operator(
-    s: &Scene,
-    nb: &Neighbours,
-    r0: &[[f64; 2]],
-    nx: usize,
-) -> Result<Option<ExactOperator>, EngineError> {
-    if s.solver.formulation != Formulation::Exact {
-        return Ok(None);
-    }
-    let m = &s.material;
-    let c = [m.density, m.C11, m.C13, m.C33, m.C55];
-    ExactOperator::new(nb, r0, c, s.mesh.radius, s.mesh.spacing, nx)
-        .map(Some)
-        .map_err(|message| {
-            SceneError(vec![FieldError {
-                field: "solver.formulation",
-                message,
-            }])
-            .into()
-        })
-}
-
-/// The runs of `runs` inside the particle range [b0, b1) (runs never
-/// straddle a band boundary: both are row-aligned).
-fn runs_in(runs: &[Run], b0: usize, b1: usize) -> impl Iterator<Item = &Run> {
-    let first = runs.partition_point(|r| r.end <= b0);
-    runs[first..].iter().take_while(move |r| r.start < b1)
-}
-
-/// Split every row into runs of regular particles (whose interaction list
-/// is exactly the stencil's twelve neighbours, in order) and the rest.
-fn classify(lat: &Lattice, nb: &Neighbours, stencil: Option<&Stencil>) -> (Vec<Run>, Vec<u32>) {
-    let offs = stencil.map(|s| s.offsets()).unwrap_or_default();
-    let regular = |i: usize| {
-        stencil.is_some() && {
-            let list = nb.of(i);
-            list.len() == offs.len()
-                && list
-                    .iter()
-                    .zip(&offs)
-                    .all(|(&j, &o)| j as isize == i as isize + o)
-        }
-    };
-    let mut runs: Vec<Run> = Vec::new();
-    let mut irregular = Vec::new();
-    for iz in 0..lat.nz {
-        for ix in 0..lat.nx {
-            let i = iz * lat.nx + ix;
-            let r = regular(i);
-            if !r {
-                irregular.push(i as u32);
-            }
-            match runs.last_mut() {
-                Some(last) if last.regular == r && ix > 0 => last.end = i + 1,
-                _ => runs.push(Run {
-                    start: i,
-                    end: i + 1,
-                    regular: r,
-                }),
-            }
-        }
-    }
-    (runs, irregular)
-}
-
-/// Row-aligned particle ranges, one per thread, of near-equal size.
-fn bands(lat: &Lattice, threads: usize) -> Vec<usize> {
-    let t = threads.clamp(1, lat.nz);
-    (0..=t).map(|k| (k * lat.nz / t) * lat.nx).collect()
 }

@@ -1,8 +1,10 @@
 //! Formulation 3: the exact orthotropic equations by high-order
-//! summation-by-parts operators on the particle lattice (`operator.rs`),
+//! summation-by-parts operators on the particle lattice (`operator.rs`,
+//! its sweep's kernels in `kernels.rs`),
 //! on lines of particles with twins along the cracks (`layout.rs`), with
 //! the SBP derivatives of `sbp.rs`.
 
+pub mod kernels;
 pub mod layout;
 pub mod operator;
 pub mod sbp;

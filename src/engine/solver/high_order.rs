@@ -4,9 +4,10 @@
 //! own rows, the contact of eq. (9), eq. (7)-(8) and the drive as for the
 //! other formulations.
 
-use super::fused::moved;
+use super::rest::moved;
 use super::*;
-use crate::engine::high_order::operator::{stencil_block, ClassRuns, ColumnRuns, Stencil};
+use crate::engine::high_order::kernels::{stencil_block, ClassRuns, ColumnRuns};
+use crate::engine::high_order::operator::Stencil;
 use crate::engine::high_order::{row_cracks, HighOrder, Layout, Material};
 
 /// Half the order of formulation 3's interior differences (order 2s = 6):
@@ -176,7 +177,9 @@ impl Simulation {
             Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),
             None => band(0, lattice, arrays, &mut self.scratch[0]),
         }
-        let mut next = self.live.swept(bands, &self.scratch, nx);
+        let mut next = self
+            .live
+            .swept(bands, self.scratch.iter().map(BandScratch::swept), nx);
         let runs = &h.classes.runs;
         let first_twin = runs.partition_point(|r| r.0 < lattice);
         crate::simd::dispatch(ClassRuns {
