@@ -328,6 +328,53 @@ fn convert<A: Real, B: Real>(from: &[A], to: &mut [B]) {
     }
 }
 
+/// The sweep a simulation steps with: one per operator (and formulation
+/// 1's separate passes or its reference path), chosen once when the
+/// simulation is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Sweep {
+    /// Formulation 3 (`solver/high_order.rs`).
+    HighOrder,
+    /// Formulation 1's fused sweep, either form, either precision
+    /// (`solver/fused.rs`).
+    Fused,
+    /// Formulation 2, linearised (`solver/exact_step.rs`).
+    Exact,
+    /// Formulation 2, current configuration (`solver/hyper_step.rs`).
+    Hyper,
+    /// Formulation 1's separate passes (`solver/passes.rs`).
+    Passes,
+    /// Every particle's interaction list (the reference implementation).
+    Reference,
+}
+
+impl Sweep {
+    /// The sweep of operator `op`: formulation 1's fused one when `fused`
+    /// is asked for and the lattice allows it (not periodic along x3; single
+    /// precision has no other).
+    fn of(op: &Operator, single: bool, lattice: &Lattice, fused: bool) -> Sweep {
+        if op.high.is_some() {
+            Sweep::HighOrder
+        } else if single {
+            // The scene check admits single precision only where the fused
+            // sweep applies.
+            Sweep::Fused
+        } else if op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
+            if op.current {
+                Sweep::Hyper
+            } else {
+                Sweep::Exact
+            }
+        } else if op.stencil.is_some() && fused && !lattice.periodic[1] {
+            Sweep::Fused
+        } else if op.stencil.is_some() {
+            Sweep::Passes
+        } else {
+            Sweep::Reference
+        }
+    }
+}
+
 /// A running simulation of a scene.
 #[derive(Clone)]
 pub struct Simulation {
@@ -373,8 +420,8 @@ pub struct Simulation {
     tasks: Vec<usize>,
     /// Per-band scratch of the fused sweep.
     scratch: Vec<BandScratch>,
-    /// Use the fused sweep (passes 1 and 2 in one pass over the rows).
-    fused: bool,
+    /// The sweep of every step, chosen when built ([`Sweep::of`]).
+    sweep: Sweep,
     /// The rows that may be away from rest (the sweeps skip the others).
     live: Live,
     /// Store values below the flush floor as +0 ([`crate::engine::leap`]:
@@ -511,24 +558,13 @@ impl Simulation {
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
-        if self.op.high.is_some() {
-            self.step_high();
-        } else if self.single.is_some() {
-            // The scene check admits single precision only where the fused
-            // sweep applies.
-            self.step_fused();
-        } else if self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
-            if self.op.current {
-                self.step_hyper();
-            } else {
-                self.step_exact();
-            }
-        } else if self.op.stencil.is_some() && self.fused {
-            self.step_fused();
-        } else if self.op.stencil.is_some() {
-            self.step_stencil();
-        } else {
-            self.step_reference();
+        match self.sweep {
+            Sweep::HighOrder => self.step_high(),
+            Sweep::Fused => self.step_fused(),
+            Sweep::Exact => self.step_exact(),
+            Sweep::Hyper => self.step_hyper(),
+            Sweep::Passes => self.step_stencil(),
+            Sweep::Reference => self.step_reference(),
         }
     }
 
@@ -559,8 +595,8 @@ impl Simulation {
     /// returns whether the fused sweep is used.
     #[doc(hidden)]
     pub fn set_fused(&mut self, on: bool) -> bool {
-        self.fused = (on || self.single.is_some()) && !self.lattice.periodic[1];
-        self.fused
+        self.sweep = Sweep::of(&self.op, self.single.is_some(), &self.lattice, on);
+        self.sweep == Sweep::Fused
     }
 
     /// One time step by the plain interaction lists of every particle: the

@@ -114,7 +114,7 @@ impl Simulation {
         let mut sim = Simulation {
             // The fused sweep keeps pass-1 rows in a ring, so a row's
             // neighbours must be the rows next to it (no wrap along x3).
-            fused: !lattice.periodic[1],
+            sweep: Sweep::of(&op, s.solver.single_precision, &lattice, true),
             live: Live::new(lattice.nz, reach),
             lattice,
             op,

@@ -136,21 +136,21 @@ impl Simulation {
                 break;
             }
             x1.iter_mut().chain(x3.iter_mut()).for_each(|v| *v /= norm);
-            if elastic && self.op.stencil.is_some() {
-                self.apply_linearised_fast(&x1, &x3);
-            } else if elastic && self.op.exact.as_ref().is_some_and(|x| x.sweep.is_some()) {
-                self.apply_exact_fast(&x1, &x3);
-            } else if elastic && self.op.high.is_some() {
-                self.apply_high_fast(&x1, &x3);
-            } else if elastic {
-                self.op.apply(
-                    &x1,
-                    &x3,
-                    &mut self.s1,
-                    &mut self.s3,
-                    &mut self.a1,
-                    &mut self.a3,
-                );
+            // The linearised operator by the sweep's kernels.
+            if elastic {
+                match self.sweep {
+                    Sweep::Fused | Sweep::Passes => self.apply_linearised_fast(&x1, &x3),
+                    Sweep::Exact | Sweep::Hyper => self.apply_exact_fast(&x1, &x3),
+                    Sweep::HighOrder => self.apply_high_fast(&x1, &x3),
+                    Sweep::Reference => self.op.apply(
+                        &x1,
+                        &x3,
+                        &mut self.s1,
+                        &mut self.s3,
+                        &mut self.a1,
+                        &mut self.a3,
+                    ),
+                }
             } else {
                 self.a1.iter_mut().for_each(|v| *v = 0.0);
                 self.a3.iter_mut().for_each(|v| *v = 0.0);
