@@ -609,7 +609,7 @@ fn bad_parameter_values() {
         ),
         (
             Setup::small(1e-5).real(vr::PROBE2_X3, 0.2),
-            vec!["probe2.x1", "outside the body"],
+            vec!["probe2.x3", "outside the body"],
         ),
         (
             Setup::small(1e-5).real(vr::CRACK_LENGTH, 1e-3),

@@ -958,14 +958,9 @@ fn broken_scene() -> impl Strategy<Value = (Scene, &'static str)> {
             .unwrap();
         // Crack fields are checked only for a scene with the crack.
         s.crack.enabled |= field.starts_with("crack.");
-        // The field the error names: a probe's position is named by its
-        // x1 field; an out-of-range crack.x1 by crack.x1.
-        let named = match field {
-            "probe.x3" => "probe.x1",
-            "probe2.x3" => "probe2.x1",
-            f => f,
-        };
-        (s, named)
+        // The field the error names: the one broken (a probe outside the
+        // body by the coordinate that is out).
+        (s, field)
     })
 }
 

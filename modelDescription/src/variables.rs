@@ -148,6 +148,29 @@ pub struct Variable {
     pub description: &'static str,
 }
 
+impl Variable {
+    /// Where `x` falls outside the variable's range [min, max] (the one
+    /// table of ranges: the FMU's setters and the engine's scene check
+    /// both read it): the message "x unit is outside the allowed range
+    /// [min, max] unit", or None inside (and without a range).
+    pub fn outside(&self, x: f64) -> Option<String> {
+        let lo = self.min.unwrap_or(f64::NEG_INFINITY);
+        let hi = self.max.unwrap_or(f64::INFINITY);
+        if x >= lo && x <= hi {
+            return None;
+        }
+        // The dimensionless unit "1" is not printed ("= 10 1" reads badly).
+        let unit = self
+            .unit
+            .filter(|u| *u != "1")
+            .map(|u| format!(" {u}"))
+            .unwrap_or_default();
+        Some(format!(
+            "{x}{unit} is outside the allowed range [{lo}, {hi}]{unit}"
+        ))
+    }
+}
+
 /// A unit of the UnitDefinitions element: its exponents of the SI base units
 /// (factor 1, offset 0 throughout).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -482,23 +482,15 @@ params! {
     "solver.singlePrecision" => bool solver.single_precision,
 }
 
+/// Where `x` falls outside parameter `name`'s range in the interface's
+/// table (None inside, and for a name the table does not hold).
+fn outside(name: &str, x: f64) -> Option<String> {
+    model_description::by_name(name).and_then(|v| v.outside(x))
+}
+
 /// Fewer particles per wavelength than this at the drive frequency (slowest
 /// longitudinal wave) gives a warning.
 pub const MIN_PARTICLES_PER_WAVELENGTH: f64 = 8.0;
-
-/// Automatic spacing: the highest harmonic accepted in `mesh.harmonics`.
-pub const MAX_HARMONICS: u32 = 10;
-/// Automatic spacing: the range of `mesh.accuracy` (relative phase-speed
-/// error).
-pub const MIN_ACCURACY: f64 = 1e-3;
-pub const MAX_ACCURACY: f64 = 0.2;
-
-/// The largest friction coefficient accepted.
-pub const MAX_FRICTION: f64 = 10.0;
-
-/// The largest closure pressure [Pa] accepted (well above the transverse
-/// strength of CFRP).
-pub const MAX_CLOSURE_PRESSURE: f64 = 1e9;
 
 /// The drive amplitude may reach this fraction of l0: the scheme is a
 /// small-strain model.
@@ -663,15 +655,24 @@ impl Scene {
         if !errs.is_empty() {
             return Err(SceneError(errs));
         }
+        // Every parameter within its range in the interface's table (the
+        // one table of ranges, modelDescription/src/variables.rs; the
+        // crack's are checked per crack below, for the cracks beyond the
+        // interface's too). The checks after this are those the table
+        // cannot express: strict bounds and relations between fields.
+        for &name in PARAMETER_NAMES.iter().filter(|n| !n.starts_with("crack.")) {
+            let x = match self.get(name) {
+                Some(Value::Real(x)) => x,
+                Some(Value::Integer(i)) => i as f64,
+                _ => continue,
+            };
+            if let Some(why) = outside(name, x) {
+                err!(name, why);
+            }
+        }
         let m = &self.material;
         let g = &self.geometry;
         let l0 = self.mesh.spacing;
-        if m.density <= 0.0 {
-            err!(
-                "material.density",
-                format!("{} kg/m^3: must be > 0", m.density)
-            );
-        }
         for (name, c) in [
             ("material.C11", m.C11),
             ("material.C33", m.C33),
@@ -736,63 +737,7 @@ impl Scene {
                 )
             );
         }
-        if !(1..=MAX_HARMONICS).contains(&self.mesh.harmonics) {
-            err!(
-                "mesh.harmonics",
-                format!(
-                    "{}: allowed range is [1, {MAX_HARMONICS}]",
-                    self.mesh.harmonics
-                )
-            );
-        }
-        if !(self.mesh.accuracy >= MIN_ACCURACY && self.mesh.accuracy <= MAX_ACCURACY) {
-            err!(
-                "mesh.accuracy",
-                format!(
-                    "{}: allowed range is [{MIN_ACCURACY}, {MAX_ACCURACY}]",
-                    self.mesh.accuracy
-                )
-            );
-        }
-        // r_e = l0 reaches no neighbour (w(l0) = 0 and the lattice offsets
-        // are strictly inside r_e): the particles would not interact.
-        if !(self.mesh.radius > 1.0 && self.mesh.radius <= 4.0) {
-            err!(
-                "mesh.radius",
-                format!(
-                    "{}: allowed range is (1, 4] (r_e / l0; r_e = l0 reaches no neighbour)",
-                    self.mesh.radius
-                ),
-            );
-        }
-        if !(self.solver.courant > 0.0 && self.solver.courant <= 2.0) {
-            err!(
-                "solver.courant",
-                format!("{}: allowed range is (0, 2]", self.solver.courant),
-            );
-        }
-        if self.solver.threads > 256 {
-            err!(
-                "solver.threads",
-                format!("{}: allowed range is [0, 256]", self.solver.threads),
-            );
-        }
         let d = &self.drive;
-        if d.frequency <= 0.0 {
-            err!(
-                "drive.frequency",
-                format!("{} Hz: must be > 0", d.frequency)
-            );
-        }
-        if !(d.cycles > 0.0 && d.cycles <= 1000.0) {
-            err!(
-                "drive.cycles",
-                format!("{}: allowed range is (0, 1000]", d.cycles)
-            );
-        }
-        if d.width < 0.0 {
-            err!("drive.width", format!("{} m: must be >= 0", d.width));
-        }
         if l0 > 0.0 && d.amplitude.abs() > MAX_DRIVE_FRACTION * l0 {
             err!(
                 "drive.amplitude",
@@ -849,26 +794,22 @@ impl Scene {
                 ),
             );
         }
-        let inside = |x1: f64, x3: f64| {
-            x1 >= -1e-12 && x1 <= g.width + 1e-12 && x3 >= -1e-12 && x3 <= g.height + 1e-12
-        };
-        if !inside(self.probe.x1, self.probe.x3) {
-            err!(
-                "probe.x1",
-                format!(
-                    "probe ({}, {}) m lies outside the body [0, {}] x [0, {}] m",
-                    self.probe.x1, self.probe.x3, g.width, g.height
-                ),
-            );
-        }
-        if !inside(self.probe2.x1, self.probe2.x3) {
-            err!(
-                "probe2.x1",
-                format!(
-                    "probe2 ({}, {}) m lies outside the body [0, {}] x [0, {}] m",
-                    self.probe2.x1, self.probe2.x3, g.width, g.height
-                ),
-            );
+        // A probe outside the body is named by the coordinate that is out
+        // (x1 when both are).
+        let within = |x: f64, hi: f64| x >= -1e-12 && x <= hi + 1e-12;
+        for (name, [f1, f3], p) in [
+            ("probe", ["probe.x1", "probe.x3"], &self.probe),
+            ("probe2", ["probe2.x1", "probe2.x3"], &self.probe2),
+        ] {
+            if !(within(p.x1, g.width) && within(p.x3, g.height)) {
+                err!(
+                    if within(p.x1, g.width) { f3 } else { f1 },
+                    format!(
+                        "{name} ({}, {}) m lies outside the body [0, {}] x [0, {}] m",
+                        p.x1, p.x3, g.width, g.height
+                    ),
+                );
+            }
         }
         if d.width > 0.0 && (d.x1 - d.width / 2.0 > g.width || d.x1 + d.width / 2.0 < 0.0) {
             err!(
@@ -918,11 +859,18 @@ impl Scene {
                         format!("{} m: must be at least 2 l0 = {} m", c.length, 2.0 * l0),
                     );
                 }
-                if !(0.0..=2.0).contains(&c.penalty) {
-                    err!(
-                        "crack.penalty",
-                        format!("{}: allowed range is [0, 2]", c.penalty),
-                    );
+                for (name, x) in [
+                    ("crack.x1", c.x1),
+                    ("crack.x3", c.x3),
+                    ("crack.length", c.length),
+                    ("crack.penalty", c.penalty),
+                    ("crack.gap", c.gap),
+                    ("crack.roughness", c.roughness),
+                    ("crack.friction", c.friction),
+                ] {
+                    if let Some(why) = outside(name, x) {
+                        err!(name, why);
+                    }
                 }
                 if !(0.0..=l0).contains(&c.gap) {
                     err!(
@@ -930,14 +878,8 @@ impl Scene {
                         format!("{} m: allowed range is [0, l0 = {l0}] m", c.gap),
                     );
                 }
-                if !(0.0..=MAX_CLOSURE_PRESSURE).contains(&c.closure_pressure) {
-                    err!(
-                        "crack.closurePressure",
-                        format!(
-                            "{} Pa: allowed range is [0, {MAX_CLOSURE_PRESSURE:e}] Pa",
-                            c.closure_pressure
-                        ),
-                    );
+                if let Some(why) = outside("crack.closurePressure", c.closure_pressure) {
+                    err!("crack.closurePressure", why);
                 } else if c.closure_pressure > 0.0 && c.gap > 0.0 {
                     err!(
                         "crack.closurePressure",
@@ -947,12 +889,6 @@ impl Scene {
                         ),
                     );
                 }
-                if !(0.0..=MAX_FRICTION).contains(&c.friction) {
-                    err!(
-                        "crack.friction",
-                        format!("{}: allowed range is [0, {MAX_FRICTION}]", c.friction),
-                    );
-                }
                 if !(0.0..=l0).contains(&c.roughness) {
                     err!(
                         "crack.roughness",
@@ -960,11 +896,8 @@ impl Scene {
                     );
                 }
                 let horizontal = c.angle == 0.0 || c.angle.abs() == std::f64::consts::PI;
-                if c.angle.abs() > std::f64::consts::PI {
-                    err!(
-                        "crack.angle",
-                        format!("{} rad: allowed range is [-pi, pi]", c.angle),
-                    );
+                if let Some(why) = outside("crack.angle", c.angle) {
+                    err!("crack.angle", why);
                 } else if !horizontal && self.solver.formulation == Formulation::HighOrder {
                     err!(
                         "crack.angle",
@@ -1113,7 +1046,11 @@ mod tests {
         s.crack.length = 1e-5;
         let e = s.validate().unwrap_err();
         let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
-        assert_eq!(fields, vec!["probe.x1", "crack.length"], "{e}");
+        assert_eq!(fields, vec!["probe.x3"], "{e}");
+        s.probe.x3 = 0.2;
+        let e = s.validate().unwrap_err();
+        let fields: Vec<_> = e.0.iter().map(|f| f.field).collect();
+        assert_eq!(fields, vec!["probe.x3", "crack.length"], "{e}");
         let mut s = Scene::paper();
         s.material.C55 = f64::NAN;
         let e = s.validate().unwrap_err();

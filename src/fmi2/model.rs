@@ -233,16 +233,10 @@ impl MpsCrack {
                 format!("'{}' = {x}: must be a finite number{range}", v.name),
             ));
         }
-        if x < lo || x > hi {
-            return Err(ModelError::error(
-                ERR,
-                format!(
-                    "'{}' = {x}{unit} is outside the allowed range [{lo}, {hi}]{unit}",
-                    v.name
-                ),
-            ));
+        match v.outside(x) {
+            Some(why) => Err(ModelError::error(ERR, format!("'{}' = {why}", v.name))),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn set_value(&mut self, v: &'static Variable, value: Value) -> Result<(), ModelError> {
