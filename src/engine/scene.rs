@@ -797,11 +797,12 @@ impl Scene {
         // A probe outside the body is named by the coordinate that is out
         // (x1 when both are).
         let within = |x: f64, hi: f64| x >= -1e-12 && x <= hi + 1e-12;
+        let inside = |x1: f64, x3: f64| within(x1, g.width) && within(x3, g.height);
         for (name, [f1, f3], p) in [
             ("probe", ["probe.x1", "probe.x3"], &self.probe),
             ("probe2", ["probe2.x1", "probe2.x3"], &self.probe2),
         ] {
-            if !(within(p.x1, g.width) && within(p.x3, g.height)) {
+            if !inside(p.x1, p.x3) {
                 err!(
                     if within(p.x1, g.width) { f3 } else { f1 },
                     format!(
