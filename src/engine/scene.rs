@@ -49,15 +49,10 @@ pub struct Material {
 }
 
 impl Default for Material {
-    /// Unidirectional CFRP of the paper.
+    /// Unidirectional CFRP of the paper
+    /// (the start values of the interface's table, [`Scene::default`]).
     fn default() -> Self {
-        Material {
-            density: 1600.0,
-            C11: 125.5e9,
-            C13: 8.0e9,
-            C33: 15.1e9,
-            C55: 6.5e9,
-        }
+        Scene::default().material
     }
 }
 
@@ -79,13 +74,9 @@ pub struct Geometry {
 }
 
 impl Default for Geometry {
+    /// (the start values of the interface's table, [`Scene::default`]).
     fn default() -> Self {
-        Geometry {
-            width: 0.05,
-            height: 0.1,
-            periodic_x1: false,
-            periodic_x3: false,
-        }
+        Scene::default().geometry
     }
 }
 
@@ -124,23 +115,9 @@ pub struct Crack {
 }
 
 impl Default for Crack {
+    /// (the start values of the interface's table, [`Scene::default`]).
     fn default() -> Self {
-        Crack {
-            enabled: true,
-            x1: 0.025,
-            x3: 0.0375,
-            length: 0.002,
-            angle: 0.0,
-            // The paper's k' = 0.1 at Courant 0.3, held as the physical
-            // stiffness k = k' m / dt^2 at the default Courant 0.6
-            // (docs/accuracy-speed.md: hold k fixed when changing C).
-            penalty: 0.4,
-            gap: 0.0,
-            closure_pressure: 0.0,
-            roughness: 0.0,
-            seed: 0,
-            friction: 0.0,
-        }
+        Scene::default().crack
     }
 }
 
@@ -172,15 +149,9 @@ pub struct Drive {
 }
 
 impl Default for Drive {
+    /// (the start values of the interface's table, [`Scene::default`]).
     fn default() -> Self {
-        Drive {
-            mode: DriveMode::Burst,
-            amplitude: 10.0e-9,
-            frequency: 1.0e6,
-            cycles: 5.0,
-            width: 0.05,
-            x1: 0.025,
-        }
+        Scene::default().drive
     }
 }
 
@@ -195,9 +166,10 @@ pub struct Probe {
 }
 
 impl Default for Probe {
-    /// Point A: bottom face below the crack centre.
+    /// Point A: bottom face below the crack centre
+    /// (the start values of the interface's table, [`Scene::default`]).
     fn default() -> Self {
-        Probe { x1: 0.025, x3: 0.0 }
+        Scene::default().probe
     }
 }
 
@@ -219,13 +191,9 @@ pub struct Mesh {
 }
 
 impl Default for Mesh {
+    /// (the start values of the interface's table, [`Scene::default`]).
     fn default() -> Self {
-        Mesh {
-            spacing: 0.125e-3,
-            radius: 2.1,
-            harmonics: 3,
-            accuracy: 0.01,
-        }
+        Scene::default().mesh
     }
 }
 
@@ -299,18 +267,9 @@ pub struct Solver {
 }
 
 impl Default for Solver {
+    /// (the start values of the interface's table, [`Scene::default`]).
     fn default() -> Self {
-        Solver {
-            // The largest Courant number of the accuracy report's study
-            // whose harmonic levels stay within 1 dB of C = 0.1 (k held)
-            // and that formulation 2 accepts with the contact springs.
-            courant: 0.6,
-            geometry: GeometricForm::Linearised,
-            formulation: Formulation::Paper,
-            threads: 0,
-            flush_subnormals: false,
-            single_precision: false,
-        }
+        Scene::default().solver
     }
 }
 
@@ -501,22 +460,85 @@ pub const MAX_PARTICLES: f64 = 2.0e7;
 
 impl Default for Scene {
     /// The paper's scene, with the second probe 10 mm below the crack
-    /// centre.
+    /// centre: every parameter's start value in the interface's table
+    /// (modelDescription/src/variables.rs, the one table of names,
+    /// defaults and ranges), into a frame of zeros.
     fn default() -> Self {
-        let crack = Crack::default();
+        let mut s = Scene::blank();
+        for &name in PARAMETER_NAMES {
+            let start = model_description::by_name(name)
+                .and_then(|v| v.start)
+                .unwrap_or_else(|| panic!("{name} has no start value in the interface's table"));
+            let value = match start {
+                model_description::Start::Real(x) => Value::Real(x),
+                model_description::Start::Integer(i) => Value::Integer(i),
+                model_description::Start::Boolean(b) => Value::Boolean(b),
+                model_description::Start::String(_) => panic!("{name}: a string start value"),
+            };
+            s.set(name, value)
+                .unwrap_or_else(|e| panic!("{name}: the table's start value: {e}"));
+        }
+        s
+    }
+}
+
+impl Scene {
+    /// Every field zero, false or its first variant, no further cracks:
+    /// the frame [`Scene::default`] fills with the table's start values.
+    fn blank() -> Self {
+        let probe = || Probe { x1: 0.0, x3: 0.0 };
         Scene {
-            probe2: Probe {
-                x1: 0.025,
-                x3: 0.0275,
+            material: Material {
+                density: 0.0,
+                C11: 0.0,
+                C13: 0.0,
+                C33: 0.0,
+                C55: 0.0,
             },
-            crack,
+            geometry: Geometry {
+                width: 0.0,
+                height: 0.0,
+                periodic_x1: false,
+                periodic_x3: false,
+            },
+            crack: Crack {
+                enabled: false,
+                x1: 0.0,
+                x3: 0.0,
+                length: 0.0,
+                angle: 0.0,
+                penalty: 0.0,
+                gap: 0.0,
+                closure_pressure: 0.0,
+                roughness: 0.0,
+                seed: 0,
+                friction: 0.0,
+            },
             cracks: Vec::new(),
-            material: Material::default(),
-            geometry: Geometry::default(),
-            drive: Drive::default(),
-            probe: Probe::default(),
-            mesh: Mesh::default(),
-            solver: Solver::default(),
+            drive: Drive {
+                mode: DriveMode::Burst,
+                amplitude: 0.0,
+                frequency: 0.0,
+                cycles: 0.0,
+                width: 0.0,
+                x1: 0.0,
+            },
+            probe: probe(),
+            probe2: probe(),
+            mesh: Mesh {
+                spacing: 0.0,
+                radius: 0.0,
+                harmonics: 0,
+                accuracy: 0.0,
+            },
+            solver: Solver {
+                courant: 0.0,
+                geometry: GeometricForm::Linearised,
+                formulation: Formulation::Paper,
+                threads: 0,
+                flush_subnormals: false,
+                single_precision: false,
+            },
         }
     }
 }
