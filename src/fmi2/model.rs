@@ -7,7 +7,7 @@
 //! explicitly overrides the file's value.
 
 use crate::engine::resolve::Resolved;
-use crate::engine::scene::{DriveMode, Formulation, Value, MAX_DRIVE_FRACTION};
+use crate::engine::scene::{Formulation, Value, MAX_DRIVE_FRACTION};
 use crate::engine::solver::{DriveState, Outputs, State as SimState};
 use crate::engine::{EngineError, Scene, Simulation};
 use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
@@ -464,9 +464,7 @@ impl Fmi2Model for MpsCrack {
                 ),
             );
         }
-        if scene.drive.mode == DriveMode::Direct {
-            sim.set_direct_drive(self.input, 0.0, self.start_time);
-        }
+        sim.set_input(self.input, 0.0, self.start_time);
         self.outputs = sim.outputs_at(self.start_time);
         self.scene = scene;
         self.sim = Some(sim);
@@ -521,10 +519,7 @@ impl Fmi2Model for MpsCrack {
                 ),
             ));
         }
-        match self.scene.drive.mode {
-            DriveMode::Burst => sim.set_amplitude(self.input),
-            DriveMode::Direct => sim.set_direct_drive(self.input, self.input_derivative, self.time),
-        }
+        sim.set_input(self.input, self.input_derivative, self.time);
         let long = updates >= PROGRESS_UPDATES && log.enabled(PROGRESS);
         let mut next = 0.1;
         let from = self.time;

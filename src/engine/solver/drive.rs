@@ -16,6 +16,16 @@ pub enum DriveState {
 }
 
 impl Simulation {
+    /// The drive input `drive.amplitude` as an importer sets it, with its
+    /// first derivative `slope`, at time `t` [s], read in the scene's
+    /// drive mode: the burst's amplitude A of eq. (10) from now on [m]
+    /// (the slope unused), or in direct mode the face displacement
+    /// u3 = value + slope (t' - t) from t on [m, m/s].
+    pub fn set_input(&mut self, value: f64, slope: f64, t: f64) {
+        self.set_amplitude(value);
+        self.set_direct_drive(value, slope, t);
+    }
+
     /// Burst mode: the amplitude A of eq. (10) from now on [m].
     pub fn set_amplitude(&mut self, amplitude: f64) {
         if let DriveState::Burst { amplitude: a } = &mut self.drive {
