@@ -8,6 +8,7 @@
 #![allow(non_snake_case)]
 #![allow(clippy::missing_safety_doc)]
 
+mod blob;
 pub mod model;
 
 pub use model::MpsCrack;
