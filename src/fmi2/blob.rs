@@ -13,6 +13,11 @@ use crate::engine::Scene;
 use fmi_export::ModelError;
 use serde::{Deserialize, Serialize};
 
+/// A refused blob's error (the layer prefixes the function name).
+fn bad(why: &str) -> ModelError {
+    ModelError::error(ERR, why.to_string())
+}
+
 /// A saved state of an MpsCrack instance (fmi2GetFMUstate).
 #[derive(Clone)]
 pub struct MpsCrackState {
@@ -123,7 +128,6 @@ pub(super) fn to_bytes(st: &MpsCrackState) -> Vec<u8> {
 /// engine's, whole and consistent with its own scene.
 pub(super) fn from_bytes(bytes: &[u8]) -> Result<MpsCrackState, ModelError> {
     // The layer prefixes the function name.
-    let bad = |why: &str| ModelError::error(ERR, why.to_string());
     if bytes.len() < 8 {
         return Err(bad("the model payload is shorter than its length field"));
     }
@@ -165,7 +169,6 @@ pub(super) fn from_bytes(bytes: &[u8]) -> Result<MpsCrackState, ModelError> {
 /// The versions first, so that a blob of another engine is named as such
 /// rather than as a parse error of a field it lacks.
 fn check_versions(json: &serde_json::Value) -> Result<(), ModelError> {
-    let bad = |why: &str| ModelError::error(ERR, why.to_string());
     let engine = json
         .get("engine")
         .and_then(|v| v.as_str())
@@ -188,7 +191,6 @@ fn check_versions(json: &serde_json::Value) -> Result<(), ModelError> {
 /// The particle fields of a saved simulation, checked against the lattice
 /// its scene builds at the saved spacing.
 fn particles(sh: &SimHeader, scene: &Scene, fields: &[u8]) -> Result<SimState, ModelError> {
-    let bad = |why: &str| ModelError::error(ERR, why.to_string());
     // The lattice the saved scene builds at the saved spacing
     // must hold the saved particles.
     let g = &scene.geometry;
@@ -279,7 +281,6 @@ fn particles(sh: &SimHeader, scene: &Scene, fields: &[u8]) -> Result<SimState, M
 /// Its cracks make the saved contact pairs (counted once the scene is
 /// known to be valid: its mesh.radius bounds the work).
 fn check_pairs(header: &Header) -> Result<(), ModelError> {
-    let bad = |why: &str| ModelError::error(ERR, why.to_string());
     if let Some(sh) = &header.sim {
         let g = &header.scene.geometry;
         let lattice = crate::engine::lattice::Lattice::with_periodicity(

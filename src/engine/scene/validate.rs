@@ -17,6 +17,16 @@ macro_rules! err {
     };
 }
 
+/// Whether x lies in [0, hi] (to round-off).
+fn within(x: f64, hi: f64) -> bool {
+    x >= -1e-12 && x <= hi + 1e-12
+}
+
+/// Whether (x1, x3) lies in the body (to round-off).
+fn inside(g: &Geometry, x1: f64, x3: f64) -> bool {
+    within(x1, g.width) && within(x3, g.height)
+}
+
 impl Scene {
     /// Check every field; when the scene can run, returns advice that
     /// changes nothing the user asked for (a coarse spacing).
@@ -208,13 +218,11 @@ impl Scene {
         }
         // A probe outside the body is named by the coordinate that is out
         // (x1 when both are).
-        let within = |x: f64, hi: f64| x >= -1e-12 && x <= hi + 1e-12;
-        let inside = |x1: f64, x3: f64| within(x1, g.width) && within(x3, g.height);
         for (name, [f1, f3], p) in [
             ("probe", ["probe.x1", "probe.x3"], &self.probe),
             ("probe2", ["probe2.x1", "probe2.x3"], &self.probe2),
         ] {
-            if !inside(p.x1, p.x3) {
+            if !inside(g, p.x1, p.x3) {
                 err!(
                     errs,
                     if within(p.x1, g.width) { f3 } else { f1 },
@@ -290,8 +298,6 @@ impl Scene {
     fn check_crack(&self, c: &Crack, errs: &mut Vec<FieldError>) {
         let (g, l0) = (&self.geometry, self.mesh.spacing);
         let nz = (g.height / l0).round() + 1.0;
-        let within = |x: f64, hi: f64| x >= -1e-12 && x <= hi + 1e-12;
-        let inside = |x1: f64, x3: f64| within(x1, g.width) && within(x3, g.height);
         if c.length < 2.0 * l0 {
             err!(
                 errs,
@@ -400,6 +406,7 @@ impl Scene {
         // crack across the whole period of a strip).
         let within = |x1: f64, x3: f64| {
             inside(
+                g,
                 if g.periodic_x1 { 0.0 } else { x1 },
                 if g.periodic_x3 { 0.0 } else { x3 },
             )

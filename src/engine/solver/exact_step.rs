@@ -79,19 +79,17 @@ impl Simulation {
         // Pass 1: the remainder stresses.
         let pass1 = |b0: usize, b1: usize, [s1, s3]: [&mut [f64]; 2]| {
             let runs = sw.runs_in(b0, b1);
-            {
-                let out = [&mut *s1, &mut *s3];
-                let pass = Stress { x, sw, u1, u3 };
-                crate::simd::dispatch(OverRuns {
-                    pass,
-                    runs,
-                    b0,
-                    out,
-                });
-                for &i in sw.irregular_in(b0, b1) {
-                    let i = i as usize;
-                    (s1[i - b0], s3[i - b0]) = x.stress_at(&op.nb, i, u1, u3);
-                }
+            let out = [&mut *s1, &mut *s3];
+            let pass = Stress { x, sw, u1, u3 };
+            crate::simd::dispatch(OverRuns {
+                pass,
+                runs,
+                b0,
+                out,
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                (s1[i - b0], s3[i - b0]) = x.stress_at(&op.nb, i, u1, u3);
             }
         };
         let arrays = [&mut self.s1[..], &mut self.s3[..]];
@@ -102,26 +100,24 @@ impl Simulation {
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             let runs = sw.runs_in(b0, b1);
             let s = [s1, s3];
-            {
-                let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
-                let pass = Accelerate {
-                    x,
-                    sw,
-                    leap,
-                    u1,
-                    u3,
-                    s,
-                };
-                crate::simd::dispatch(OverRuns {
-                    pass,
-                    runs,
-                    b0,
-                    out,
-                });
-                for &i in sw.irregular_in(b0, b1) {
-                    let i = i as usize;
-                    (a1[i - b0], a3[i - b0]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
-                }
+            let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
+            let pass = Accelerate {
+                x,
+                sw,
+                leap,
+                u1,
+                u3,
+                s,
+            };
+            crate::simd::dispatch(OverRuns {
+                pass,
+                runs,
+                b0,
+                out,
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                (a1[i - b0], a3[i - b0]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
             }
         };
         let arrays = step_arrays!(self);

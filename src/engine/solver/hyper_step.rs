@@ -69,21 +69,19 @@ impl Simulation {
         // Pass 1: the first Piola stresses.
         let pass1 = |b0: usize, b1: usize, mut out: [&mut [f64]; 4]| {
             let runs = sw.runs_in(b0, b1);
-            {
-                let band = out.each_mut().map(|p| &mut **p);
-                let pass = Stress { x, sw, u1, u3 };
-                crate::simd::dispatch(OverRuns {
-                    pass,
-                    runs,
-                    b0,
-                    out: band,
-                });
-                for &i in sw.irregular_in(b0, b1) {
-                    let i = i as usize;
-                    let q = hyper::stress_at(x, &op.nb, i, u1, u3);
-                    for (pk, qk) in out.iter_mut().zip(q) {
-                        pk[i - b0] = qk;
-                    }
+            let band = out.each_mut().map(|p| &mut **p);
+            let pass = Stress { x, sw, u1, u3 };
+            crate::simd::dispatch(OverRuns {
+                pass,
+                runs,
+                b0,
+                out: band,
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                let q = hyper::stress_at(x, &op.nb, i, u1, u3);
+                for (pk, qk) in out.iter_mut().zip(q) {
+                    pk[i - b0] = qk;
                 }
             }
         };
@@ -100,26 +98,24 @@ impl Simulation {
         let leap = self.leap();
         let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
             let runs = sw.runs_in(b0, b1);
-            {
-                let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
-                let pass = Accelerate {
-                    sw,
-                    r0,
-                    leap,
-                    u1,
-                    u3,
-                    p,
-                };
-                crate::simd::dispatch(OverRuns {
-                    pass,
-                    runs,
-                    b0,
-                    out,
-                });
-                for &i in sw.irregular_in(b0, b1) {
-                    let i = i as usize;
-                    (a1[i - b0], a3[i - b0]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
-                }
+            let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
+            let pass = Accelerate {
+                sw,
+                r0,
+                leap,
+                u1,
+                u3,
+                p,
+            };
+            crate::simd::dispatch(OverRuns {
+                pass,
+                runs,
+                b0,
+                out,
+            });
+            for &i in sw.irregular_in(b0, b1) {
+                let i = i as usize;
+                (a1[i - b0], a3[i - b0]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
             }
         };
         let arrays = step_arrays!(self);
