@@ -8,7 +8,7 @@
 //! order, src/engine/high_order/; it takes the linearised form only).
 //!
 //! `--precision 64,32` the state's precision (`solver.singlePrecision`;
-//! 32 applies to formulation 1 in the linearised form only, the other
+//! 32 applies to the linearised form of formulations 1 and 3, the other
 //! configurations are left out for it).
 //!
 //! `--simd baseline|avx2|avx512` caps the runtime dispatch level (default:
@@ -350,7 +350,8 @@ fn main() {
                 .iter()
                 .flat_map(|t| precisions.iter().map(move |p| (t, p)))
             {
-                if single && (formulation, form) != (Formulation::Paper, GeometricForm::Linearised)
+                if single
+                    && (formulation == Formulation::Exact || form != GeometricForm::Linearised)
                 {
                     continue;
                 }

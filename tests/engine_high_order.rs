@@ -265,18 +265,20 @@ fn the_energy_without_contact_is_conserved() {
     }
 }
 
-/// Single precision is formulation 1's: formulations 2 and 3 refuse it with
-/// the parameter named and what it needs.
+/// Single precision is formulation 1's and 3's: formulation 2 refuses it
+/// with the parameter named and what it needs.
 #[test]
 fn single_precision_is_refused_naming_the_formulation() {
-    for form in [Formulation::Exact, Formulation::HighOrder] {
-        let mut s = small_box();
-        s.solver.formulation = form;
-        s.solver.single_precision = true;
-        let e = Simulation::new(&s, 0.0).err().expect("refused").to_string();
-        assert!(
-            e.contains("solver.singlePrecision") && e.contains("solver.formulation = 1"),
-            "{e}"
-        );
-    }
+    let mut s = small_box();
+    s.solver.formulation = Formulation::Exact;
+    s.solver.single_precision = true;
+    let e = Simulation::new(&s, 0.0).err().expect("refused").to_string();
+    assert!(
+        e.contains("solver.singlePrecision")
+            && e.contains("solver.formulation = 1")
+            && e.contains("solver.formulation = 3"),
+        "{e}"
+    );
+    s.solver.formulation = Formulation::HighOrder;
+    assert!(Simulation::new(&s, 0.0).unwrap().single_precision());
 }

@@ -1,6 +1,7 @@
 //! The single-precision state (`solver.singlePrecision`) against the
 //! double-precision one, and its own invariants (thread count, SIMD level,
-//! rows at rest, save and restore).
+//! rows at rest, save and restore), for both formulations that sweep in
+//! single precision: 1 (the paper's) and 3 (the high-order operator).
 
 use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{EngineError, Outputs, Scene, Simulation};
@@ -8,12 +9,16 @@ use mpscrack::engine::{EngineError, Outputs, Scene, Simulation};
 /// The small scene of tests/engine_fastpath.rs (at the default time step):
 /// free surfaces, a crack near the driven top face, contact that engages
 /// within the run.
-fn scene(threads: u32, single: bool) -> Scene {
+fn scene(form: Formulation, threads: u32, single: bool) -> Scene {
     let mut s = Scene::small_box();
+    s.solver.formulation = form;
     s.solver.threads = threads;
     s.solver.single_precision = single;
     s
 }
+
+/// The formulations with a single-precision sweep.
+const FORMS: [Formulation; 2] = [Formulation::Paper, Formulation::HighOrder];
 
 /// The probe outputs of every step.
 fn trace(
@@ -48,12 +53,20 @@ fn bits(f: &[f64]) -> Vec<u64> {
 /// Reference: double precision. Tolerance: every probe sample within 1e-4
 /// of the largest probe amplitude, the crack opening within 1e-3 of its
 /// largest value, the contact ratio within 0.05 (a pair at the contact
-/// threshold may switch a step earlier or later); measured 2.5e-6, 2.3e-6
-/// and 0.
+/// threshold may switch a step earlier or later); measured 2.4e-6, 2.4e-6
+/// and 0 (formulation 1), 8.2e-6, 1.5e-5 and 0 (formulation 3, whose
+/// single-precision rows act on differences of displacements: with plain
+/// sums its probe error was 1.3e-4 and its contact ratio 0.12 off).
 #[test]
 fn single_precision_follows_double_precision() {
-    let (_, d) = trace(&scene(1, false), 1200, |_| {});
-    let (sim, f) = trace(&scene(1, true), 1200, |_| {});
+    for form in FORMS {
+        follows_double_precision(form);
+    }
+}
+
+fn follows_double_precision(form: Formulation) {
+    let (_, d) = trace(&scene(form, 1, false), 1200, |_| {});
+    let (sim, f) = trace(&scene(form, 1, true), 1200, |_| {});
     assert!(sim.single_precision());
     // Single precision flushes f32's subnormals (below 1.2e-38) always.
     assert!(sim.flush_subnormals());
@@ -73,17 +86,21 @@ fn single_precision_follows_double_precision() {
         ec = ec.max((a.contact_ratio - b.contact_ratio).abs());
     }
     println!(
-        "probe error {:.2e} of the peak, opening {:.2e} of its peak, contact ratio {ec}",
+        "{form:?}: probe error {:.2e} of the peak, opening {:.2e} of its peak, contact ratio {ec}",
         ep / peak,
         eo / open
     );
     assert!(
         ep / peak < 1e-4,
-        "probe error {:.3e} of the peak",
+        "{form:?}: probe error {:.3e} of the peak",
         ep / peak
     );
-    assert!(eo / open < 1e-3, "opening error {:.3e}", eo / open);
-    assert!(ec <= 0.05, "contact ratio error {ec}");
+    assert!(
+        eo / open < 1e-3,
+        "{form:?}: opening error {:.3e}",
+        eo / open
+    );
+    assert!(ec <= 0.05, "{form:?}: contact ratio error {ec}");
 }
 
 /// Goal: in single precision too the results do not depend on the thread
@@ -100,20 +117,25 @@ fn single_precision_is_bit_identical_for_threads_levels_and_skipping() {
         let ((u1, u3), (v1, v3)) = (sim.displacements(), sim.velocities());
         (bits(&u1), bits(&u3), bits(&v1), bits(&v3), sim.outputs())
     };
-    set_max_level(Level::Baseline);
-    let (sim, _) = trace(&scene(1, true), 600, |s| s.set_skip_at_rest(false));
-    let base = state(&sim);
-    for level in [Level::Baseline, Level::Avx2, Level::Avx512] {
-        if level > detected() {
-            continue;
+    for form in FORMS {
+        set_max_level(Level::Baseline);
+        let (sim, _) = trace(&scene(form, 1, true), 600, |s| s.set_skip_at_rest(false));
+        let base = state(&sim);
+        for level in [Level::Baseline, Level::Avx2, Level::Avx512] {
+            if level > detected() {
+                continue;
+            }
+            set_max_level(level);
+            for threads in [2, 3] {
+                let (sim, _) = trace(&scene(form, threads, true), 600, |_| {});
+                assert!(
+                    state(&sim) == base,
+                    "{form:?}: {threads} threads at {level:?}"
+                );
+            }
         }
-        set_max_level(level);
-        for threads in [2, 3] {
-            let (sim, _) = trace(&scene(threads, true), 600, |_| {});
-            assert!(state(&sim) == base, "{threads} threads at {level:?}");
-        }
+        set_max_level(Level::Avx512);
     }
-    set_max_level(Level::Avx512);
 }
 
 /// Goal: the reference step (per-interaction lists, f64) may be mixed into
@@ -124,8 +146,14 @@ fn single_precision_is_bit_identical_for_threads_levels_and_skipping() {
 /// of the largest probe amplitude (as the test above).
 #[test]
 fn reference_steps_in_a_single_precision_run() {
-    let (_, d) = trace(&scene(1, false), 600, |_| {});
-    let mut sim = Simulation::new(&scene(1, true), 0.0).unwrap();
+    for form in FORMS {
+        reference_steps_in(form);
+    }
+}
+
+fn reference_steps_in(form: Formulation) {
+    let (_, d) = trace(&scene(form, 1, false), 600, |_| {});
+    let mut sim = Simulation::new(&scene(form, 1, true), 0.0).unwrap();
     let mut f = Vec::new();
     for k in 0..600 {
         if k % 7 == 6 {
@@ -149,9 +177,12 @@ fn reference_steps_in_a_single_precision_run() {
                 .map(|(x, y)| (x - y).abs())
         })
         .fold(0.0f64, f64::max);
-    println!("mixed steps: probe error {:.2e} of the peak", err / peak);
+    println!(
+        "{form:?}: mixed steps: probe error {:.2e} of the peak",
+        err / peak
+    );
     assert!(peak > 1e-10);
-    assert!(err < 1e-4 * peak, "{:.3e}", err / peak);
+    assert!(err < 1e-4 * peak, "{form:?}: {:.3e}", err / peak);
 }
 
 /// Goal: a saved single-precision state restores exactly (f32 values are
@@ -161,7 +192,13 @@ fn reference_steps_in_a_single_precision_run() {
 /// Reference: the straight run. Tolerance: bit-identical.
 #[test]
 fn single_precision_state_restores_exactly() {
-    let s = scene(2, true);
+    for form in FORMS {
+        restores_exactly(form);
+    }
+}
+
+fn restores_exactly(form: Formulation) {
+    let s = scene(form, 2, true);
     let mut a = Simulation::new(&s, 0.0).unwrap();
     let mut b = Simulation::new(&s, 0.0).unwrap();
     for _ in 0..100 {
@@ -190,11 +227,17 @@ fn single_precision_state_restores_exactly() {
 /// Setup: the scene above without the crack, 800 steps (the burst is
 /// over at about 400).
 /// Reference: the double-precision energy at the same step. Tolerance:
-/// 1e-4 relative; measured 7.8e-8.
+/// 1e-4 relative; measured 3.6e-8 (formulation 1), 1.4e-7 (formulation 3).
 #[test]
 fn single_precision_energy_follows_double_precision() {
+    for form in FORMS {
+        energy_follows(form);
+    }
+}
+
+fn energy_follows(form: Formulation) {
     let energy = |single| {
-        let mut s = scene(1, single);
+        let mut s = scene(form, 1, single);
         s.crack.enabled = false;
         let mut sim = Simulation::new(&s, 0.0).unwrap();
         for _ in 0..800 {
@@ -204,22 +247,23 @@ fn single_precision_energy_follows_double_precision() {
     };
     let (d, f) = (energy(false), energy(true));
     println!(
-        "energy {d:.6e} J/m double, {f:.6e} single, relative {:.2e}",
+        "{form:?}: energy {d:.6e} J/m double, {f:.6e} single, relative {:.2e}",
         (f - d).abs() / d
     );
     assert!(d > 0.0);
-    assert!((f - d).abs() < 1e-4 * d, "{f} vs {d}");
+    assert!((f - d).abs() < 1e-4 * d, "{form:?}: {f} vs {d}");
 }
 
-/// Goal: single precision where the fused linearised sweep does not apply
-/// is refused with an error naming the parameter, not run in double
+/// Goal: single precision where no single-precision sweep applies is
+/// refused with an error naming the parameter, not run in double
 /// precision silently.
-/// Setup: formulation 2, the current form, periodic along x3.
+/// Setup: formulation 2; formulation 1 in the current form, or periodic
+/// along x3.
 /// Reference: the message. Tolerance: exact field name.
 #[test]
 fn single_precision_is_refused_outside_the_linearised_sweep() {
     let refuse = |edit: &dyn Fn(&mut Scene)| {
-        let mut s = scene(1, true);
+        let mut s = scene(Formulation::Paper, 1, true);
         edit(&mut s);
         match Simulation::new(&s, 0.0) {
             Err(EngineError::Scene(e)) => {

@@ -870,12 +870,12 @@ pub const VARIABLES: &[Variable] = &[
         None,
         "Hold the state (displacements, velocities, accelerations) in single precision, \
          values below 8.1e-28 flushed to +0 (solver.flushSubnormals): about 2.4 times the particle updates per second \
-         (the paper's scene at 0.125 mm on 2 cores: 664 against 278 million per second, \
-         docs/performance.md). Positions, coefficients, contact, drive and probes stay in \
-         double precision. On the paper's scene from 0.5 to 0.0625 mm the harmonic levels move \
-         by at most 0.007 dB and the probe 2 waveform by at most 4e-5 (relative L2): at most \
-         2e-5 of the discretisation error (docs/accuracy-speed.md, \"Single precision\"). \
-         Only with solver.formulation = 1 and solver.geometry = 1; otherwise refused at initialization.",
+         with solver.formulation = 1 (the paper's scene at 0.125 mm on 2 cores: 664 against 278 million per second, \
+         docs/performance.md), about 1.4 times with solver.formulation = 3. Positions, coefficients, contact, drive and probes stay in \
+         double precision. The precision's effect on the harmonic levels and the probe 2 waveform \
+         stays far below the discretisation error on every rung of the paper's scene \
+         (docs/accuracy-speed.md, \"Single precision\", per formulation). \
+         With solver.formulation = 1 (solver.geometry = 1, not periodic along x3) or 3; formulation 2 is refused at initialization.",
     ),
     // ---- parameters: scene ----
     param(

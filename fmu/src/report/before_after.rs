@@ -100,10 +100,9 @@ pub(super) fn before_after(
     );
     let mut after = r.total();
     // The same in single precision (the single-precision ladder's run).
-    if let Some(x) = single
-        .iter()
-        .find(|x| x.spec.crack && x.spec.l0 == r.spec.l0)
-    {
+    if let Some(x) = single.iter().find(|x| {
+        x.spec.formulation == r.spec.formulation && x.spec.crack && x.spec.l0 == r.spec.l0
+    }) {
         t.row("the same in single precision (`solver.singlePrecision`)", x);
         if t.within(x) {
             after = after.min(x.total());

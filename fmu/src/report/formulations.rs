@@ -1,6 +1,6 @@
 //! The formulations side by side: each formulation's linearised ladder
-//! with the crack (and formulation 1's in single precision) against its
-//! own reference, in a table and on the same axes.
+//! with the crack (and those of formulations 1 and 3 in single precision)
+//! against its own reference, in a table and on the same axes.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -23,8 +23,7 @@ pub(super) fn section(
     single_runs: &[PaperRun],
     fig_dir: &Path,
 ) -> Result<String> {
-    let (paper, stop, f1) = (&plan.paper, plan.stop, plan.f1);
-    let rf1 = &refs[0].1;
+    let (paper, stop) = (&plan.paper, plan.stop);
     let mut per_formulation: Vec<(String, i32, Vec<&PaperRun>, &Reference)> = plan
         .formulations
         .iter()
@@ -34,12 +33,23 @@ pub(super) fn section(
             (f.0.to_string(), f.0, ladder, rf)
         })
         .collect();
-    // Formulation 1 in single precision, against its double-precision
-    // reference (the same equations).
-    let mut single_crack: Vec<&PaperRun> = single_runs.iter().filter(|r| r.spec.crack).collect();
-    single_crack.sort_by(|a, b| b.spec.l0.total_cmp(&a.spec.l0));
-    if !single_crack.is_empty() {
-        per_formulation.insert(1, ("1, single precision".into(), f1.0, single_crack, rf1));
+    // Formulations 1 and 3 in single precision, each after its double
+    // precision row and against its reference (the same equations).
+    for (&f, (_, rf)) in plan.formulations.iter().zip(refs).rev() {
+        let mut crack: Vec<&PaperRun> = super::single::of(single_runs, f)
+            .into_iter()
+            .filter(|r| r.spec.crack)
+            .collect();
+        crack.sort_by(|a, b| b.spec.l0.total_cmp(&a.spec.l0));
+        if let (false, Some(at)) = (
+            crack.is_empty(),
+            per_formulation.iter().position(|p| p.1 == f.0),
+        ) {
+            per_formulation.insert(
+                at + 1,
+                (format!("{}, single precision", f.0), f.0, crack, rf),
+            );
+        }
     }
     let d = formulations_md(&per_formulation, probe2_gate(paper, stop));
     draw_formulations(

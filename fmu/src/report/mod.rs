@@ -213,8 +213,9 @@ pub fn report(opts: &Options) -> Result<()> {
 
     // (b) the ladder: formulation 1 linearised first, within the budget.
     let mut runs = measure::Runs::ladders(&plan)?;
-    // The same rungs of formulation 1's linearised form in single precision.
-    let single_runs = single::runs(&plan, &runs.ladder_run)?;
+    // The same rungs of formulations 1 and 3's linearised forms in single
+    // precision.
+    let single_runs = single::runs(&plan, &runs)?;
     // The Courant study at the FMU default's spacing if run, else the finest.
     let study = courant::Study::run(&plan, &runs);
     // The current-configuration form on the rungs at or above CURRENT_FINEST.
@@ -228,13 +229,19 @@ pub fn report(opts: &Options) -> Result<()> {
     figures::plane_waves(&fig_dir.join("plane_waves.png"), &waves, &plan.formulations)?;
     let _ = writeln!(md, "![plane waves](accuracy-speed/plane_waves.png)\n");
     md.push_str(&tables::ladder(&plan, &runs, &refs));
-    md.push_str(&single::single_precision_md(
-        &runs.ladder_of(plan.f1, GeometricForm::Linearised, true),
-        &runs.ladder_of(plan.f1, GeometricForm::Linearised, false),
-        &single_runs,
-        &refs[0].1,
-        measure::probe2_gate(&plan.paper, plan.stop),
-    ));
+    md.push_str(&single::heading());
+    for (&f, (_, rf)) in plan.formulations.iter().zip(&refs) {
+        if single::has_single(f.1) {
+            md.push_str(&single::single_precision_md(
+                f.0,
+                &runs.ladder_of(f, GeometricForm::Linearised, true),
+                &runs.ladder_of(f, GeometricForm::Linearised, false),
+                &single::of(&single_runs, f),
+                rf,
+                measure::probe2_gate(&plan.paper, plan.stop),
+            ));
+        }
+    }
     md.push_str(&figures::ladders(&plan, &runs, &refs, &fig_dir)?);
     md.push_str(&study.section(&plan, &fig_dir)?);
     let d = defaults::section(&plan, &runs, &refs, &single_runs, &study, &fig_dir)?;

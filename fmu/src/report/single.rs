@@ -1,64 +1,85 @@
-//! Single precision: formulation 1's linearised ladder again with the
-//! state in f32, and its section (the precision's effect beside the
-//! discretisation error).
+//! Single precision: the linearised ladders of the formulations with a
+//! single-precision sweep (1 and 3) again with the state in f32, and its
+//! section (the precision's effect beside the discretisation error).
 
 use std::fmt::Write as _;
 
 use anyhow::Result;
 use mpscrack::engine::analysis::Gate;
-use mpscrack::engine::scene::GeometricForm;
+use mpscrack::engine::scene::{Formulation, GeometricForm};
 
-use super::measure::{measures, run_paper, waveform_error, PaperRun, Reference, Spec};
+use super::measure::{measures, run_paper, waveform_error, PaperRun, Reference, Runs, Spec};
 use super::{mm, Plan};
 
-/// The rungs `ladder_run` of formulation 1's linearised form in single
-/// precision, with and without the crack.
-pub(super) fn runs(plan: &Plan, ladder_run: &[f64]) -> Result<Vec<PaperRun>> {
-    let (stop, f1) = (plan.stop, plan.f1);
+/// Whether formulation `f` sweeps in single precision (the engine refuses
+/// formulation 2).
+pub(super) fn has_single(f: Formulation) -> bool {
+    matches!(f, Formulation::Paper | Formulation::HighOrder)
+}
+
+/// The rungs each formulation with a single-precision sweep ran in its
+/// linearised ladder, again in single precision, with and without the
+/// crack.
+pub(super) fn runs(plan: &Plan, runs: &Runs) -> Result<Vec<PaperRun>> {
+    let stop = plan.stop;
     let mut single_runs: Vec<PaperRun> = Vec::new();
-    for &l0 in ladder_run {
-        for crack in [true, false] {
-            let spec = Spec {
-                single: true,
-                ..plan.spec(l0, crack, GeometricForm::Linearised, f1)
-            };
-            let r = run_paper(&spec, stop)
-                .map_err(|e| anyhow::anyhow!("single precision, l0 = {l0}: {e}"))?;
-            single_runs.push(r);
+    for &f in plan.formulations.iter().filter(|f| has_single(f.1)) {
+        let rungs: Vec<f64> = runs
+            .ladder_of(f, GeometricForm::Linearised, true)
+            .iter()
+            .map(|r| r.spec.l0)
+            .collect();
+        for l0 in rungs {
+            for crack in [true, false] {
+                let spec = Spec {
+                    single: true,
+                    ..plan.spec(l0, crack, GeometricForm::Linearised, f)
+                };
+                let r = run_paper(&spec, stop).map_err(|e| {
+                    anyhow::anyhow!("formulation {}, single precision, l0 = {l0}: {e}", f.0)
+                })?;
+                single_runs.push(r);
+            }
         }
     }
     Ok(single_runs)
 }
 
-/// The single-precision section: each rung of formulation 1's linearised
+/// The single-precision runs of formulation `f`.
+pub(super) fn of(single: &[PaperRun], f: (i32, Formulation)) -> Vec<&PaperRun> {
+    single.iter().filter(|r| r.spec.formulation == f).collect()
+}
+
+/// The section's heading and what its tables show.
+pub(super) fn heading() -> String {
+    "### Single precision\n\n\
+     The linearised ladders of formulations 1 and 3 with the state in single precision \
+     (`solver.singlePrecision = true`: displacements, velocities and accelerations in \
+     f32; positions, coefficients, contact, drive and probes in f64) on the same rungs. \
+     *precision*: the single-precision run against the double-precision run at the same \
+     spacing (largest level difference over h2, h3 at probe 2 and probe A; relative L2 of \
+     probe 2 u3 over its gate). *discretisation*: the double-precision run against the \
+     formulation's reference levels (with the crack; largest |Δ| over the same four) and \
+     against its finest rung's waveform.\n\n"
+        .to_string()
+}
+
+/// One formulation's single-precision table: each rung of its linearised
 /// ladder in both precisions (`double_crack`, `double_free` coarsest
 /// first, `single` the same rungs), the precision's effect on the levels
 /// and the probe 2 waveform beside the discretisation error (the level's
-/// distance from the reference, the waveform's from the finest rung).
+/// distance from the formulation's reference, the waveform's from its
+/// finest rung).
 pub(super) fn single_precision_md(
+    formulation: i32,
     double_crack: &[&PaperRun],
     double_free: &[&PaperRun],
-    single: &[PaperRun],
+    single: &[&PaperRun],
     rf: &Reference,
     gate: Gate,
 ) -> String {
     let mut d = String::new();
-    let _ = writeln!(
-        d,
-        "### Single precision
-"
-    );
-    let _ = writeln!(
-        d,
-        "Formulation 1's linearised form with the state in single precision \
-         (`solver.singlePrecision = true`: displacements, velocities and accelerations in \
-         f32; positions, coefficients, contact, drive and probes in f64) on the same rungs. \
-         *precision*: the single-precision run against the double-precision run at the same \
-         spacing (largest level difference over h2, h3 at probe 2 and probe A; relative L2 of \
-         probe 2 u3 over its gate). *discretisation*: the double-precision run against the \
-         reference levels (with the crack; largest |Δ| over the same four) and against the \
-         finest rung's waveform.\n"
-    );
+    let _ = writeln!(d, "Formulation {formulation}:\n");
     let _ = writeln!(
         d,
         "| l0 [mm] | crack | M updates/s f64 | f32 | speed-up | h2 p2 f64 / f32 [dB] | h3 p2 f64 / f32 [dB] | precision: largest level difference [dB] | discretisation: largest |Δ| [dB] | precision: waveform p2 | discretisation: waveform p2 |"
@@ -111,9 +132,9 @@ pub(super) fn single_precision_md(
         Some((l, w)) => {
             let _ = writeln!(
                 d,
-                "\nOn the rungs that have both (with the crack, coarser than the finest), the \
-                 precision's effect is at most {l:.1e} of the discretisation error on the \
-                 levels and {w:.1e} on the waveform.\n"
+                "\nFormulation {formulation}: on the rungs that have both (with the crack, \
+                 coarser than the finest), the precision's effect is at most {l:.1e} of the \
+                 discretisation error on the levels and {w:.1e} on the waveform.\n"
             );
         }
         None => {

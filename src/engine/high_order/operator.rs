@@ -40,7 +40,7 @@
 //! (`Stencil`); the particles within s + 1 of an end of a line of their
 //! neighbourhood (faces, crack, twins) get rows of their own (`Rows`).
 
-use super::kernels::{classes, stencil_at};
+use super::kernels::{classes, stencil_at, Coefficients};
 use super::layout::Layout;
 use super::sbp::{closure_rows, stabiliser, Closure, LineOperator};
 use std::collections::HashMap;
@@ -194,6 +194,10 @@ pub struct HighOrder {
     /// the row it doubles): a row whose neighbourhood this far is at rest
     /// stays at rest for a step.
     pub row_reach: usize,
+    /// The sweep's coefficients in double precision (the interior
+    /// stencil's and the classes') and rounded to single precision.
+    pub double: Coefficients<f64>,
+    pub single: Coefficients<f32>,
 }
 
 impl HighOrder {
@@ -225,6 +229,8 @@ impl HighOrder {
             rows: Rows::default(),
             classes: Classes::default(),
             row_reach: 0,
+            double: Coefficients::of(None, &Classes::default()),
+            single: Coefficients::of(None, &Classes::default()),
         };
         let regular = op.regular();
         let scale = -1.0 / (material.rho * l0 * l0);
@@ -313,8 +319,11 @@ impl HighOrder {
             }
         }
         op.row_reach = reach;
+        rigid_translations_are_free(op.stencil.as_ref(), &rows)?;
         op.classes = classes(&rows, nx, lattice);
         op.rows = rows;
+        op.double = Coefficients::of(op.stencil.as_ref(), &op.classes);
+        op.single = Coefficients::of(op.stencil.as_ref(), &op.classes);
         Ok(op)
     }
 
@@ -503,7 +512,7 @@ impl HighOrder {
     /// a = -(rho l0^2 w)^-1 K u for every particle (one thread; the
     /// reference the sweeps are tested against).
     pub fn apply(&self, u1: &[f64], u3: &[f64], a1: &mut [f64], a3: &mut [f64]) {
-        if let Some(st) = &self.stencil {
+        if let Some(st) = &self.double.interior {
             for &(a, b) in &self.runs {
                 for i in a..b {
                     (a1[i], a3[i]) = stencil_at(st, i, u1, u3);
@@ -555,6 +564,44 @@ impl HighOrder {
         }
         crate::engine::exact::symbol_max(|kx, kz| self.symbol(kx, kz).unwrap_or_default())
     }
+}
+
+/// The single-precision sweep applies every row to differences u(j) -
+/// u(i) (the particle's own coefficient implied,
+/// [`super::kernels::Precision::DIFFERENCES`]): that is the operator when
+/// each row's blocks sum to zero, i.e. a rigid translation has no force.
+/// Checked to 1e-10 of each row's largest block (the rows are exact to
+/// round-off).
+fn rigid_translations_are_free(stencil: Option<&Stencil>, rows: &Rows) -> Result<(), String> {
+    let check = |what: String, blocks: &mut dyn Iterator<Item = Block>| {
+        let (mut sum, mut big) = ([0.0f64; 4], 0.0f64);
+        for b in blocks {
+            for c in 0..4 {
+                sum[c] += b[c];
+                big = big.max(b[c].abs());
+            }
+        }
+        match sum.iter().all(|x| x.abs() <= 1e-10 * big) {
+            true => Ok(()),
+            false => Err(format!(
+                "{what}: its blocks sum to {sum:?}, not zero: a rigid translation would have a force"
+            )),
+        }
+    };
+    if let Some(st) = stencil {
+        check(
+            "interior stencil".into(),
+            &mut st.entries.iter().map(|e| e.2),
+        )?;
+    }
+    for k in 0..rows.irregular.len() {
+        let (s, e) = (rows.start[k] as usize, rows.start[k + 1] as usize);
+        check(
+            format!("the row of particle {}", rows.irregular[k]),
+            &mut rows.block[s..e].iter().copied(),
+        )?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -615,7 +662,7 @@ mod tests {
     fn the_stencil_applies_the_assembled_rows() {
         for s in [2, 3] {
             let op = cracked(s);
-            let st = op.stencil.as_ref().unwrap();
+            let st = op.double.interior.as_ref().unwrap();
             let n = op.len();
             let mut seed = 0x2545F4914F6CDD1Du64;
             let mut rnd = || {

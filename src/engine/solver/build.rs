@@ -49,7 +49,7 @@ impl Simulation {
             [s.geometry.periodic_x1, s.geometry.periodic_x3],
         );
         let built = operator(&s, &lattice)?;
-        if s.solver.single_precision && built.op.stencil.is_none() {
+        if s.solver.single_precision && built.op.stencil.is_none() && built.op.high.is_none() {
             return Err(SceneError(vec![FieldError {
                 field: "solver.singlePrecision",
                 message: format!(

@@ -6,8 +6,9 @@
 
 use super::rest::moved;
 use super::*;
-use crate::engine::high_order::kernels::{stencil_block, ClassRuns, ColumnRuns};
-use crate::engine::high_order::operator::Stencil;
+use crate::engine::high_order::kernels::{
+    stencil_block, ClassRuns, ColumnRuns, Interior, Precision,
+};
 use crate::engine::high_order::{row_cracks, HighOrder, Layout, Material};
 
 /// Half the order of formulation 3's interior differences (order 2s = 6):
@@ -123,14 +124,29 @@ impl Simulation {
     /// writing +0 is what the full update computes (bit-identical; the
     /// contact's force, added after, gives the same sums either way).
     pub(super) fn step_high(&mut self) {
+        match self.single.take() {
+            Some(mut f) => {
+                self.step_high_in(&mut f);
+                self.single = Some(f);
+            }
+            None => {
+                let mut f = self.take_fields();
+                self.step_high_in(&mut f);
+                self.put_fields(f);
+            }
+        }
+    }
+
+    /// [`Simulation::step_high`] on the fields `f` (either precision).
+    fn step_high_in<T: Precision>(&mut self, f: &mut Fields<T>) {
         let h = self.op.high.as_ref().expect("formulation 3");
         let nx = h.layout.nx;
         let lattice = nx * h.layout.nz;
         let bands = self.live.step_bands(self.bands.len() - 1, nx);
-        let (u1, u3) = (&self.u1[..], &self.u3[..]);
-        let leap = self.leap();
+        let (u1, u3) = (&f.u1[..], &f.u3[..]);
+        let leap = self.leap().to::<T>();
         let live = &self.live;
-        let band = |b0: usize, b1: usize, arrays: [&mut [f64]; 6], sc: &mut BandScratch| {
+        let band = |b0: usize, b1: usize, arrays: [&mut [T]; 6], sc: &mut BandScratch| {
             let started = std::time::Instant::now();
             let [v1, v3, un1, un3, a1, a3] = arrays;
             let (r0, r1) = (b0 / nx, b1 / nx);
@@ -144,7 +160,7 @@ impl Simulation {
                 }
                 let (p, q) = (r * nx - b0, e * nx - b0);
                 if on {
-                    rows_pass::<true>(
+                    rows_pass::<T, true>(
                         h,
                         leap,
                         u1,
@@ -162,7 +178,7 @@ impl Simulation {
                     }
                 } else {
                     for x in [&mut *un1, &mut *un3, &mut *a1, &mut *a3] {
-                        x[p..q].fill(0.0);
+                        x[p..q].fill(T::default());
                     }
                     sc.live[r..e].fill(false);
                 }
@@ -172,7 +188,7 @@ impl Simulation {
         };
         // The bands end at the lattice's last row (the twins, beyond it,
         // follow on this thread).
-        let arrays = step_arrays!(self);
+        let arrays = step_arrays!(f);
         match &self.pool {
             Some(p) => p.install(|| par_bands_with(&bands, 0, arrays, &mut self.scratch, &band)),
             None => band(0, lattice, arrays, &mut self.scratch[0]),
@@ -183,30 +199,27 @@ impl Simulation {
         let runs = &h.classes.runs;
         let first_twin = runs.partition_point(|r| r.0 < lattice);
         crate::simd::dispatch(ClassRuns {
-            classes: &h.classes,
+            stencils: &T::coefficients(h).classes,
             runs: &runs[first_twin..],
-            u1: &self.u1,
-            u3: &self.u3,
+            u1: &f.u1,
+            u3: &f.u3,
             b0: 0,
-            out: [&mut self.a1[..], &mut self.a3[..]],
+            out: [&mut f.a1[..], &mut f.a3[..]],
         });
-        self.add_contact(Contact::Step);
+        self.add_contact_in(f, Contact::Step);
         let h = self.op.high.as_ref().expect("formulation 3");
         for &i in &h.rows.irregular {
             let i = i as usize;
-            self.un1[i] = leap.advance(self.u1[i], &mut self.v1[i], self.a1[i]);
-            self.un3[i] = leap.advance(self.u3[i], &mut self.v3[i], self.a3[i]);
-            let bits = self.v1[i].to_bits()
-                | self.v3[i].to_bits()
-                | self.un1[i].to_bits()
-                | self.un3[i].to_bits();
+            f.un1[i] = leap.advance(f.u1[i], &mut f.v1[i], f.a1[i]);
+            f.un3[i] = leap.advance(f.u3[i], &mut f.v3[i], f.a3[i]);
+            let bits = f.v1[i].bits() | f.v3[i].bits() | f.un1[i].bits() | f.un3[i].bits();
             next[h.layout.site(i) / nx] |= bits != 0;
         }
         for &i in &self.driven {
             next[i as usize / nx] = true;
         }
         self.live.step_done(next);
-        self.finish_step();
+        self.finish_step_in(f);
     }
 
     /// a = -(rho l0^2 w)^-1 K x for every particle into a1, a3 by the
@@ -217,7 +230,7 @@ impl Simulation {
         let nx = h.layout.nx;
         let lattice = nx * h.layout.nz;
         let pass = |b0: usize, b1: usize, arrays: [&mut [f64]; 6]| {
-            rows_pass::<false>(
+            rows_pass::<f64, false>(
                 h,
                 Leap {
                     dt: 1.0,
@@ -234,7 +247,7 @@ impl Simulation {
         let runs = &h.classes.runs;
         let first_twin = runs.partition_point(|r| r.0 < lattice);
         crate::simd::dispatch(ClassRuns {
-            classes: &h.classes,
+            stencils: &h.double.classes,
             runs: &runs[first_twin..],
             u1: x1,
             u3: x3,
@@ -253,18 +266,19 @@ const CHUNK: usize = 8;
 /// (`ADVANCE`) or their accelerations into a1, a3, and the accelerations
 /// of the rows of their own (runs along rows and up columns).
 #[inline(always)]
-fn rows_pass<const ADVANCE: bool>(
+fn rows_pass<T: Precision, const ADVANCE: bool>(
     h: &HighOrder,
-    leap: Leap,
-    u1: &[f64],
-    u3: &[f64],
+    leap: Leap<T>,
+    u1: &[T],
+    u3: &[T],
     b0: usize,
     (r0, r1): (usize, usize),
-    [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6],
+    [v1, v3, un1, un3, a1, a3]: [&mut [T]; 6],
 ) {
     let nx = h.layout.nx;
     let (p0, p1) = (r0 * nx, r1 * nx);
-    if let Some(st) = &h.stencil {
+    let coefficients = T::coefficients(h);
+    if let Some(st) = &coefficients.interior {
         let lo = h.runs.partition_point(|r| r.1 <= p0);
         let hi = h.runs.partition_point(|r| r.0 < p1);
         let out = if ADVANCE {
@@ -272,7 +286,7 @@ fn rows_pass<const ADVANCE: bool>(
         } else {
             [&mut *a1, &mut *a3, v1, v3]
         };
-        crate::simd::dispatch(Runs::<ADVANCE> {
+        crate::simd::dispatch(Runs::<T, ADVANCE> {
             st,
             leap,
             u1,
@@ -286,7 +300,7 @@ fn rows_pass<const ADVANCE: bool>(
     let lo = runs.partition_point(|r| r.1 <= p0);
     let hi = runs.partition_point(|r| r.0 < p1);
     crate::simd::dispatch(ClassRuns {
-        classes: &h.classes,
+        stencils: &coefficients.classes,
         runs: &runs[lo..hi.max(lo)],
         u1,
         u3,
@@ -294,7 +308,8 @@ fn rows_pass<const ADVANCE: bool>(
         out: [&mut *a1, &mut *a3],
     });
     crate::simd::dispatch(ColumnRuns {
-        classes: &h.classes,
+        columns: &h.classes.columns,
+        stencils: &coefficients.classes,
         nx,
         rows: (r0, r1),
         u1,
@@ -317,17 +332,17 @@ const BLOCK: usize = 8;
 /// taking a closure: the closure body was compiled without the dispatch's
 /// target features, and the run took 1.6 times as long (A/B pairs of
 /// `ladder 3 0.125`, 2026-12-21).
-struct Runs<'a, 'b, const ADVANCE: bool> {
-    st: &'a Stencil,
-    leap: Leap,
-    u1: &'a [f64],
-    u3: &'a [f64],
+struct Runs<'a, 'b, T, const ADVANCE: bool> {
+    st: &'a Interior<T>,
+    leap: Leap<T>,
+    u1: &'a [T],
+    u3: &'a [T],
     runs: &'a [(usize, usize)],
     b0: usize,
-    out: [&'b mut [f64]; 4],
+    out: [&'b mut [T]; 4],
 }
 
-impl<const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, ADVANCE> {
+impl<T: Precision, const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, T, ADVANCE> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
@@ -339,10 +354,10 @@ impl<const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, ADVANCE> {
                 let o = i - self.b0;
                 let out = [&mut v1[o..], &mut v3[o..], &mut un1[o..], &mut un3[o..]];
                 if i < a + full {
-                    run_block::<BLOCK, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
+                    run_block::<T, BLOCK, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
                     i += BLOCK;
                 } else {
-                    run_block::<1, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
+                    run_block::<T, 1, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
                     i += 1;
                 }
             }
@@ -354,15 +369,15 @@ impl<const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, ADVANCE> {
 /// then v += dt a, u_next = u + dt v (without `ADVANCE`: a into the
 /// first two outputs).
 #[inline(always)]
-fn run_block<const W: usize, const ADVANCE: bool>(
-    st: &Stencil,
-    leap: Leap,
-    u1: &[f64],
-    u3: &[f64],
+fn run_block<T: Precision, const W: usize, const ADVANCE: bool>(
+    st: &Interior<T>,
+    leap: Leap<T>,
+    u1: &[T],
+    u3: &[T],
     a: usize,
-    [v1, v3, un1, un3]: [&mut [f64]; 4],
+    [v1, v3, un1, un3]: [&mut [T]; 4],
 ) {
-    let (x, z) = stencil_block::<W>(st, a, u1, u3);
+    let (x, z) = stencil_block::<T, W>(st, a, u1, u3);
     if !ADVANCE {
         v1[..W].copy_from_slice(&x);
         v3[..W].copy_from_slice(&z);
