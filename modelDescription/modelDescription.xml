@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{2b2bbd2b-a0cc-30bd-97dd-a2746e8d08e4}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{c8e376ed-60ac-1366-5f95-b533d13e7559}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -25,6 +25,12 @@
     </Unit>
     <Unit name="J/m">
       <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="dB">
+      <BaseUnit/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -67,6 +73,30 @@
     </ScalarVariable>
     <ScalarVariable name="crack.frictionEnergy" valueReference="107" description="Energy [J/m] (per unit thickness) dissipated by friction on the crack faces since the start; 0 without friction (crack.friction = 0)." causality="output" variability="continuous" initial="calculated">
       <Real unit="J/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.v1" valueReference="108" description="Velocity v1 [m/s] (along x1) at probe point A: the bilinear read of the particle velocities, as probe.u1 of the displacements. Interpolated to the communication point like probe.u1; each internal step's velocity is that of the step, (u_k - u_{k-1}) / dt (symplectic Euler), so the output is the velocity half an internal step (solver.timeStep / 2) before the communication point." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.v3" valueReference="109" description="Velocity v3 [m/s] (along x3) at probe point A, read and interpolated as probe.v1: the velocity half an internal step before the communication point." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.v1" valueReference="110" description="Velocity v1 [m/s] (along x1) at the second probe point, read and interpolated as probe.v1: the velocity half an internal step before the communication point." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.v3" valueReference="111" description="Velocity v3 [m/s] (along x3) at the second probe point, read and interpolated as probe.v1: the velocity half an internal step before the communication point." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.h2" valueReference="112" description="Level [dB] of u3 at probe point A at twice drive.frequency relative to the level at drive.frequency, 20 log10 (X(2 f0) / X(f0)), X the magnitudes of the exact-bin Fourier sums of the u3 samples of every internal step in the gate [probe.gateStart, probe.gateEnd) up to the communication point, as engine::analysis computes them from that record; updated every internal step. -300 dB (the floor) while the gate holds no sample with content at drive.frequency; clamped to [-300, 300] dB." causality="output" variability="continuous" initial="calculated">
+      <Real unit="dB"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.h3" valueReference="113" description="Level [dB] of u3 at probe point A at three times drive.frequency relative to the level at drive.frequency, as probe.h2." causality="output" variability="continuous" initial="calculated">
+      <Real unit="dB"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.h2" valueReference="114" description="Level [dB] of u3 at the second probe point at twice drive.frequency relative to the level at drive.frequency, as probe.h2 over the gate [probe2.gateStart, probe2.gateEnd)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="dB"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.h3" valueReference="115" description="Level [dB] of u3 at the second probe point at three times drive.frequency relative to the level at drive.frequency, as probe2.h2." causality="output" variability="continuous" initial="calculated">
+      <Real unit="dB"/>
     </ScalarVariable>
     <ScalarVariable name="drive.mode" valueReference="200" description="Drive mode: 1 = burst, the internal tone burst of eq. (10) with amplitude drive.amplitude; 2 = direct, the input drive.amplitude is the top-face displacement." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
@@ -146,6 +176,18 @@
     <ScalarVariable name="probe2.x3" valueReference="243" description="Position x3 [m] of the second probe point above the bottom face; by default 10 mm below the crack centre." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="10" start="0.0275"/>
     </ScalarVariable>
+    <ScalarVariable name="probe.gateStart" valueReference="244" description="Start [s] of the gate of probe.h2 and probe.h3, in time since the start of the run (startTime, where the burst starts): the u3 samples of the internal steps at probe point A at times t from the start with probe.gateStart &lt;= t &lt; probe.gateEnd." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="1e3" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe.gateEnd" valueReference="245" description="End [s] of the gate of probe.h2 and probe.h3 (see probe.gateStart), after probe.gateStart. The default 1000 s takes the whole run, as the paper command reads probe A (not gated: on the bottom face its echo arrives with the direct wave)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="1e3" start="1e3"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.gateStart" valueReference="246" description="Start [s] of the gate of probe2.h2 and probe2.h3, in time since the start of the run, as probe.gateStart for the second probe point." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="1e3" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="probe2.gateEnd" valueReference="247" description="End [s] of the gate of probe2.h2 and probe2.h3, after probe2.gateStart. The default is the paper command's gate for the default scene: one drive period before the echo from the bottom face reaches the second probe, (geometry.height + probe2.x3) / sqrt(C33 / rho) - 1 / drive.frequency = 40.503 us; it is not recomputed when the scene changes." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="1e3" start="4.0503211397329134e-5"/>
+    </ScalarVariable>
     <ScalarVariable name="mesh.spacing" valueReference="250" description="Initial particle spacing l0 [m] of the square lattice; 0 = automatic: the largest l0 at which every plane wave (P along x1 and x3, S) at mesh.harmonics times drive.frequency has a measured phase-speed error of at most mesh.accuracy (logged at initialization)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="0.01" start="1.25e-4"/>
     </ScalarVariable>
@@ -202,6 +244,14 @@
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -212,9 +262,17 @@
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -58,11 +58,13 @@ fn column() -> Scene {
     s.probe = Probe {
         x1: 2.0 * L0,
         x3: 25e-3,
+        ..Probe::default()
     };
     // The second probe on the crack line: the incident wave there.
     s.probe2 = Probe {
         x1: 2.0 * L0,
         x3: s.crack.x3,
+        ..Probe::default()
     };
     s
 }

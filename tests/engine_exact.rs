@@ -160,7 +160,11 @@ fn measure(w: Wave, n: usize, courant: f64) -> (f64, f64, f64) {
     s.geometry.periodic_x3 = true;
     s.geometry.width = nx as f64 * l0;
     s.geometry.height = nz as f64 * l0;
-    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe = Probe {
+        x1: 0.0,
+        x3: 0.0,
+        ..Probe::default()
+    };
     s.probe2 = s.probe.clone();
     let mut sim = Simulation::new(&s, 0.0).unwrap();
     let lat = sim.lattice().clone();
@@ -288,7 +292,11 @@ fn plate(nx: usize, nz: usize, crack: bool) -> Scene {
     s.crack.x1 = s.geometry.width / 2.0;
     s.crack.x3 = s.geometry.height / 2.0;
     s.crack.length = 0.006;
-    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe = Probe {
+        x1: 0.0,
+        x3: 0.0,
+        ..Probe::default()
+    };
     s.probe2 = s.probe.clone();
     s
 }
@@ -432,7 +440,11 @@ fn checkerboard_modes_carry_energy() {
     s.geometry.periodic_x3 = true;
     s.geometry.width = 8.0 * l0;
     s.geometry.height = 8.0 * l0;
-    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe = Probe {
+        x1: 0.0,
+        x3: 0.0,
+        ..Probe::default()
+    };
     s.probe2 = s.probe.clone();
     let mut sim = Simulation::new(&s, 0.0).unwrap();
     let lam_max = (2.0 / sim.stability_limit()).powi(2);

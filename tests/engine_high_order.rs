@@ -108,7 +108,11 @@ fn measure(w: Wave, n: usize) -> (f64, f64, [f64; 2]) {
     s.geometry.periodic_x3 = true;
     s.geometry.width = nx as f64 * l0;
     s.geometry.height = nz as f64 * l0;
-    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe = Probe {
+        x1: 0.0,
+        x3: 0.0,
+        ..Probe::default()
+    };
     s.probe2 = s.probe.clone();
     let mut sim = Simulation::new(&s, 0.0).unwrap();
     let lat = sim.lattice().clone();

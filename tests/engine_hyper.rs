@@ -26,7 +26,11 @@ fn plate(nx: usize, nz: usize, crack: bool) -> Scene {
     s.crack.x3 = s.geometry.height / 2.0;
     s.crack.length = 0.006;
     s.crack.penalty = 0.0;
-    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe = Probe {
+        x1: 0.0,
+        x3: 0.0,
+        ..Probe::default()
+    };
     s.probe2 = s.probe.clone();
     s
 }
@@ -229,10 +233,15 @@ fn box_without_crack(amplitude: f64, courant: f64) -> Scene {
     s.crack.enabled = false;
     s.drive.x1 = 0.006;
     s.drive.width = 0.008;
-    s.probe = Probe { x1: 0.006, x3: 0.0 };
+    s.probe = Probe {
+        x1: 0.006,
+        x3: 0.0,
+        ..Probe::default()
+    };
     s.probe2 = Probe {
         x1: 0.006,
         x3: 0.006,
+        ..Probe::default()
     };
     s.solver.threads = 1;
     s.solver.formulation = Formulation::Exact;

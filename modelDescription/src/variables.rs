@@ -217,6 +217,8 @@ pub const UNITS: &[Unit] = &[
     unit("rad", 0, 0, 0, 1),
     unit("1", 0, 0, 0, 0),
     unit("J/m", 1, 1, -2, 0),
+    unit("m/s", 0, 1, -1, 0),
+    unit("dB", 0, 0, 0, 0),
 ];
 
 /// The value references, by variable name (`drive.amplitude` ->
@@ -235,6 +237,14 @@ pub mod vr {
     pub const CRACK_CONTACT_RATIO: u32 = 105;
     pub const DRIVE_U3: u32 = 106;
     pub const CRACK_FRICTION_ENERGY: u32 = 107;
+    pub const PROBE_V1: u32 = 108;
+    pub const PROBE_V3: u32 = 109;
+    pub const PROBE2_V1: u32 = 110;
+    pub const PROBE2_V3: u32 = 111;
+    pub const PROBE_H2: u32 = 112;
+    pub const PROBE_H3: u32 = 113;
+    pub const PROBE2_H2: u32 = 114;
+    pub const PROBE2_H3: u32 = 115;
 
     // parameters: drive
     pub const DRIVE_MODE: u32 = 200;
@@ -268,6 +278,10 @@ pub mod vr {
     pub const PROBE_X3: u32 = 241;
     pub const PROBE2_X1: u32 = 242;
     pub const PROBE2_X3: u32 = 243;
+    pub const PROBE_GATE_START: u32 = 244;
+    pub const PROBE_GATE_END: u32 = 245;
+    pub const PROBE2_GATE_START: u32 = 246;
+    pub const PROBE2_GATE_END: u32 = 247;
     // parameters: mesh
     pub const MESH_SPACING: u32 = 250;
     pub const MESH_RADIUS: u32 = 251;
@@ -294,6 +308,15 @@ const LEN_MIN: f64 = 0.0;
 const LEN_MAX: f64 = 10.0;
 /// Stiffness bound [Pa].
 const C_MAX: f64 = 1e13;
+/// The end of the gates' range [s]: the default end of probe A's gate,
+/// past any run (the whole record).
+pub const GATE_MAX: f64 = 1e3;
+/// The default end of probe 2's gate [s]: the paper command's gate for the
+/// default scene, one drive period before the echo from the bottom face
+/// reaches probe 2, (geometry.height + probe2.x3) / sqrt(C33 / rho) -
+/// 1 / drive.frequency (`engine::analysis::Gate::before_bottom_echo`; a test
+/// of the engine holds the two equal).
+pub const PROBE2_GATE_END: f64 = 4.0503211397329134e-5;
 /// Bound of crack.angle [rad]: just above pi, so that +-pi lie inside and the
 /// XML shows a short number.
 #[allow(clippy::approx_constant)]
@@ -501,6 +524,70 @@ pub const VARIABLES: &[Variable] = &[
         "J/m",
         "Energy [J/m] (per unit thickness) dissipated by friction on the crack faces since \
          the start; 0 without friction (crack.friction = 0).",
+    ),
+    output_real(
+        "probe.v1",
+        vr::PROBE_V1,
+        "m/s",
+        "Velocity v1 [m/s] (along x1) at probe point A: the bilinear read of the particle \
+         velocities, as probe.u1 of the displacements. Interpolated to the communication point \
+         like probe.u1; each internal step's velocity is that of the step, (u_k - u_{k-1}) / dt \
+         (symplectic Euler), so the output is the velocity half an internal step \
+         (solver.timeStep / 2) before the communication point.",
+    ),
+    output_real(
+        "probe.v3",
+        vr::PROBE_V3,
+        "m/s",
+        "Velocity v3 [m/s] (along x3) at probe point A, read and interpolated as probe.v1: \
+         the velocity half an internal step before the communication point.",
+    ),
+    output_real(
+        "probe2.v1",
+        vr::PROBE2_V1,
+        "m/s",
+        "Velocity v1 [m/s] (along x1) at the second probe point, read and interpolated as \
+         probe.v1: the velocity half an internal step before the communication point.",
+    ),
+    output_real(
+        "probe2.v3",
+        vr::PROBE2_V3,
+        "m/s",
+        "Velocity v3 [m/s] (along x3) at the second probe point, read and interpolated as \
+         probe.v1: the velocity half an internal step before the communication point.",
+    ),
+    output_real(
+        "probe.h2",
+        vr::PROBE_H2,
+        "dB",
+        "Level [dB] of u3 at probe point A at twice drive.frequency relative to the level at \
+         drive.frequency, 20 log10 (X(2 f0) / X(f0)), X the magnitudes of the exact-bin Fourier \
+         sums of the u3 samples of every internal step in the gate [probe.gateStart, probe.gateEnd) up to \
+         the communication point, as engine::analysis computes them from that record; \
+         updated every internal step. -300 dB (the floor) while the gate holds no sample with \
+         content at drive.frequency; clamped to [-300, 300] dB.",
+    ),
+    output_real(
+        "probe.h3",
+        vr::PROBE_H3,
+        "dB",
+        "Level [dB] of u3 at probe point A at three times drive.frequency relative to the \
+         level at drive.frequency, as probe.h2.",
+    ),
+    output_real(
+        "probe2.h2",
+        vr::PROBE2_H2,
+        "dB",
+        "Level [dB] of u3 at the second probe point at twice drive.frequency relative to the \
+         level at drive.frequency, as probe.h2 over the gate [probe2.gateStart, \
+         probe2.gateEnd).",
+    ),
+    output_real(
+        "probe2.h3",
+        vr::PROBE2_H3,
+        "dB",
+        "Level [dB] of u3 at the second probe point at three times drive.frequency relative to \
+         the level at drive.frequency, as probe2.h2.",
     ),
     // ---- parameters: drive ----
     param_int(
@@ -753,6 +840,51 @@ pub const VARIABLES: &[Variable] = &[
         LEN_MAX,
         "Position x3 [m] of the second probe point above the bottom face; by default 10 mm \
          below the crack centre.",
+    ),
+    param_real(
+        "probe.gateStart",
+        vr::PROBE_GATE_START,
+        "s",
+        0.0,
+        0.0,
+        GATE_MAX,
+        "Start [s] of the gate of probe.h2 and probe.h3, in time since the start of the run \
+         (startTime, where the burst starts): the u3 samples of the internal steps at probe \
+         point A at times t from the start with probe.gateStart <= t < probe.gateEnd.",
+    ),
+    param_real(
+        "probe.gateEnd",
+        vr::PROBE_GATE_END,
+        "s",
+        GATE_MAX,
+        0.0,
+        GATE_MAX,
+        "End [s] of the gate of probe.h2 and probe.h3 (see probe.gateStart), after \
+         probe.gateStart. The default 1000 s takes the whole run, as the paper command reads \
+         probe A (not gated: on the bottom face its echo arrives with the direct wave).",
+    ),
+    param_real(
+        "probe2.gateStart",
+        vr::PROBE2_GATE_START,
+        "s",
+        0.0,
+        0.0,
+        GATE_MAX,
+        "Start [s] of the gate of probe2.h2 and probe2.h3, in time since the start of the \
+         run, as probe.gateStart for the second probe point.",
+    ),
+    param_real(
+        "probe2.gateEnd",
+        vr::PROBE2_GATE_END,
+        "s",
+        PROBE2_GATE_END,
+        0.0,
+        GATE_MAX,
+        "End [s] of the gate of probe2.h2 and probe2.h3, after probe2.gateStart. The default \
+         is the paper command's gate for the default scene: one drive period before the echo \
+         from the bottom face reaches the second probe, (geometry.height + probe2.x3) / \
+         sqrt(C33 / rho) - 1 / drive.frequency = 40.503 us; it is not recomputed when the \
+         scene changes.",
     ),
     // ---- parameters: mesh ----
     param_real(

@@ -423,6 +423,10 @@ fn any_table_renders_to_a_consistent_document() {
         .iter()
         .map(|u| u.req("name"))
         .collect();
-    assert!(!units.contains(&"s"), "unused unit s written: {units:?}");
+    // The outputs' own units (friction energy, velocities, levels).
+    for u in ["J/m", "m/s", "dB"] {
+        assert!(!units.contains(&u), "unused unit {u} written: {units:?}");
+    }
+    assert!(units.contains(&"s"), "the gates' unit s missing: {units:?}");
     assert_ne!(root.req("guid"), guid());
 }

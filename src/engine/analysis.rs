@@ -12,30 +12,114 @@ use std::f64::consts::PI;
 /// |X(f)| = |sum_n x_n exp(-2 pi i f t_n)| dt for samples x_n at
 /// t_n = n dt [signal unit x s].
 pub fn amplitude_at(x: &[f64], dt: f64, f: f64) -> f64 {
-    // Rotate a phasor instead of calling sin/cos per sample; renormalise
-    // every 1024 samples against drift.
-    let w = 2.0 * PI * f * dt;
-    let (sw, cw) = w.sin_cos();
-    let (mut re, mut im) = (0.0, 0.0);
-    let (mut c, mut s) = (1.0f64, 0.0f64);
-    for (n, &v) in x.iter().enumerate() {
-        re += v * c;
-        im -= v * s;
-        let c2 = c * cw - s * sw;
-        s = s * cw + c * sw;
-        c = c2;
-        if n % 1024 == 1023 {
-            let (s0, c0) = (w * (n + 1) as f64).sin_cos();
-            c = c0;
-            s = s0;
+    let mut d = Dft::new(f, dt);
+    for &v in x {
+        d.push(v);
+    }
+    d.amplitude(dt)
+}
+
+/// The running sum X(f) = sum_n x_n exp(-2 pi i f n dt) of the samples
+/// pushed so far: what [`amplitude_at`] computes over a record, kept
+/// sample by sample, so that a simulation can carry it while it steps
+/// (the FMU's `probe.h2` ..) and get the record's value bit for bit.
+///
+/// A phasor is rotated instead of calling sin/cos per sample (six
+/// multiplications and four additions a sample with the sum) and
+/// renormalised every 1024 samples against drift.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Dft {
+    /// The phase step w = 2 pi f dt [rad] and its sine and cosine.
+    w: f64,
+    sw: f64,
+    cw: f64,
+    /// The sum's real and imaginary parts.
+    re: f64,
+    im: f64,
+    /// The phasor exp(i w n) of the next sample n.
+    c: f64,
+    s: f64,
+    /// Samples pushed.
+    n: u64,
+}
+
+impl Dft {
+    /// An empty sum at frequency `f` [Hz] for samples `dt` [s] apart.
+    pub fn new(f: f64, dt: f64) -> Dft {
+        let w = 2.0 * PI * f * dt;
+        let (sw, cw) = w.sin_cos();
+        Dft {
+            w,
+            sw,
+            cw,
+            re: 0.0,
+            im: 0.0,
+            c: 1.0,
+            s: 0.0,
+            n: 0,
         }
     }
-    (re * re + im * im).sqrt() * dt
+
+    /// Add the next sample.
+    #[inline]
+    pub fn push(&mut self, v: f64) {
+        self.re += v * self.c;
+        self.im -= v * self.s;
+        let c2 = self.c * self.cw - self.s * self.sw;
+        self.s = self.s * self.cw + self.c * self.sw;
+        self.c = c2;
+        if self.n % 1024 == 1023 {
+            let (s0, c0) = (self.w * (self.n + 1) as f64).sin_cos();
+            self.c = c0;
+            self.s = s0;
+        }
+        self.n += 1;
+    }
+
+    /// |X(f)| dt [signal unit x s].
+    pub fn amplitude(&self, dt: f64) -> f64 {
+        (self.re * self.re + self.im * self.im).sqrt() * dt
+    }
+
+    /// The number of samples pushed.
+    pub fn samples(&self) -> u64 {
+        self.n
+    }
+
+    /// The phase step 2 pi f dt [rad] (what the sum was made for).
+    pub fn phase_step(&self) -> f64 {
+        self.w
+    }
+
+    /// Whether every number of the sum is finite.
+    pub fn is_finite(&self) -> bool {
+        [self.w, self.sw, self.cw, self.re, self.im, self.c, self.s]
+            .iter()
+            .all(|x| x.is_finite())
+    }
 }
 
 /// 20 log10(a / b).
 pub fn db(a: f64, b: f64) -> f64 {
     20.0 * (a / b).log10()
+}
+
+/// The floor of [`bounded_db`] [dB]: a level of an empty record, of a
+/// record without content at the reference frequency, or below this.
+pub const LEVEL_FLOOR_DB: f64 = -300.0;
+
+/// [`db`] as a finite number: 20 log10(a / b) clamped to
+/// [[`LEVEL_FLOOR_DB`], -[`LEVEL_FLOOR_DB`]], and the floor when b is 0
+/// (no samples yet, or none with content at the reference) or either is
+/// not a number. Equal to [`db`] wherever that lies within the bounds.
+pub fn bounded_db(a: f64, b: f64) -> f64 {
+    let x = db(a, b);
+    if b > 0.0 && !x.is_nan() {
+        x.clamp(LEVEL_FLOOR_DB, -LEVEL_FLOOR_DB)
+    } else {
+        LEVEL_FLOOR_DB
+    }
 }
 
 /// Harmonic levels of a record: for n = 2..=n_max, the level at n f0 in dB
@@ -89,10 +173,18 @@ impl Gate {
         })
     }
 
-    /// The samples of a record sampled at t_n = t0 + n dt inside the gate.
-    pub fn apply<'a>(&self, x: &'a [f64], t0: f64, dt: f64) -> &'a [f64] {
+    /// The samples n of a record sampled at t_n = t0 + n dt that lie
+    /// inside the gate, start <= t_n < end: n from `first` to before
+    /// `last` (whole numbers >= 0 as f64; infinite for an open end).
+    pub fn sample_range(&self, t0: f64, dt: f64) -> (f64, f64) {
         let first = ((self.start - t0) / dt).ceil().max(0.0);
         let last = ((self.end - t0) / dt).ceil().max(0.0);
+        (first, last)
+    }
+
+    /// The samples of a record sampled at t_n = t0 + n dt inside the gate.
+    pub fn apply<'a>(&self, x: &'a [f64], t0: f64, dt: f64) -> &'a [f64] {
+        let (first, last) = self.sample_range(t0, dt);
         let first = (first.min(x.len() as f64)) as usize;
         let last = (last.min(x.len() as f64)) as usize;
         &x[first..last.max(first)]

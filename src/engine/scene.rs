@@ -157,7 +157,7 @@ impl Default for Drive {
     }
 }
 
-/// An observation point [m].
+/// An observation point [m] and the gate of its harmonic levels [s].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Probe {
@@ -165,6 +165,13 @@ pub struct Probe {
     pub x1: f64,
     /// x3 [m].
     pub x3: f64,
+    /// The gate of the running harmonic analysis of u3 (outputs
+    /// `probe.h2`, `probe.h3`): the samples of the internal steps at
+    /// times since the start in [gate_start, gate_end) [s].
+    #[serde(rename = "gateStart")]
+    pub gate_start: f64,
+    #[serde(rename = "gateEnd")]
+    pub gate_end: f64,
 }
 
 impl Default for Probe {
@@ -431,6 +438,10 @@ params! {
     "probe.x3" => real probe.x3,
     "probe2.x1" => real probe2.x1,
     "probe2.x3" => real probe2.x3,
+    "probe.gateStart" => real probe.gate_start,
+    "probe.gateEnd" => real probe.gate_end,
+    "probe2.gateStart" => real probe2.gate_start,
+    "probe2.gateEnd" => real probe2.gate_end,
     "mesh.spacing" => real mesh.spacing,
     "mesh.radius" => real mesh.radius,
     "mesh.harmonics" => int mesh.harmonics,
@@ -488,7 +499,12 @@ impl Scene {
     /// Every field zero, false or its first variant, no further cracks:
     /// the frame [`Scene::default`] fills with the table's start values.
     fn blank() -> Self {
-        let probe = || Probe { x1: 0.0, x3: 0.0 };
+        let probe = || Probe {
+            x1: 0.0,
+            x3: 0.0,
+            gate_start: 0.0,
+            gate_end: 0.0,
+        };
         Scene {
             material: Material {
                 density: 0.0,

@@ -108,12 +108,12 @@ mod state;
 use bands::{over_bands, par_bands_with, runs_in, Workers};
 use contact::{contact_law, crack_length_inside, pair_stretch, set_contact, Contact, Transition};
 use fused::BandScratch;
-use probes::ProbeStencil;
+use probes::{Listener, ProbeStencil};
 use rest::Live;
 
 pub use diagnostics::Energy;
 pub use drive::DriveState;
-pub use probes::Outputs;
+pub use probes::{Outputs, HARMONICS};
 pub use state::State;
 
 /// Steps between two checks for a numerical blow-up.
@@ -430,6 +430,8 @@ pub struct Simulation {
     /// Outputs at t_{k-1} and t_k, for interpolation at communication times.
     prev: Outputs,
     cur: Outputs,
+    /// The running harmonic analysis of the probes' u3 (part of the state).
+    listener: Listener,
     /// Advice on the scene as built that changes nothing the user asked
     /// for (coarse spacing, the crack's line on the lattice): logged, not a
     /// warning status.
@@ -552,6 +554,11 @@ impl Simulation {
         self.narrow();
         self.live.unknown();
         self.cur = self.measure();
+        // At the start the new fields are the first sample of the
+        // harmonic analysis; later ones continue it.
+        if self.step == 0 {
+            self.listen_afresh();
+        }
         self.prev = self.cur;
     }
 
@@ -674,8 +681,9 @@ impl Simulation {
         self.live.advance();
         self.step += 1;
         self.prev = self.cur;
-        self.cur = self.measure_in(&f.u1, &f.u3);
+        self.cur = self.measure_in(&f.u1, &f.u3, &f.v1, &f.v3);
         self.cur.drive_u3 = ud;
+        self.listen();
     }
 
     /// The acceleration of every particle at the current state, eq. (6)

@@ -100,7 +100,11 @@ pub fn strip(base: &Scene, wave: Wave, ppw: usize, l0: f64) -> Scene {
             s.geometry.height = along;
         }
     }
-    s.probe = Probe { x1: 0.0, x3: 0.0 };
+    s.probe = Probe {
+        x1: 0.0,
+        x3: 0.0,
+        ..Probe::default()
+    };
     s.probe2 = s.probe.clone();
     s
 }

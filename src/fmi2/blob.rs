@@ -7,6 +7,7 @@
 //! contact pairs against that scene's cracks, finite numbers throughout.
 
 use super::model::ERR;
+use crate::engine::analysis::Dft;
 use crate::engine::scene::Formulation;
 use crate::engine::solver::{DriveState, Outputs, State as SimState};
 use crate::engine::Scene;
@@ -28,8 +29,10 @@ pub struct MpsCrackState {
 /// The version of the saved-state payload: 1 was the header before it
 /// carried its versions, 2 adds them and the resolved spacing, 3 saves the
 /// outputs and the drive as the engine's own types (plain serde, no NaN
-/// sentinel for "no amplitude in direct drive").
-pub(super) const STATE_SCHEMA: u32 = 3;
+/// sentinel for "no amplitude in direct drive"), 4 adds the probe
+/// velocities and the harmonic analysis (its sums, and the magnitudes in
+/// the outputs).
+pub(super) const STATE_SCHEMA: u32 = 4;
 
 /// This engine's version, written into every saved state.
 pub(super) const ENGINE_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -77,6 +80,8 @@ pub(super) struct SimHeader {
     /// Friction anchors of the contact pairs [m] (few: in the header).
     pub(super) slip: Vec<f64>,
     pub(super) dissipated: f64,
+    /// The running Fourier sums of the probes' gated u3.
+    pub(super) harmonics: [[Dft; 3]; 2],
 }
 
 /// The serialized size without writing it: the header's JSON and 32
@@ -97,7 +102,8 @@ pub(super) fn check_finite(st: &MpsCrackState) -> Result<(), ModelError> {
         .flat_map(|f| f.iter())
         .chain(&s.slip)
         .any(|x| !x.is_finite());
-    if bad || !s.dissipated.is_finite() {
+    let sums = s.harmonics.as_flattened().iter().all(Dft::is_finite);
+    if bad || !sums || !s.dissipated.is_finite() {
         return Err(ModelError::refused(
             ERR,
             "the FMU state holds non-finite numbers (saved after the simulation blew up); it would not restore",
@@ -264,6 +270,7 @@ fn particles(sh: &SimHeader, scene: &Scene, fields: &[u8]) -> Result<SimState, M
         drive: sh.drive,
         slip: sh.slip.clone(),
         dissipated: sh.dissipated,
+        harmonics: sh.harmonics,
     };
     if st
         .u1
@@ -325,6 +332,7 @@ mod tests {
             drive: DriveState::Burst { amplitude: 0.0 },
             slip: vec![],
             dissipated: 0.0,
+            harmonics: [[Dft::new(1e6, 1e-8); 3]; 2],
         };
         let SimState {
             step: _,
@@ -338,6 +346,7 @@ mod tests {
             drive: _,
             slip: _,
             dissipated: _,
+            harmonics: _,
         } = st;
         let Outputs {
             probe: _,
@@ -346,6 +355,9 @@ mod tests {
             contact_ratio: _,
             drive_u3: _,
             friction_energy: _,
+            probe_v: _,
+            probe2_v: _,
+            spectrum: _,
         } = Outputs::default();
         for name in [
             "step",
@@ -359,12 +371,16 @@ mod tests {
             "drive",
             "slip",
             "dissipated",
+            "harmonics",
             "probe",
             "probe2",
             "opening",
             "contact_ratio",
             "drive_u3",
             "friction_energy",
+            "probe_v",
+            "probe2_v",
+            "spectrum",
         ] {
             assert!(SimState::LAYOUT.contains(name), "{name}");
         }
@@ -384,6 +400,7 @@ mod tests {
             particles: n,
             slip: vec![],
             dissipated: 0.0,
+            harmonics: [[Dft::new(1e6, 1e-8); 3]; 2],
         });
         MpsCrackState {
             header,
@@ -399,6 +416,7 @@ mod tests {
                 drive: DriveState::Burst { amplitude: 1e-8 },
                 slip: vec![],
                 dissipated: 0.0,
+                harmonics: [[Dft::new(1e6, 1e-8); 3]; 2],
             }),
         }
     }

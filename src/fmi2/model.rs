@@ -318,6 +318,7 @@ impl MpsCrack {
                 particles: s.particles(),
                 slip: st.slip.clone(),
                 dissipated: st.dissipated,
+                harmonics: st.harmonics,
             }),
         }
     }
@@ -507,6 +508,14 @@ impl Fmi2Model for MpsCrack {
             vr::CRACK_CONTACT_RATIO => o.contact_ratio,
             vr::CRACK_FRICTION_ENERGY => o.friction_energy,
             vr::DRIVE_U3 => o.drive_u3,
+            vr::PROBE_V1 => o.probe_v[0],
+            vr::PROBE_V3 => o.probe_v[1],
+            vr::PROBE2_V1 => o.probe2_v[0],
+            vr::PROBE2_V3 => o.probe2_v[1],
+            vr::PROBE_H2 => o.harmonic_db(0, 2),
+            vr::PROBE_H3 => o.harmonic_db(0, 3),
+            vr::PROBE2_H2 => o.harmonic_db(1, 2),
+            vr::PROBE2_H3 => o.harmonic_db(1, 3),
             vr::SOLVER_TIME_STEP => self.with_simulation(|s| s.dt())?,
             vr::SOLVER_STABILITY_LIMIT => self.with_simulation(|s| s.stability_limit())?,
             _ => match self.scene.get(v.name) {

@@ -237,6 +237,23 @@ impl Scene {
                 );
             }
         }
+        // Each probe's gate holds a span of time: its end after its start
+        // (both within the table's range, checked before).
+        for (name, p) in [("probe", &self.probe), ("probe2", &self.probe2)] {
+            if p.gate_end <= p.gate_start {
+                let hi = model_description::by_name(&format!("{name}.gateEnd"))
+                    .and_then(|v| v.max)
+                    .unwrap_or(f64::INFINITY);
+                err!(
+                    errs,
+                    if name == "probe" { "probe.gateEnd" } else { "probe2.gateEnd" },
+                    format!(
+                        "{} s is not after {name}.gateStart = {} s; allowed range ({name}.gateStart, {hi}] s",
+                        p.gate_end, p.gate_start
+                    ),
+                );
+            }
+        }
         if d.width > 0.0 && (d.x1 - d.width / 2.0 > g.width || d.x1 + d.width / 2.0 < 0.0) {
             err!(
                 errs,

@@ -150,6 +150,7 @@ impl Simulation {
             flush: s.solver.flush_subnormals || s.solver.single_precision,
             prev: Outputs::default(),
             cur: Outputs::default(),
+            listener: Listener::new(&s, dt),
             advice,
             notes: resolved.notes.clone(),
             transitions: Vec::with_capacity(faces_pairs),
@@ -166,6 +167,7 @@ impl Simulation {
             sim.single = Some(Box::new(Fields::zeros(n)));
         }
         sim.cur = sim.measure();
+        sim.listen_afresh();
         sim.prev = sim.cur;
         Ok(sim)
     }

@@ -1,8 +1,23 @@
-//! The outputs: the two probes' bilinear reads of the displacement field,
-//! the crack's mean opening and contact ratio, the driven face's u3 and the
+//! The outputs: the two probes' bilinear reads of the displacement and
+//! velocity fields and the running harmonic analysis of their u3, the
+//! crack's mean opening and contact ratio, the driven face's u3 and the
 //! friction energy, at each step and interpolated to a communication time.
+//!
+//! The velocity of step k is the one symplectic Euler moved the particles
+//! by, u_k = u_{k-1} + dt v_k (eq. 8; the driven face's likewise): second
+//! order at t_k - dt/2. Interpolated like the displacements, the output at
+//! a time t is thus the velocity at t - dt/2.
+//!
+//! The harmonic analysis sums the exact-bin Fourier transforms of each
+//! probe's u3 at f0, 2 f0 and 3 f0 ([`Dft`], the sums of
+//! [`crate::engine::analysis`]) over the samples of the internal steps in
+//! the probe's gate, one sample a step: 2 probes x 3 frequencies x (4
+//! multiplications and 2 additions for the sum and the phasor's rotation,
+//! 4 and 2 more in it) a step, a sin_cos per sum every 1024 samples, and
+//! three square roots a probe to refresh the output's magnitudes.
 
 use super::*;
+use crate::engine::analysis::{bounded_db, Dft, Gate};
 
 /// What the probes and crack diagnostics read at one time.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -22,18 +37,104 @@ pub struct Outputs {
     /// Energy dissipated by friction on the crack faces since the start,
     /// per unit thickness [J/m].
     pub friction_energy: f64,
+    /// Probe A velocity v1, v3 [m/s].
+    pub probe_v: [f64; 2],
+    /// Second probe velocity v1, v3 [m/s].
+    pub probe2_v: [f64; 2],
+    /// Per probe (A, second) the magnitudes |X(n f0)| dt of the Fourier
+    /// sums of its gated u3 samples so far at f0, 2 f0, 3 f0 [m s]
+    /// (0 before the gate's first sample).
+    pub spectrum: [[f64; 3]; 2],
 }
 
+/// The harmonics read from a probe's record: 2 f0 and 3 f0 (against f0).
+pub const HARMONICS: [usize; 2] = [2, 3];
+
+/// A sample at t_k counts as reached at a time t within this fraction of
+/// dt before it (the tolerance of [`Simulation::advance_to`]).
+const REACHED: f64 = 1e-6;
+
 impl Outputs {
+    /// The outputs at the fraction `t` of the step from `a` to `b`: the
+    /// fields linearly, the harmonic analysis as of the last sample
+    /// reached (`b`'s only at the step's end).
     pub(super) fn lerp(a: &Outputs, b: &Outputs, t: f64) -> Outputs {
         let l = |x: f64, y: f64| x + (y - x) * t;
+        let l2 = |x: [f64; 2], y: [f64; 2]| [l(x[0], y[0]), l(x[1], y[1])];
         Outputs {
-            probe: [l(a.probe[0], b.probe[0]), l(a.probe[1], b.probe[1])],
-            probe2: [l(a.probe2[0], b.probe2[0]), l(a.probe2[1], b.probe2[1])],
+            probe: l2(a.probe, b.probe),
+            probe2: l2(a.probe2, b.probe2),
             opening: l(a.opening, b.opening),
             contact_ratio: l(a.contact_ratio, b.contact_ratio),
             drive_u3: l(a.drive_u3, b.drive_u3),
             friction_energy: l(a.friction_energy, b.friction_energy),
+            probe_v: l2(a.probe_v, b.probe_v),
+            probe2_v: l2(a.probe2_v, b.probe2_v),
+            spectrum: if t >= 1.0 - REACHED {
+                b.spectrum
+            } else {
+                a.spectrum
+            },
+        }
+    }
+
+    /// The level of harmonic `n` (2 or 3) of probe `probe` (0 = A, 1 = the
+    /// second) against f0 [dB], from the gated samples so far:
+    /// [`bounded_db`], the floor of -300 dB before the gate has a sample
+    /// with content at f0.
+    pub fn harmonic_db(&self, probe: usize, n: usize) -> f64 {
+        let s = &self.spectrum[probe];
+        bounded_db(s[n - 1], s[0])
+    }
+}
+
+/// The running harmonic analysis of the probes' u3: per probe its gate as
+/// step numbers and the Fourier sums at f0, 2 f0, 3 f0 of the samples in
+/// it so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Listener {
+    /// Per probe the steps k (since the start) whose samples are in the
+    /// gate: first <= k < last, as [`Gate::apply`] selects them from a
+    /// record of every step.
+    gates: [(u64, u64); 2],
+    /// Per probe the sums at f0, 2 f0, 3 f0.
+    pub(super) sums: [[Dft; 3]; 2],
+}
+
+impl Listener {
+    /// The analysis of a scene's probes at time step dt, no samples yet.
+    pub(super) fn new(scene: &Scene, dt: f64) -> Listener {
+        let gate = |p: &crate::engine::scene::Probe| {
+            let (first, last) = Gate {
+                start: p.gate_start,
+                end: p.gate_end,
+            }
+            .sample_range(0.0, dt);
+            // Whole numbers >= 0; `as` saturates the open end.
+            (first as u64, last as u64)
+        };
+        Listener {
+            gates: [gate(&scene.probe), gate(&scene.probe2)],
+            sums: [Listener::empty(scene.drive.frequency, dt); 2],
+        }
+    }
+
+    fn empty(f0: f64, dt: f64) -> [Dft; 3] {
+        [1.0, 2.0, 3.0].map(|n| Dft::new(n * f0, dt))
+    }
+
+    /// Take the samples x (probe A's u3, the second's) of step k; update
+    /// the magnitudes `spectrum` of the probes that took one.
+    #[inline]
+    fn take(&mut self, k: u64, x: [f64; 2], dt: f64, spectrum: &mut [[f64; 3]; 2]) {
+        for p in 0..2 {
+            let (first, last) = self.gates[p];
+            if k >= first && k < last {
+                for (d, a) in self.sums[p].iter_mut().zip(&mut spectrum[p]) {
+                    d.push(x[p]);
+                    *a = d.amplitude(dt);
+                }
+            }
         }
     }
 }
@@ -85,13 +186,15 @@ impl Simulation {
     /// The outputs of the current state.
     pub(super) fn measure(&self) -> Outputs {
         match &self.single {
-            Some(f) => self.measure_in(&f.u1, &f.u3),
-            None => self.measure_in(&self.u1, &self.u3),
+            Some(f) => self.measure_in(&f.u1, &f.u3, &f.v1, &f.v3),
+            None => self.measure_in(&self.u1, &self.u3, &self.v1, &self.v3),
         }
     }
 
-    /// The outputs of the displacements u1, u3 (either precision).
-    pub(super) fn measure_in<T: Real>(&self, u1: &[T], u3: &[T]) -> Outputs {
+    /// The outputs of the displacements u1, u3 and velocities v1, v3
+    /// (either precision); the harmonic analysis as it stands
+    /// ([`Simulation::listen`] adds the step's sample).
+    pub(super) fn measure_in<T: Real>(&self, u1: &[T], u3: &[T], v1: &[T], v3: &[T]) -> Outputs {
         let (mut opening, mut ratio) = (0.0, 0.0);
         if let Some(f) = &self.faces {
             if !f.pairs.is_empty() {
@@ -114,14 +217,34 @@ impl Simulation {
             }
         }
         let drive_u3 = self.driven.first().map_or(0.0, |&d| u3[d as usize].wide());
+        let [a, b] = &self.probes;
         Outputs {
-            probe: [self.probes[0].read(u1), self.probes[0].read(u3)],
-            probe2: [self.probes[1].read(u1), self.probes[1].read(u3)],
+            probe: [a.read(u1), a.read(u3)],
+            probe2: [b.read(u1), b.read(u3)],
             opening,
             contact_ratio: ratio,
             drive_u3,
             friction_energy: self.dissipated,
+            probe_v: [a.read(v1), a.read(v3)],
+            probe2_v: [b.read(v1), b.read(v3)],
+            spectrum: self.cur.spectrum,
         }
+    }
+
+    /// The harmonic analysis takes the current step's samples of u3 (in
+    /// `cur`, just measured) where they fall in the gates.
+    pub(super) fn listen(&mut self) {
+        let x = [self.cur.probe[1], self.cur.probe2[1]];
+        self.listener
+            .take(self.step, x, self.dt, &mut self.cur.spectrum);
+    }
+
+    /// The harmonic analysis from the start again (no samples), then the
+    /// current step's (the start's, for a simulation at step 0).
+    pub(super) fn listen_afresh(&mut self) {
+        self.listener = Listener::new(&self.scene, self.dt);
+        self.cur.spectrum = Default::default();
+        self.listen();
     }
 
     /// The outputs at the current state t_k.

@@ -1,8 +1,10 @@
 //! The state that evolves in time, as fmi2GetFMUstate saves it and
 //! fmi2SetFMUstate restores it: fields, step count, outputs at the last two
-//! steps, the drive's state and the friction anchors.
+//! steps, the drive's state, the friction anchors and the sums of the
+//! harmonic analysis.
 
 use super::*;
+use crate::engine::analysis::Dft;
 
 impl Simulation {
     /// Save the evolving state.
@@ -20,6 +22,7 @@ impl Simulation {
             drive: self.drive,
             slip: self.slip.clone(),
             dissipated: self.dissipated,
+            harmonics: self.listener.sums,
         }
     }
 
@@ -45,6 +48,18 @@ impl Simulation {
                 self.slip.len()
             )));
         }
+        // The sums must be of this scene's frequencies and time step.
+        let ours = self.listener.sums.as_flattened().iter();
+        if ours
+            .zip(s.harmonics.as_flattened())
+            .any(|(a, b)| a.phase_step().to_bits() != b.phase_step().to_bits())
+        {
+            return Err(EngineError::Usage(
+                "the saved state's harmonic analysis is of another drive.frequency or time step"
+                    .to_string(),
+            ));
+        }
+        self.listener.sums = s.harmonics;
         self.slip.copy_from_slice(&s.slip);
         self.dissipated = s.dissipated;
         self.step = s.step;
@@ -80,6 +95,9 @@ pub struct State {
     /// [J/m].
     pub slip: Vec<f64>,
     pub dissipated: f64,
+    /// The running Fourier sums of the probes' gated u3 (A, the second;
+    /// at f0, 2 f0, 3 f0).
+    pub harmonics: [[Dft; 3]; 2],
 }
 
 impl State {
@@ -89,6 +107,8 @@ impl State {
     /// compile when a field is added or removed without updating it.
     pub const LAYOUT: &'static str = "step:u64 t_start:f64 u1:[f64;n] u3:[f64;n] v1:[f64;n] \
          v3:[f64;n] prev:Outputs cur:Outputs drive:DriveState slip:[f64;pairs] \
-         dissipated:f64 Outputs=probe:[f64;2],probe2:[f64;2],opening,contact_ratio,drive_u3,\
-         friction_energy DriveState=Burst{amplitude}|Direct{value,slope,t0}";
+         dissipated:f64 harmonics:[[Dft;3];2] Outputs=probe:[f64;2],probe2:[f64;2],opening,\
+         contact_ratio,drive_u3,friction_energy,probe_v:[f64;2],probe2_v:[f64;2],\
+         spectrum:[[f64;3];2] DriveState=Burst{amplitude}|Direct{value,slope,t0} \
+         Dft=w,sw,cw,re,im,c,s,n:u64";
 }
