@@ -11,10 +11,10 @@
 //! The harmonic analysis sums the exact-bin Fourier transforms of each
 //! probe's u3 at f0, 2 f0 and 3 f0 ([`Dft`], the sums of
 //! [`crate::engine::analysis`]) over the samples of the internal steps in
-//! the probe's gate, one sample a step: 2 probes x 3 frequencies x (4
-//! multiplications and 2 additions for the sum and the phasor's rotation,
-//! 4 and 2 more in it) a step, a sin_cos per sum every 1024 samples, and
-//! three square roots a probe to refresh the output's magnitudes.
+//! the probe's gate, one sample a step: per probe and frequency 2
+//! multiplications and 2 additions for the sum, 4 and 2 for the phasor's
+//! rotation, 3 and 1 and a square root for the output's magnitude, and a
+//! sin_cos every 1024 samples (docs/method.md, "Probes and outputs").
 
 use super::*;
 use crate::engine::analysis::{bounded_db, Dft, Gate};
