@@ -295,3 +295,47 @@ def test_bad_parameter_is_refused_with_its_name(fmu_path):
             debug_logging=True,
         )
     assert any("material.density" in m for m in messages), messages
+
+
+def test_harmonic_and_velocity_outputs(fmu_path):
+    """Goal: the probe velocities and running harmonic levels through
+    simulate_fmu.
+
+    Setup: the coarse scene (l0 = 1 mm) to 45 us with the communication
+    step one internal step (solver.timeStep = 0.6 l0 / c_max), probe 2's
+    gate [0, 40.5) us; probe2.u3, .v3, .h2, .h3 recorded. Reference: the
+    levels at 2 and 3 MHz of the recorded probe2.u3 inside the gate (the
+    unwindowed DTFT above, numpy's sum) and the difference quotient of u3.
+    Tolerance: the final levels within 1e-6 dB; v3 at every point one step
+    after the last within 1e-9 of its peak of (u3_k - u3_{k-1}) / dt (the
+    velocity of the step that ends there); the levels -300 dB (the floor)
+    at t = 0.
+    """
+    md = read_model_description(fmu_path)
+    start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None and v.type == "Real"}
+    c_max = np.sqrt(start["material.C11"] / start["material.density"])
+    dt = start["solver.courant"] * COARSE["mesh.spacing"] / c_max
+    gate_end = 40.5e-6
+    r = simulate_fmu(
+        fmu_path,
+        fmi_type="CoSimulation",
+        stop_time=45e-6,
+        output_interval=dt,
+        start_values={**COARSE, "probe2.gateStart": 0.0, "probe2.gateEnd": gate_end},
+        output=["probe2.u3", "probe2.v3", "probe2.h2", "probe2.h3"],
+    )
+    t, u, v = r["time"], r["probe2.u3"], r["probe2.v3"]
+    assert r["probe2.h2"][0] == -300.0 and r["probe2.h3"][0] == -300.0
+    inside = t < gate_end
+    for name, f in (("probe2.h2", 2e6), ("probe2.h3", 3e6)):
+        want = level_db(t[inside], u[inside], f, 1e6)
+        got = r[name][-1]
+        print(f"{name}: {got:.9f} dB, the record's {want:.9f} dB")
+        assert abs(got - want) < 1e-6
+    # The points one internal step apart (fmpy shortens the last step to
+    # the stop time: there both are interpolated).
+    full = np.abs(np.diff(t) - dt) < 1e-6 * dt
+    assert np.count_nonzero(full) >= len(t) - 2
+    peak = np.max(np.abs(v))
+    assert peak > 0
+    assert np.max(np.abs(v[1:] - np.diff(u) / dt)[full]) < 1e-9 * peak
