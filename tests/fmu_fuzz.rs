@@ -174,6 +174,8 @@ fn real_values(vr: u32) -> Vec<f64> {
         "crack.penalty" => vec![0.1, 1.99],
         "probe.x1" | "probe2.x1" => vec![0.025, 0.06],
         "probe.x3" | "probe2.x3" => vec![0.0, 0.09],
+        "probe.gateStart" | "probe2.gateStart" => vec![0.0, 1e-6],
+        "probe.gateEnd" | "probe2.gateEnd" => vec![1e3, 4e-5],
         "mesh.spacing" => vec![FUZZ_SPACING, 2.5e-3],
         "mesh.radius" => vec![2.1, 3.0],
         "solver.courant" => vec![0.3, 0.15, 1.95],

@@ -946,6 +946,8 @@ fn broken_scene() -> impl Strategy<Value = (Scene, &'static str)> {
         ("probe.x1", -0.5),
         ("probe.x3", 2.0),
         ("probe2.x3", -1.0),
+        ("probe.gateEnd", 2000.0),
+        ("probe2.gateEnd", 0.0),
         ("mesh.spacing", -1e-4),
         ("mesh.spacing", 0.05),
         ("mesh.radius", 1.0),
