@@ -69,6 +69,8 @@ const FIELDS: &[&str] = &[
     "/sim/step",
     "/sim/slip",
     "/sim/prev",
+    "/sim/harmonics",
+    "/sim/cur/spectrum",
     "/scene/mesh/spacing",
     "/scene/geometry/width",
     "/scene/geometry/height",
