@@ -251,6 +251,16 @@ mod tests {
     }
 
     #[test]
+    fn bounded_levels_are_finite() {
+        assert_eq!(bounded_db(1.0, 10.0), db(1.0, 10.0));
+        assert_eq!(bounded_db(1.0, 0.0), LEVEL_FLOOR_DB);
+        assert_eq!(bounded_db(0.0, 0.0), LEVEL_FLOOR_DB);
+        assert_eq!(bounded_db(0.0, 1.0), LEVEL_FLOOR_DB);
+        assert_eq!(bounded_db(1e300, 1e-300), -LEVEL_FLOOR_DB);
+        assert_eq!(bounded_db(f64::NAN, 1.0), LEVEL_FLOOR_DB);
+    }
+
+    #[test]
     fn gates_select_their_samples() {
         let x: Vec<f64> = (0..10).map(|k| k as f64).collect();
         let g = Gate {

@@ -113,7 +113,7 @@ use rest::Live;
 
 pub use diagnostics::Energy;
 pub use drive::DriveState;
-pub use probes::{Outputs, HARMONICS};
+pub use probes::Outputs;
 pub use state::State;
 
 /// Steps between two checks for a numerical blow-up.

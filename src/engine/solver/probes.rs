@@ -47,9 +47,6 @@ pub struct Outputs {
     pub spectrum: [[f64; 3]; 2],
 }
 
-/// The harmonics read from a probe's record: 2 f0 and 3 f0 (against f0).
-pub const HARMONICS: [usize; 2] = [2, 3];
-
 /// A sample at t_k counts as reached at a time t within this fraction of
 /// dt before it (the tolerance of [`Simulation::advance_to`]).
 const REACHED: f64 = 1e-6;
