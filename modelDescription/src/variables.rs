@@ -565,7 +565,8 @@ pub const VARIABLES: &[Variable] = &[
          sums of the u3 samples of every internal step in the gate [probe.gateStart, probe.gateEnd) up to \
          the communication point, as engine::analysis computes them from that record; \
          updated every internal step. -300 dB (the floor) while the gate holds no sample with \
-         content at drive.frequency; clamped to [-300, 300] dB.",
+         content at drive.frequency; clamped to [-300, 300] dB. Ahead of the wave the levels \
+         are those of the round-off-level precursor: read them once the wave has passed.",
     ),
     output_real(
         "probe.h3",

@@ -40,7 +40,9 @@ def test_libcosim_runs_the_fmu_at_a_small_scene():
     last-value observer.
     Reference: every libcosim call succeeds; after the run probe.u3 is finite
     and the wave has reached probe A (|u3| above 1e-3 of the 10 nm drive at
-    some sample); solver.stabilityLimit is finite and above solver.timeStep.
+    some sample); solver.stabilityLimit is finite and above solver.timeStep;
+    the probe velocities and harmonic levels finite, probe A's above the
+    -300 dB floor.
     """
     if not FMU.exists():
         pytest.fail(f"{FMU} is missing: run `cargo run --profile tool -p fmu -- build` first")
@@ -74,3 +76,10 @@ def test_libcosim_runs_the_fmu_at_a_small_scene():
     assert np.isfinite(limit) and limit > dt > 0, (dt, limit)
     particles = observer.last_integer_values(index, [names["mesh.particles"][0]])[0]
     assert particles == 51 * 101
+    # The probe velocities and harmonic levels reach its observer: finite,
+    # and probe A (gated over the whole run) has heard the wave, above the
+    # -300 dB floor.
+    new = ["probe.v3", "probe.h2", "probe.h3", "probe2.v3", "probe2.h2", "probe2.h3"]
+    values = observer.last_real_values(index, [names[n][0] for n in new])
+    assert np.all(np.isfinite(values)), values
+    assert -300 < values[1] < 0 and -300 < values[2] < 0, values
