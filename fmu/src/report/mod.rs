@@ -14,7 +14,8 @@
 //! - One module per later section: `single` (single precision),
 //!   `courant` (the Courant study), `defaults` (choosing the
 //!   defaults), with its `before_after` table and `formulations` side
-//!   by side.
+//!   by side, and `refine` (the time to the criterion on a finer
+//!   ladder).
 //!
 //! [`report`] runs the measurements, then writes the sections in order.
 
@@ -24,6 +25,7 @@ mod defaults;
 mod figures;
 mod formulations;
 mod measure;
+mod refine;
 mod single;
 mod tables;
 
@@ -244,7 +246,8 @@ pub fn report(opts: &Options) -> Result<()> {
     }
     md.push_str(&figures::ladders(&plan, &runs, &refs, &fig_dir)?);
     md.push_str(&study.section(&plan, &fig_dir)?);
-    let d = defaults::section(&plan, &runs, &refs, &single_runs, &study, &fig_dir)?;
+    let mut d = defaults::section(&plan, &runs, &refs, &single_runs, &study, &fig_dir)?;
+    d.push_str(&refine::section(&plan, &runs, &refs, &single_runs)?);
 
     let md = md
         .replace(&format!("{DEFAULTS}\n"), &d)
