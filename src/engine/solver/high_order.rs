@@ -346,16 +346,31 @@ impl<T: Precision, const ADVANCE: bool> crate::simd::Kernel for Runs<'_, '_, T, 
     type Output = ();
     #[inline(always)]
     fn run(self) {
+        // Blocks of one 512-bit register of the precision's lanes: twice
+        // the particles in single precision, which spreads the mixed terms'
+        // 2s extra columns of a block over twice as many.
+        if std::mem::size_of::<T>() == 4 {
+            self.walk::<{ 2 * BLOCK }>()
+        } else {
+            self.walk::<BLOCK>()
+        }
+    }
+}
+
+impl<T: Precision, const ADVANCE: bool> Runs<'_, '_, T, ADVANCE> {
+    /// The runs in blocks of W particles, then one at a time.
+    #[inline(always)]
+    fn walk<const W: usize>(self) {
         let [v1, v3, un1, un3] = self.out;
         for &(a, b) in self.runs {
-            let full = (b - a) / BLOCK * BLOCK;
+            let full = (b - a) / W * W;
             let mut i = a;
             while i < b {
                 let o = i - self.b0;
                 let out = [&mut v1[o..], &mut v3[o..], &mut un1[o..], &mut un3[o..]];
                 if i < a + full {
-                    run_block::<T, BLOCK, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
-                    i += BLOCK;
+                    run_block::<T, W, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
+                    i += W;
                 } else {
                     run_block::<T, 1, ADVANCE>(self.st, self.leap, self.u1, self.u3, i, out);
                     i += 1;
