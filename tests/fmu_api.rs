@@ -423,10 +423,7 @@ fn instantiate_arguments() {
     );
 
     // Every function with a NULL component: fmi2Error, nothing happens.
-    let null = Inst {
-        c: std::ptr::null_mut(),
-        log: Box::default(),
-    };
+    let null = Inst::null();
     assert_eq!(null.setup_experiment(0.0, None), fmi2Error);
     assert_eq!(null.enter_init(), fmi2Error);
     assert_eq!(null.step(0.0, 1e-8), fmi2Error);

@@ -1,5 +1,5 @@
-//! A minimal FMI 2.0 Co-Simulation importer for the MpsCrack integration
-//! tests: loads the built cdylib (target/<profile>/libmpscrack.so or
+//! The FMI 2.0 Co-Simulation importer of the MpsCrack integration tests:
+//! loads the built cdylib (target/<profile>/libmpscrack.so or
 //! target/<profile>/deps/libmpscrack.so, next to the test binary in
 //! target/<profile>/deps/) with libloading and calls its 34 functions the
 //! way an importer does, through the C ABI only. The tests never link the
@@ -8,24 +8,17 @@
 //! `cargo test --test NAME` builds the cdylib with the lib target; after a
 //! change to src/ or fmi-export/ a plain `cargo build` keeps it fresh.
 //!
-//! The logger callback: stable Rust cannot define a C-variadic function, so
-//! `collect` is an ordinary `extern "C"` function of the five fixed
-//! arguments, transmuted to the variadic `fmi2CallbackLogger` type (as in
-//! fmi-export/tests/common). That is sound on the C ABIs this runs on
-//! (x86-64 System V, AArch64 AAPCS): fixed arguments are passed identically
-//! to variadic and non-variadic callees, and `collect` never reads variadic
-//! arguments; the layer escapes '%' so the message has no conversions.
-//! Messages reach the test's [`Collector`] through componentEnvironment,
-//! never through a global.
+//! The loading, the 34 functions, the logger callback and the calls are
+//! the workspace's one importer (`fmi-import`); this module adds what the
+//! MpsCrack tests share: the scene, the outputs, the experiment set-up.
+//! Messages reach each instance's [`Collector`] through
+//! componentEnvironment, never through a global.
 #![allow(dead_code)]
 
-use std::ffi::{CStr, CString};
-use std::os::raw::{c_char, c_void};
 use std::path::PathBuf;
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 
 pub use fmi_export::ffi::*;
-use libloading::Library;
 pub use model_description::vr;
 
 /// The resource location passed to fmi2Instantiate (the tests use no
@@ -57,185 +50,17 @@ pub const OUTPUT_NAMES: [&str; 7] = [
 ];
 pub type Outputs = [f64; 7];
 
-/// One message received by the logger callback.
-#[derive(Debug, Clone)]
-pub struct Record {
-    pub instance: String,
-    pub status: fmi2Status,
-    pub category: String,
-    /// As passed: the escaped printf format.
-    pub raw: String,
-}
+#[allow(unused_imports)] // each test file uses some of them
+pub use fmi_import::{as_logger, collecting_logger, Collector, Fixed, Record};
 
-impl Record {
-    /// What a printf-style logger prints ("%%" -> "%", "##" -> "#").
-    pub fn text(&self) -> String {
-        self.raw.replace("%%", "%").replace("##", "#")
-    }
-}
-
-/// Collects messages; reached through componentEnvironment.
-#[derive(Default)]
-pub struct Collector {
-    pub records: Mutex<Vec<Record>>,
-}
-
-unsafe fn string(p: *const c_char) -> String {
-    if p.is_null() {
-        "<NULL>".into()
-    } else {
-        // SAFETY: the layer passes NUL-terminated strings.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
-
-unsafe extern "C" fn collect(
-    env: fmi2ComponentEnvironment,
-    instance: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    message: fmi2String,
-) {
-    // SAFETY: `env` is the `Collector` the test passed in the callbacks and
-    // outlives the instance; the strings are NUL-terminated.
-    unsafe {
-        let col = &*(env as *const Collector);
-        col.records.lock().unwrap().push(Record {
-            instance: string(instance),
-            status,
-            category: string(category),
-            raw: string(message),
-        });
-    }
-}
-
-/// A logger callback of the five fixed arguments.
-pub type Fixed =
-    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
-type Variadic = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
-
-/// The collecting logger as an `fmi2CallbackLogger` (see the module docs).
-pub fn collecting_logger() -> fmi2CallbackLogger {
-    as_logger(collect)
-}
-
-/// A fixed-arguments logger as an `fmi2CallbackLogger` (see the module
-/// docs: sound when `f` never reads variadic arguments).
-pub fn as_logger(f: Fixed) -> fmi2CallbackLogger {
-    // SAFETY: see the module documentation.
-    Some(unsafe { std::mem::transmute::<Fixed, Variadic>(f) })
-}
-
-macro_rules! fmu_functions {
-    ($($field:ident : $sym:literal => $ty:ty;)*) => {
-        /// The loaded library and its 34 functions.
-        pub struct Fmu {
-            _lib: Library,
-            $(pub $field: $ty,)*
-        }
-
-        impl Fmu {
-            fn from_library(lib: Library) -> Fmu {
-                // SAFETY: the symbols are the FMI 2.0 functions of MpsCrack
-                // with exactly these C signatures (fmi2FunctionTypes.h); the
-                // pointers are kept together with the library.
-                unsafe {
-                    $(let $field: $ty = *lib
-                        .get::<$ty>(concat!($sym, "\0").as_bytes())
-                        .unwrap_or_else(|e| panic!("{}: {e}", $sym));)*
-                    Fmu { _lib: lib, $($field,)* }
-                }
-            }
-        }
-    };
-}
-
-type Vr = *const fmi2ValueReference;
-
-fmu_functions! {
-    get_types_platform: "fmi2GetTypesPlatform" => unsafe extern "C" fn() -> *const c_char;
-    get_version: "fmi2GetVersion" => unsafe extern "C" fn() -> *const c_char;
-    set_debug_logging: "fmi2SetDebugLogging" =>
-        unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
-    instantiate: "fmi2Instantiate" => unsafe extern "C" fn(
-        fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean,
-    ) -> fmi2Component;
-    free_instance: "fmi2FreeInstance" => unsafe extern "C" fn(fmi2Component);
-    setup_experiment: "fmi2SetupExperiment" => unsafe extern "C" fn(
-        fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real,
-    ) -> fmi2Status;
-    enter_initialization_mode: "fmi2EnterInitializationMode" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    exit_initialization_mode: "fmi2ExitInitializationMode" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    terminate: "fmi2Terminate" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    reset: "fmi2Reset" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    get_real: "fmi2GetReal" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2Real) -> fmi2Status;
-    get_integer: "fmi2GetInteger" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2Integer) -> fmi2Status;
-    get_boolean: "fmi2GetBoolean" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2Boolean) -> fmi2Status;
-    get_string: "fmi2GetString" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2String) -> fmi2Status;
-    set_real: "fmi2SetReal" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2Real) -> fmi2Status;
-    set_integer: "fmi2SetInteger" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2Integer) -> fmi2Status;
-    set_boolean: "fmi2SetBoolean" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2Boolean) -> fmi2Status;
-    set_string: "fmi2SetString" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2String) -> fmi2Status;
-    get_fmu_state: "fmi2GetFMUstate" => unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-    set_fmu_state: "fmi2SetFMUstate" => unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
-    free_fmu_state: "fmi2FreeFMUstate" => unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-    serialized_fmu_state_size: "fmi2SerializedFMUstateSize" =>
-        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status;
-    serialize_fmu_state: "fmi2SerializeFMUstate" =>
-        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
-    de_serialize_fmu_state: "fmi2DeSerializeFMUstate" =>
-        unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
-    get_directional_derivative: "fmi2GetDirectionalDerivative" => unsafe extern "C" fn(
-        fmi2Component, Vr, usize, Vr, usize, *const fmi2Real, *mut fmi2Real,
-    ) -> fmi2Status;
-    set_real_input_derivatives: "fmi2SetRealInputDerivatives" => unsafe extern "C" fn(
-        fmi2Component, Vr, usize, *const fmi2Integer, *const fmi2Real,
-    ) -> fmi2Status;
-    get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => unsafe extern "C" fn(
-        fmi2Component, Vr, usize, *const fmi2Integer, *mut fmi2Real,
-    ) -> fmi2Status;
-    do_step: "fmi2DoStep" => unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-    cancel_step: "fmi2CancelStep" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    get_status: "fmi2GetStatus" => unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status;
-    get_real_status: "fmi2GetRealStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
-    get_integer_status: "fmi2GetIntegerStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status;
-    get_boolean_status: "fmi2GetBooleanStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status;
-    get_string_status: "fmi2GetStringStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
-}
+/// The loaded library and its 34 functions.
+pub type Fmu = fmi_import::Api;
 
 /// The cdylib: the newer of target/<profile>/deps/libmpscrack.so (what
 /// `cargo test` rebuilds with the lib target) and
-/// target/<profile>/libmpscrack.so (what `cargo build` uplifts), found from
-/// the test binary in target/<profile>/deps/.
+/// target/<profile>/libmpscrack.so (what `cargo build` uplifts).
 pub fn library_path() -> PathBuf {
-    let exe = std::env::current_exe().expect("current_exe");
-    let deps = exe.parent().expect("target/<profile>/deps/<test>");
-    let profile = deps.parent().expect("target/<profile>/deps");
-    let name = libloading::library_filename("mpscrack");
-    let modified = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-    [deps.join(&name), profile.join(&name)]
-        .into_iter()
-        .filter(|p| p.exists())
-        .max_by_key(modified)
-        .unwrap_or_else(|| {
-            panic!(
-                "no {} in {} or {}; run `cargo build`",
-                name.to_string_lossy(),
-                profile.display(),
-                deps.display()
-            )
-        })
+    fmi_import::cdylib_beside_test("mpscrack")
 }
 
 /// The library, loaded once per test process (every test and thread shares
@@ -243,11 +68,7 @@ pub fn library_path() -> PathBuf {
 pub fn fmu() -> &'static Fmu {
     static FMU: OnceLock<Fmu> = OnceLock::new();
     FMU.get_or_init(|| {
-        let path = library_path();
-        // SAFETY: loading MpsCrack runs no initialisers with preconditions.
-        let lib = unsafe { Library::new(&path) }
-            .unwrap_or_else(|e| panic!("cannot load {} ({e})", path.display()));
-        Fmu::from_library(lib)
+        Fmu::load(&library_path()).unwrap_or_else(|e| panic!("cannot load MpsCrack: {e}"))
     })
 }
 
@@ -278,55 +99,39 @@ impl Default for InstantiateArgs<'_> {
     }
 }
 
-/// An instance and its log; freed on drop unless already freed.
-pub struct Inst {
-    pub c: fmi2Component,
-    pub log: Box<Collector>,
+/// An instance and its log, freed on drop unless already freed: the
+/// importer's [`fmi_import::Instance`] (every call with its raw status,
+/// `c`, `log`, `records`, ...) and the helpers of these tests.
+pub struct Inst(fmi_import::Instance<'static>);
+
+impl std::ops::Deref for Inst {
+    type Target = fmi_import::Instance<'static>;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
 }
 
-// SAFETY: FMI 2.0 allows an instance to be used from any thread as long as
-// calls on it are not concurrent; `Inst` methods take `&self`, but an
-// `Inst` is only ever used by one thread at a time in these tests (it is
-// moved, never shared, across threads: it is not `Sync`).
-unsafe impl Send for Inst {}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        self.free();
+impl std::ops::DerefMut for Inst {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.0
     }
 }
 
 /// fmi2Instantiate with `args`; the component may be NULL.
 pub fn instantiate_with(args: InstantiateArgs<'_>) -> Inst {
-    let log = Box::<Collector>::default();
-    let cs = |s: Option<&str>| s.map(|s| CString::new(s).unwrap());
-    let (name_c, guid_c, res_c) = (cs(args.name), cs(args.guid), cs(args.resources));
-    let ptr = |s: &Option<CString>| s.as_ref().map_or(std::ptr::null(), |s| s.as_ptr());
-    // The layer copies the callbacks: this struct dies right after the call.
-    let callbacks = fmi2CallbackFunctions {
-        logger: if args.logger {
-            collecting_logger()
-        } else {
-            None
+    let inst = fmi_import::Instance::new(
+        fmu(),
+        fmi_import::Instantiate {
+            name: args.name,
+            fmu_type: args.fmu_type,
+            guid: args.guid,
+            resources: args.resources,
+            logger: args.logger,
+            logging_on: args.logging_on,
+            ..Default::default()
         },
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: &*log as *const Collector as *mut c_void,
-    };
-    // SAFETY: valid strings and callbacks for the duration of the call.
-    let c = unsafe {
-        (fmu().instantiate)(
-            ptr(&name_c),
-            args.fmu_type,
-            ptr(&guid_c),
-            ptr(&res_c),
-            &callbacks,
-            fmi2False,
-            if args.logging_on { fmi2True } else { fmi2False },
-        )
-    };
-    Inst { c, log }
+    );
+    Inst(inst.expect("no NUL byte in the arguments"))
 }
 
 /// A Co-Simulation instance with the collecting logger (must succeed).
@@ -406,24 +211,11 @@ pub fn ok_or_warning(s: fmi2Status) -> bool {
     s == fmi2OK || s == fmi2Warning
 }
 
-// The tests call the FMU through these wrappers; each passes valid buffers
-// of the stated lengths (or deliberately NULL pointers with the lengths the
-// layer checks them against).
+// The helpers of these tests, on the importer's calls.
 impl Inst {
-    pub fn free(&mut self) {
-        if !self.c.is_null() {
-            // SAFETY: a live component, freed once.
-            unsafe { (fmu().free_instance)(self.c) };
-            self.c = std::ptr::null_mut();
-        }
-    }
-
-    pub fn records(&self) -> Vec<Record> {
-        self.log.records.lock().unwrap().clone()
-    }
-
-    pub fn clear_log(&self) {
-        self.log.records.lock().unwrap().clear();
+    /// An instance with a NULL component (never instantiated).
+    pub fn null() -> Inst {
+        Inst(fmi_import::Instance::null(fmu()))
     }
 
     /// Whether a logged message (printf-rendered) contains every needle.
@@ -443,192 +235,10 @@ impl Inst {
         })
     }
 
-    pub fn setup_experiment(&self, start: f64, stop: Option<f64>) -> fmi2Status {
-        self.setup_experiment_with(None, start, stop)
-    }
-    /// fmi2SetupExperiment with a tolerance (toleranceDefined) or without.
-    pub fn setup_experiment_with(
-        &self,
-        tolerance: Option<f64>,
-        start: f64,
-        stop: Option<f64>,
-    ) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe {
-            (fmu().setup_experiment)(
-                self.c,
-                tolerance.is_some() as fmi2Boolean,
-                tolerance.unwrap_or(0.0),
-                start,
-                stop.is_some() as fmi2Boolean,
-                stop.unwrap_or(0.0),
-            )
-        }
-    }
-    pub fn enter_init(&self) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().enter_initialization_mode)(self.c) }
-    }
-    pub fn exit_init(&self) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().exit_initialization_mode)(self.c) }
-    }
-    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().do_step)(self.c, t, h, fmi2True) }
-    }
-    pub fn terminate(&self) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().terminate)(self.c) }
-    }
-    pub fn reset(&self) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().reset)(self.c) }
-    }
-    pub fn cancel_step(&self) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().cancel_step)(self.c) }
-    }
-
-    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> fmi2Status {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| CString::new(*c).unwrap())
-            .collect();
-        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        let p = if ptrs.is_empty() {
-            std::ptr::null()
-        } else {
-            ptrs.as_ptr()
-        };
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().set_debug_logging)(self.c, on as fmi2Boolean, ptrs.len(), p) }
-    }
-
-    pub fn get_strings(&self, vrs: &[u32]) -> (fmi2Status, Vec<String>) {
-        let mut v = vec![std::ptr::null(); vrs.len()];
-        // SAFETY: see the impl comment; the strings are copied before the
-        // next call on the instance.
-        unsafe {
-            let s = (fmu().get_string)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr());
-            (s, v.iter().map(|p| string(*p)).collect())
-        }
-    }
-    pub fn set_strings(&self, vrs: &[u32], vals: &[&str]) -> fmi2Status {
-        assert_eq!(vrs.len(), vals.len());
-        let owned: Vec<CString> = vals.iter().map(|c| CString::new(*c).unwrap()).collect();
-        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().set_string)(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
-    }
-
-    pub fn get_reals(&self, vrs: &[u32]) -> (fmi2Status, Vec<f64>) {
-        let mut v = vec![f64::NAN; vrs.len()];
-        // SAFETY: see the impl comment.
-        let s = unsafe { (fmu().get_real)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
-        (s, v)
-    }
     pub fn real(&self, r: u32) -> f64 {
         let (s, v) = self.get_reals(&[r]);
         assert_eq!(s, fmi2OK, "fmi2GetReal({r}): {:?}", self.records());
         v[0]
-    }
-    pub fn set_reals(&self, vrs: &[u32], vals: &[f64]) -> fmi2Status {
-        assert_eq!(vrs.len(), vals.len());
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().set_real)(self.c, vrs.as_ptr(), vrs.len(), vals.as_ptr()) }
-    }
-    pub fn get_integers(&self, vrs: &[u32]) -> (fmi2Status, Vec<i32>) {
-        let mut v = vec![i32::MIN; vrs.len()];
-        // SAFETY: see the impl comment.
-        let s = unsafe { (fmu().get_integer)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
-        (s, v)
-    }
-    pub fn set_integers(&self, vrs: &[u32], vals: &[i32]) -> fmi2Status {
-        assert_eq!(vrs.len(), vals.len());
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().set_integer)(self.c, vrs.as_ptr(), vrs.len(), vals.as_ptr()) }
-    }
-    pub fn get_booleans(&self, vrs: &[u32]) -> (fmi2Status, Vec<fmi2Boolean>) {
-        let mut v = vec![-1; vrs.len()];
-        // SAFETY: see the impl comment.
-        let s = unsafe { (fmu().get_boolean)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
-        (s, v)
-    }
-    pub fn set_booleans(&self, vrs: &[u32], vals: &[fmi2Boolean]) -> fmi2Status {
-        assert_eq!(vrs.len(), vals.len());
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().set_boolean)(self.c, vrs.as_ptr(), vrs.len(), vals.as_ptr()) }
-    }
-    pub fn set_input_derivatives(&self, vrs: &[u32], orders: &[i32], vals: &[f64]) -> fmi2Status {
-        assert!(vrs.len() == orders.len() && vrs.len() == vals.len());
-        // SAFETY: see the impl comment.
-        unsafe {
-            (fmu().set_real_input_derivatives)(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                orders.as_ptr(),
-                vals.as_ptr(),
-            )
-        }
-    }
-
-    pub fn get_state(&self, state: &mut fmi2FMUstate) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().get_fmu_state)(self.c, state) }
-    }
-    pub fn set_state(&self, state: fmi2FMUstate) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().set_fmu_state)(self.c, state) }
-    }
-    pub fn free_state(&self, state: &mut fmi2FMUstate) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe { (fmu().free_fmu_state)(self.c, state) }
-    }
-    pub fn serialize(&self, state: fmi2FMUstate) -> (fmi2Status, Vec<u8>) {
-        let mut size = 0usize;
-        // SAFETY: see the impl comment.
-        unsafe {
-            let s = (fmu().serialized_fmu_state_size)(self.c, state, &mut size);
-            if s != fmi2OK {
-                return (s, Vec::new());
-            }
-            let mut buf = vec![0u8; size];
-            let s =
-                (fmu().serialize_fmu_state)(self.c, state, buf.as_mut_ptr() as *mut fmi2Byte, size);
-            (s, buf)
-        }
-    }
-    pub fn deserialize(&self, blob: &[u8], state: &mut fmi2FMUstate) -> fmi2Status {
-        // SAFETY: see the impl comment.
-        unsafe {
-            (fmu().de_serialize_fmu_state)(
-                self.c,
-                blob.as_ptr() as *const fmi2Byte,
-                blob.len(),
-                state,
-            )
-        }
-    }
-
-    pub fn real_status(&self, kind: fmi2StatusKind) -> (fmi2Status, f64) {
-        let mut v = f64::NAN;
-        // SAFETY: see the impl comment.
-        let s = unsafe { (fmu().get_real_status)(self.c, kind, &mut v) };
-        (s, v)
-    }
-    pub fn boolean_status(&self, kind: fmi2StatusKind) -> (fmi2Status, fmi2Boolean) {
-        let mut v = -1;
-        // SAFETY: see the impl comment.
-        let s = unsafe { (fmu().get_boolean_status)(self.c, kind, &mut v) };
-        (s, v)
-    }
-    pub fn status(&self, kind: fmi2StatusKind) -> (fmi2Status, fmi2Status) {
-        let mut v = -1;
-        // SAFETY: see the impl comment.
-        let s = unsafe { (fmu().get_status)(self.c, kind, &mut v) };
-        (s, v)
     }
 
     /// Every Real output.
