@@ -4,227 +4,74 @@
 //! table, pointer checks and panic guard are the layer's, tested in
 //! fmi-export/tests; these check what is Transducer's own.
 //!
-//! The logger: stable Rust cannot define a C-variadic function, so
-//! `collect` takes the five fixed arguments and is transmuted to the
-//! variadic `fmi2CallbackLogger` type, sound on x86-64 System V and AArch64
-//! (fixed arguments are passed alike; `collect` reads no variadic ones, and
-//! the layer escapes '%' so the message has no conversions).
+//! The loading, the logger and the calls are the workspace's one importer
+//! (`fmi-import`).
 
-use std::ffi::{CStr, CString};
-use std::os::raw::c_void;
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 
 use fmi_export::ffi::*;
-use libloading::Library;
+use fmi_import::{Api, Instance, Instantiate};
 use model_description::transducer::{guid, vr};
-
-type Vr = *const fmi2ValueReference;
-
-struct Api {
-    _lib: Library,
-    instantiate: unsafe extern "C" fn(
-        fmi2String,
-        fmi2Type,
-        fmi2String,
-        fmi2String,
-        *const fmi2CallbackFunctions,
-        fmi2Boolean,
-        fmi2Boolean,
-    ) -> fmi2Component,
-    free_instance: unsafe extern "C" fn(fmi2Component),
-    setup_experiment: unsafe extern "C" fn(
-        fmi2Component,
-        fmi2Boolean,
-        fmi2Real,
-        fmi2Real,
-        fmi2Boolean,
-        fmi2Real,
-    ) -> fmi2Status,
-    enter_init: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    exit_init: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    reset: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    get_real: unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2Real) -> fmi2Status,
-    set_real: unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2Real) -> fmi2Status,
-    set_input_derivatives: unsafe extern "C" fn(
-        fmi2Component,
-        Vr,
-        usize,
-        *const fmi2Integer,
-        *const fmi2Real,
-    ) -> fmi2Status,
-    get_output_derivatives: unsafe extern "C" fn(
-        fmi2Component,
-        Vr,
-        usize,
-        *const fmi2Integer,
-        *mut fmi2Real,
-    ) -> fmi2Status,
-    do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
-    get_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-    set_state: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
-    free_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-}
 
 fn api() -> &'static Api {
     static API: OnceLock<Api> = OnceLock::new();
     API.get_or_init(|| {
-        let exe = std::env::current_exe().unwrap();
-        let deps = exe.parent().unwrap();
-        let name = libloading::library_filename("transducer");
-        let path = [deps.join(&name), deps.parent().unwrap().join(&name)]
-            .into_iter()
-            .find(|p| p.exists())
-            .expect("libtransducer.so next to the test binary: run `cargo test -p transducer`");
-        // SAFETY: loading the library runs no initialisers with
-        // preconditions; the symbols have the FMI 2.0 signatures
-        // (fmi2FunctionTypes.h) and are kept with the library.
-        unsafe {
-            let lib = Library::new(&path).unwrap();
-            macro_rules! sym {
-                ($name:literal) => {
-                    *lib.get(concat!($name, "\0").as_bytes()).unwrap()
-                };
-            }
-            Api {
-                instantiate: sym!("fmi2Instantiate"),
-                free_instance: sym!("fmi2FreeInstance"),
-                setup_experiment: sym!("fmi2SetupExperiment"),
-                enter_init: sym!("fmi2EnterInitializationMode"),
-                exit_init: sym!("fmi2ExitInitializationMode"),
-                reset: sym!("fmi2Reset"),
-                get_real: sym!("fmi2GetReal"),
-                set_real: sym!("fmi2SetReal"),
-                set_input_derivatives: sym!("fmi2SetRealInputDerivatives"),
-                get_output_derivatives: sym!("fmi2GetRealOutputDerivatives"),
-                do_step: sym!("fmi2DoStep"),
-                get_state: sym!("fmi2GetFMUstate"),
-                set_state: sym!("fmi2SetFMUstate"),
-                free_state: sym!("fmi2FreeFMUstate"),
-                _lib: lib,
-            }
-        }
+        let path = fmi_import::cdylib_beside_test("transducer");
+        Api::load(&path).unwrap_or_else(|e| panic!("cannot load Transducer: {e}"))
     })
 }
 
-#[derive(Default)]
-struct Log(Mutex<Vec<String>>);
+/// An instance with its log, freed on drop: the importer's instance and
+/// the few helpers of these tests.
+struct Inst(Instance<'static>);
 
-unsafe extern "C" fn collect(
-    env: fmi2ComponentEnvironment,
-    _instance: fmi2String,
-    _status: fmi2Status,
-    _category: fmi2String,
-    message: fmi2String,
-) {
-    // SAFETY: `env` is the test's `Log`, alive as long as the instance; the
-    // message is NUL-terminated.
-    unsafe {
-        let log = &*(env as *const Log);
-        let m = CStr::from_ptr(message).to_string_lossy().into_owned();
-        log.0
-            .lock()
-            .unwrap()
-            .push(m.replace("%%", "%").replace("##", "#"));
-    }
-}
-
-type Fixed =
-    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
-type Variadic = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
-
-/// An instance with its log; freed on drop. Every wrapper passes valid
-/// buffers of the stated lengths.
-struct Inst {
-    c: fmi2Component,
-    log: Box<Log>,
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        if !self.c.is_null() {
-            // SAFETY: a live component, freed once.
-            unsafe { (api().free_instance)(self.c) }
-        }
+impl std::ops::Deref for Inst {
+    type Target = Instance<'static>;
+    fn deref(&self) -> &Instance<'static> {
+        &self.0
     }
 }
 
 fn instantiate(guid_text: &str) -> Inst {
-    let log = Box::<Log>::default();
-    let name = CString::new("transducer").unwrap();
-    let g = CString::new(guid_text).unwrap();
-    let res = CString::new("file:///tmp/transducer-tests/resources").unwrap();
-    let callbacks = fmi2CallbackFunctions {
-        // SAFETY: see the module documentation.
-        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(collect) }),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: &*log as *const Log as *mut c_void,
-    };
-    // SAFETY: valid strings and callbacks for the duration of the call.
-    let c = unsafe {
-        (api().instantiate)(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            g.as_ptr(),
-            res.as_ptr(),
-            &callbacks,
-            fmi2False,
-            fmi2False,
-        )
-    };
-    Inst { c, log }
+    let inst = Instance::new(
+        api(),
+        Instantiate {
+            name: Some("transducer"),
+            guid: Some(guid_text),
+            resources: Some("file:///tmp/transducer-tests/resources"),
+            ..Default::default()
+        },
+    );
+    Inst(inst.expect("no NUL byte in the arguments"))
 }
 
 impl Inst {
+    /// The messages, as printf prints them.
     fn messages(&self) -> Vec<String> {
-        self.log.0.lock().unwrap().clone()
+        self.records().iter().map(|r| r.text()).collect()
     }
     fn set(&self, r: u32, x: f64) -> fmi2Status {
-        // SAFETY: one value reference, one value.
-        unsafe { (api().set_real)(self.c, &r, 1, &x) }
+        self.set_reals(&[r], &[x])
     }
     fn get(&self, r: u32) -> f64 {
-        let mut x = f64::NAN;
-        // SAFETY: one value reference, one out value.
-        assert_eq!(unsafe { (api().get_real)(self.c, &r, 1, &mut x) }, fmi2OK);
-        x
+        let (s, x) = self.get_reals(&[r]);
+        assert_eq!(s, fmi2OK);
+        x[0]
     }
     fn set_derivative(&self, r: u32, x: f64) -> fmi2Status {
-        let order: fmi2Integer = 1;
-        // SAFETY: one entry each.
-        unsafe { (api().set_input_derivatives)(self.c, &r, 1, &order, &x) }
+        self.set_input_derivatives(&[r], &[1], &[x])
     }
     fn output_derivative(&self, r: u32, order: i32) -> (fmi2Status, f64) {
-        let mut x = f64::NAN;
-        // SAFETY: one entry each.
-        let s = unsafe { (api().get_output_derivatives)(self.c, &r, 1, &order, &mut x) };
-        (s, x)
+        let (s, x) = self.get_output_derivatives(&[r], &[order]);
+        (s, x[0])
     }
     fn init(&self, params: &[(u32, f64)]) -> fmi2Status {
-        // SAFETY: a live component.
-        unsafe {
-            assert_eq!(
-                (api().setup_experiment)(self.c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
-                fmi2OK
-            );
-            assert_eq!((api().enter_init)(self.c), fmi2OK);
-            for &(r, x) in params {
-                assert_eq!(self.set(r, x), fmi2OK, "{:?}", self.messages());
-            }
-            (api().exit_init)(self.c)
+        assert_eq!(self.setup_experiment(0.0, None), fmi2OK);
+        assert_eq!(self.enter_init(), fmi2OK);
+        for &(r, x) in params {
+            assert_eq!(self.set(r, x), fmi2OK, "{:?}", self.messages());
         }
-    }
-    fn step(&self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: a live component.
-        unsafe { (api().do_step)(self.c, t, h, fmi2True) }
+        self.exit_init()
     }
 }
 
@@ -273,8 +120,7 @@ fn a_wrong_guid_is_refused() {
 #[test]
 fn bad_parameters_are_refused_with_name_and_range() {
     let inst = instantiate(guid());
-    // SAFETY: a live component.
-    unsafe { assert_eq!((api().enter_init)(inst.c), fmi2OK) };
+    assert_eq!(inst.enter_init(), fmi2OK);
     for (r, x, name) in [
         (vr::BVD_C1, -1e-9, "bvd.C1"),
         (vr::BVD_R1, 0.0, "bvd.R1"),
@@ -290,8 +136,7 @@ fn bad_parameters_are_refused_with_name_and_range() {
         );
     }
     assert_eq!(inst.set(vr::BVD_C1, 1e-9), fmi2OK, "still usable");
-    // SAFETY: a live component.
-    assert_eq!(unsafe { (api().exit_init)(inst.c) }, fmi2OK);
+    assert_eq!(inst.exit_init(), fmi2OK);
     assert_eq!(inst.set(vr::BVD_L1, 1e-6), fmi2Error, "fixed after init");
     assert!(inst
         .messages()
@@ -322,8 +167,7 @@ fn derivatives_reset_and_states() {
     assert_eq!(inst.output_derivative(vr::SOURCE_CURRENT, 1).0, fmi2Error);
 
     let mut state: fmi2FMUstate = std::ptr::null_mut();
-    // SAFETY: a live component and an out pointer.
-    assert_eq!(unsafe { (api().get_state)(inst.c, &mut state) }, fmi2OK);
+    assert_eq!(inst.get_state(&mut state), fmi2OK);
     let v0 = inst.get(vr::FACE_V);
     let h = 1e-9;
     let (w, t) = (2.0 * std::f64::consts::PI * 1e6, 1000.0 * 1e-8);
@@ -336,14 +180,10 @@ fn derivatives_reset_and_states() {
     let fd = (inst.get(vr::FACE_V) - v0) / h;
     assert!((fd - a).abs() < 1e-2 * a.abs(), "{fd} vs {a}");
 
-    // SAFETY: the state saved above, freed once.
-    unsafe {
-        assert_eq!((api().set_state)(inst.c, state), fmi2OK);
-        assert_eq!((api().free_state)(inst.c, &mut state), fmi2OK);
-    }
+    assert_eq!(inst.set_state(state), fmi2OK);
+    assert_eq!(inst.free_state(&mut state), fmi2OK);
     let cont = drive(&inst, 1000, 200);
-    // SAFETY: a live component.
-    assert_eq!(unsafe { (api().reset)(inst.c) }, fmi2OK);
+    assert_eq!(inst.reset(), fmi2OK);
     assert_eq!(inst.init(&[]), fmi2OK);
     let again = drive(&inst, 0, 1200);
     assert_eq!(again[..1000], first[..]);
