@@ -3,7 +3,7 @@
 //!
 //! [`Fmu::open`] unzips the archive into a temporary directory, parses its
 //! modelDescription.xml ([`ModelDescription`]) and loads
-//! `binaries/linux64/<modelIdentifier>.so` with `libloading`, resolving the
+//! `binaries/linux64/<modelIdentifier>.so` (`fmi_import::Api`), resolving the
 //! 34 FMI 2.0 functions with their C signatures (types from
 //! `fmi_export::ffi`). [`Fmu::instantiate`] gives an [`Instance`], whose
 //! methods wrap the calls of a co-simulation run and address variables by
@@ -15,24 +15,18 @@
 //! status is an [`ImportError::Call`] carrying the messages the FMU logged
 //! during that call.
 //!
-//! The logger callback: stable Rust cannot define a C-variadic function, so
-//! `collect` is an ordinary `extern "C"` function of the five fixed
-//! arguments, transmuted to the variadic `fmi2CallbackLogger` type. That is
-//! sound on the C ABIs this runs on (x86-64 System V, AArch64 AAPCS): fixed
-//! arguments are passed identically to variadic and non-variadic callees,
-//! and `collect` never reads variadic arguments. It does not need to: the
-//! FMU's layer escapes '%' ("%%") and '#' ("##"), so a message has no
-//! conversions; `collect` undoes the escaping as printf would.
+//! The library, its functions, the logger callback and the calls are the
+//! workspace's one importer (`fmi_import`); this module adds what a tool
+//! needs on top: the archive, the model description, variables by name and
+//! errors with the messages of the failed call.
 
 use std::collections::HashMap;
-use std::ffi::{CStr, CString};
 use std::fmt;
-use std::os::raw::{c_char, c_void};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use fmi_export::ffi::*;
-use libloading::Library;
+use fmi_import::{Api, Instantiate};
+pub use fmi_import::{Record as LogRecord, Status, FMI2_FUNCTIONS};
 
 /// The FMI 2.0 platform directory of this machine under binaries/.
 pub const PLATFORM: &str = "linux64";
@@ -52,68 +46,6 @@ pub const DEFAULT_LOG_CATEGORIES: &[&str] = &[
 // ---------------------------------------------------------------------------
 // Errors
 // ---------------------------------------------------------------------------
-
-/// An FMI 2.0 status as a Rust value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-    Pending,
-    /// A value outside the fmi2Status enumeration.
-    Unknown(i32),
-}
-
-impl Status {
-    #[allow(non_upper_case_globals)] // the C names of the constants
-    pub fn from_c(s: fmi2Status) -> Status {
-        match s {
-            fmi2OK => Status::Ok,
-            fmi2Warning => Status::Warning,
-            fmi2Discard => Status::Discard,
-            fmi2Error => Status::Error,
-            fmi2Fatal => Status::Fatal,
-            fmi2Pending => Status::Pending,
-            other => Status::Unknown(other),
-        }
-    }
-}
-
-impl fmt::Display for Status {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Status::Ok => f.write_str("fmi2OK"),
-            Status::Warning => f.write_str("fmi2Warning"),
-            Status::Discard => f.write_str("fmi2Discard"),
-            Status::Error => f.write_str("fmi2Error"),
-            Status::Fatal => f.write_str("fmi2Fatal"),
-            Status::Pending => f.write_str("fmi2Pending"),
-            Status::Unknown(s) => write!(f, "status {s} (not an fmi2Status)"),
-        }
-    }
-}
-
-/// One message the FMU passed to the logger callback.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LogRecord {
-    pub instance: String,
-    pub status: Status,
-    pub category: String,
-    /// The message as printf would print it ("%%" -> "%", "##" -> "#").
-    pub message: String,
-}
-
-impl fmt::Display for LogRecord {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "[{}] {} {}: {}",
-            self.instance, self.status, self.category, self.message
-        )
-    }
-}
 
 /// Why loading, parsing or a call failed.
 #[derive(Debug)]
@@ -164,7 +96,7 @@ impl fmt::Display for ImportError {
                 } else {
                     write!(f, "; the FMU logged:")?;
                     for m in messages {
-                        write!(f, "\n  {}: {}", m.category, m.message)?;
+                        write!(f, "\n  {}: {}", m.category, m.text())?;
                     }
                 }
                 Ok(())
@@ -467,102 +399,6 @@ impl ModelDescription {
     }
 }
 
-// ---------------------------------------------------------------------------
-// The shared library
-// ---------------------------------------------------------------------------
-
-macro_rules! fmi2_functions {
-    ($($field:ident : $sym:literal => $ty:ty;)*) => {
-        /// The 34 FMI 2.0 common and co-simulation functions, in the order of
-        /// the standard's headers.
-        pub const FMI2_FUNCTIONS: &[&str] = &[$($sym),*];
-
-        /// The resolved functions; valid while `_lib` is loaded. All 34 are
-        /// resolved (loading fails if one is missing), though the wrapper
-        /// calls only those of a plain co-simulation run.
-        #[allow(dead_code)]
-        struct Api {
-            $($field: $ty,)*
-            _lib: Library,
-        }
-
-        impl Api {
-            fn load(path: &Path) -> Result<Api> {
-                // SAFETY: loading a shared library runs its initialisers; an
-                // FMU's binary is trusted code, loaded for exactly that.
-                let lib = unsafe { Library::new(path) }
-                    .map_err(|e| ImportError::Load(format!("{}: {e}", path.display())))?;
-                // SAFETY: each symbol is the FMI 2.0 function of that name,
-                // declared with its C signature from the standard's headers;
-                // the pointers are kept together with the library.
-                unsafe {
-                    $(let $field: $ty = *lib
-                        .get::<$ty>(concat!($sym, "\0").as_bytes())
-                        .map_err(|e| ImportError::Load(format!("{}: {}: {e}", path.display(), $sym)))?;)*
-                    Ok(Api { $($field,)* _lib: lib })
-                }
-            }
-        }
-    };
-}
-
-type Vr = *const fmi2ValueReference;
-
-fmi2_functions! {
-    get_types_platform: "fmi2GetTypesPlatform" => unsafe extern "C" fn() -> *const c_char;
-    get_version: "fmi2GetVersion" => unsafe extern "C" fn() -> *const c_char;
-    set_debug_logging: "fmi2SetDebugLogging" =>
-        unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
-    instantiate: "fmi2Instantiate" => unsafe extern "C" fn(
-        fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean,
-    ) -> fmi2Component;
-    free_instance: "fmi2FreeInstance" => unsafe extern "C" fn(fmi2Component);
-    setup_experiment: "fmi2SetupExperiment" => unsafe extern "C" fn(
-        fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real,
-    ) -> fmi2Status;
-    enter_initialization_mode: "fmi2EnterInitializationMode" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    exit_initialization_mode: "fmi2ExitInitializationMode" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    terminate: "fmi2Terminate" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    reset: "fmi2Reset" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    get_real: "fmi2GetReal" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2Real) -> fmi2Status;
-    get_integer: "fmi2GetInteger" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2Integer) -> fmi2Status;
-    get_boolean: "fmi2GetBoolean" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2Boolean) -> fmi2Status;
-    get_string: "fmi2GetString" => unsafe extern "C" fn(fmi2Component, Vr, usize, *mut fmi2String) -> fmi2Status;
-    set_real: "fmi2SetReal" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2Real) -> fmi2Status;
-    set_integer: "fmi2SetInteger" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2Integer) -> fmi2Status;
-    set_boolean: "fmi2SetBoolean" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2Boolean) -> fmi2Status;
-    set_string: "fmi2SetString" => unsafe extern "C" fn(fmi2Component, Vr, usize, *const fmi2String) -> fmi2Status;
-    get_fmu_state: "fmi2GetFMUstate" => unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-    set_fmu_state: "fmi2SetFMUstate" => unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
-    free_fmu_state: "fmi2FreeFMUstate" => unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-    serialized_fmu_state_size: "fmi2SerializedFMUstateSize" =>
-        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status;
-    serialize_fmu_state: "fmi2SerializeFMUstate" =>
-        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
-    de_serialize_fmu_state: "fmi2DeSerializeFMUstate" =>
-        unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
-    get_directional_derivative: "fmi2GetDirectionalDerivative" => unsafe extern "C" fn(
-        fmi2Component, Vr, usize, Vr, usize, *const fmi2Real, *mut fmi2Real,
-    ) -> fmi2Status;
-    set_real_input_derivatives: "fmi2SetRealInputDerivatives" => unsafe extern "C" fn(
-        fmi2Component, Vr, usize, *const fmi2Integer, *const fmi2Real,
-    ) -> fmi2Status;
-    get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => unsafe extern "C" fn(
-        fmi2Component, Vr, usize, *const fmi2Integer, *mut fmi2Real,
-    ) -> fmi2Status;
-    do_step: "fmi2DoStep" => unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-    cancel_step: "fmi2CancelStep" => unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    get_status: "fmi2GetStatus" => unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status;
-    get_real_status: "fmi2GetRealStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
-    get_integer_status: "fmi2GetIntegerStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status;
-    get_boolean_status: "fmi2GetBooleanStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status;
-    get_string_status: "fmi2GetStringStatus" =>
-        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
-}
-
 /// A loaded FMU: its unpacked files, model description and library.
 ///
 /// `Fmu` is `Sync`: several threads may each create and drive their own
@@ -612,7 +448,7 @@ impl Fmu {
                 md.model_identifier
             )));
         }
-        let api = Api::load(&lib)?;
+        let api = Api::load(&lib).map_err(|e| ImportError::Load(e.0))?;
         let root = root
             .canonicalize()
             .map_err(io_error(format!("resolving {}", root.display())))?;
@@ -641,72 +477,49 @@ impl Fmu {
 
     /// fmi2GetVersion.
     pub fn version(&self) -> String {
-        // SAFETY: fmi2GetVersion takes no arguments and returns a static
-        // NUL-terminated string.
-        unsafe { c_string((self.api.get_version)()) }
+        self.api.version()
     }
 
     /// fmi2GetTypesPlatform.
     pub fn types_platform(&self) -> String {
-        // SAFETY: as for `version`.
-        unsafe { c_string((self.api.get_types_platform)()) }
+        self.api.types_platform()
     }
 
     /// fmi2Instantiate as a co-simulation slave (visible = false), then
     /// fmi2SetDebugLogging for [`DEFAULT_LOG_CATEGORIES`]; messages are
     /// printed to stderr (see [`Instance::on_message`]).
     pub fn instantiate(&self, name: &str, guid: &str, resource_uri: &str) -> Result<Instance<'_>> {
-        let cstr = |what: &str, s: &str| {
-            CString::new(s).map_err(|_| ImportError::BadValue {
-                name: what.into(),
-                value: s.into(),
-                why: "contains a NUL byte".into(),
-            })
-        };
-        let c_name = cstr("instanceName", name)?;
-        let c_guid = cstr("fmuGUID", guid)?;
-        let c_uri = cstr("fmuResourceLocation", resource_uri)?;
-        let log = Box::new(Collector {
-            records: Mutex::new(Vec::new()),
-            echo: Mutex::new(Box::new(|r: &LogRecord| eprintln!("{r}"))),
-        });
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: collecting_logger(),
-            allocateMemory: Some(calloc_cb),
-            freeMemory: Some(free_cb),
-            stepFinished: None,
-            componentEnvironment: &*log as *const Collector as *mut c_void,
-        });
-        // SAFETY: every string is NUL-terminated and outlives the call; the
-        // callbacks struct and the collector it points to are boxed and kept
-        // in the Instance, which frees the component before dropping them.
-        let c = unsafe {
-            (self.api.instantiate)(
-                c_name.as_ptr(),
-                fmi2CoSimulation,
-                c_guid.as_ptr(),
-                c_uri.as_ptr(),
-                &*callbacks,
-                fmi2False,
+        for (what, s) in [
+            ("instanceName", name),
+            ("fmuGUID", guid),
+            ("fmuResourceLocation", resource_uri),
+        ] {
+            no_nul(what, s)?;
+        }
+        let inner = fmi_import::Instance::new(
+            &self.api,
+            Instantiate {
+                name: Some(name),
+                guid: Some(guid),
+                resources: Some(resource_uri),
+                memory: true,
+                echo: Some(Box::new(|r: &LogRecord| eprintln!("{r}"))),
                 // Off until the categories are chosen below (else the call
                 // trace of fmi2Instantiate itself is logged); errors are
                 // logged regardless.
-                fmi2False,
-            )
-        };
-        if c.is_null() {
+                logging_on: false,
+                ..Default::default()
+            },
+        )
+        .expect("checked for NUL bytes above");
+        if inner.c.is_null() {
             return Err(ImportError::Call {
                 function: "fmi2Instantiate",
                 status: Status::Error,
-                messages: log.take_all(),
+                messages: inner.log.take_all(),
             });
         }
-        let inst = Instance {
-            fmu: self,
-            c,
-            log,
-            _callbacks: callbacks,
-        };
+        let inst = Instance { fmu: self, inner };
         inst.set_debug_logging(true, DEFAULT_LOG_CATEGORIES)?;
         Ok(inst)
     }
@@ -735,137 +548,26 @@ pub fn file_uri(dir: &Path) -> String {
     uri
 }
 
-/// # Safety
-/// `p` is NULL or a NUL-terminated string.
-unsafe fn c_string(p: *const c_char) -> String {
-    if p.is_null() {
-        "<NULL>".into()
-    } else {
-        // SAFETY: by the caller.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Callbacks
-// ---------------------------------------------------------------------------
-
-type Echo = Box<dyn Fn(&LogRecord) + Send>;
-
-/// The logger's componentEnvironment: every message, and where to print it.
-struct Collector {
-    records: Mutex<Vec<LogRecord>>,
-    echo: Mutex<Echo>,
-}
-
-impl Collector {
-    fn len(&self) -> usize {
-        self.records.lock().unwrap_or_else(|e| e.into_inner()).len()
-    }
-    fn since(&self, mark: usize) -> Vec<LogRecord> {
-        let r = self.records.lock().unwrap_or_else(|e| e.into_inner());
-        r.get(mark..).map(<[_]>::to_vec).unwrap_or_default()
-    }
-    fn take_all(&self) -> Vec<LogRecord> {
-        std::mem::take(&mut *self.records.lock().unwrap_or_else(|e| e.into_inner()))
-    }
-}
-
-/// What printf makes of the FMU's escaped message.
-fn unescape(raw: &str) -> String {
-    raw.replace("%%", "%").replace("##", "#")
-}
-
-unsafe extern "C" fn collect(
-    env: fmi2ComponentEnvironment,
-    instance: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    message: fmi2String,
-) {
-    if env.is_null() {
-        return;
-    }
-    // A panic must not unwind into the FMU's C frames.
-    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        // SAFETY: `env` is the boxed Collector of the instance being called,
-        // alive for the instance's lifetime; the strings are NUL-terminated
-        // or NULL.
-        let (col, rec) = unsafe {
-            (
-                &*(env as *const Collector),
-                LogRecord {
-                    instance: c_string(instance),
-                    status: Status::from_c(status),
-                    category: c_string(category),
-                    message: unescape(&c_string(message)),
-                },
-            )
-        };
-        (col.echo.lock().unwrap_or_else(|e| e.into_inner()))(&rec);
-        col.records
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(rec);
-    }));
-}
-
-type Fixed =
-    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
-type Variadic = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
-
-/// `collect` as an `fmi2CallbackLogger` (see the module documentation).
-fn collecting_logger() -> fmi2CallbackLogger {
-    // SAFETY: see the module documentation.
-    Some(unsafe { std::mem::transmute::<Fixed, Variadic>(collect) })
-}
-
-// The FMU declares canNotUseMemoryManagementFunctions = true, but FMI 2.0
-// requires both callbacks anyway.
-unsafe extern "C" fn calloc_cb(nobj: usize, size: usize) -> *mut c_void {
-    // SAFETY: calloc has no preconditions.
-    unsafe { libc_calloc(nobj, size) }
-}
-
-unsafe extern "C" fn free_cb(obj: *mut c_void) {
-    // SAFETY: `obj` came from calloc_cb (or is NULL), per FMI 2.0.
-    unsafe { libc_free(obj) }
-}
-
-extern "C" {
-    #[link_name = "calloc"]
-    fn libc_calloc(nobj: usize, size: usize) -> *mut c_void;
-    #[link_name = "free"]
-    fn libc_free(obj: *mut c_void);
-}
-
 // ---------------------------------------------------------------------------
 // Instances
 // ---------------------------------------------------------------------------
 
+/// `s` as a C string argument: no NUL byte.
+fn no_nul(what: &str, s: &str) -> Result<()> {
+    if s.contains('\0') {
+        return Err(ImportError::BadValue {
+            name: what.into(),
+            value: s.into(),
+            why: "contains a NUL byte".into(),
+        });
+    }
+    Ok(())
+}
+
 /// One FMU instance (fmi2Component); fmi2FreeInstance on drop.
 pub struct Instance<'a> {
     fmu: &'a Fmu,
-    c: fmi2Component,
-    // Referenced by the component (componentEnvironment, callbacks): dropped
-    // only after fmi2FreeInstance in Drop.
-    log: Box<Collector>,
-    _callbacks: Box<fmi2CallbackFunctions>,
-}
-
-impl Drop for Instance<'_> {
-    fn drop(&mut self) {
-        // SAFETY: `c` came from fmi2Instantiate of this library and is freed
-        // exactly once; the callbacks it uses are still alive.
-        unsafe { (self.fmu.api.free_instance)(self.c) }
-    }
+    inner: fmi_import::Instance<'a>,
 }
 
 impl<'a> Instance<'a> {
@@ -875,99 +577,66 @@ impl<'a> Instance<'a> {
 
     /// Every message logged so far.
     pub fn messages(&self) -> Vec<LogRecord> {
-        self.log.since(0)
+        self.inner.records()
     }
 
     /// Prints each message with `f` as it arrives, instead of on stderr.
     pub fn on_message(&self, f: impl Fn(&LogRecord) + Send + 'static) {
-        *self.log.echo.lock().unwrap_or_else(|e| e.into_inner()) = Box::new(f);
+        self.inner.log.set_echo(Some(Box::new(f)));
     }
 
     /// Runs one FMI call; a status other than OK/Warning becomes an error
     /// with the messages logged during the call.
-    fn call(&self, function: &'static str, f: impl FnOnce() -> fmi2Status) -> Result<()> {
-        let mark = self.log.len();
-        let status = Status::from_c(f());
-        match status {
-            Status::Ok | Status::Warning => Ok(()),
-            _ => Err(ImportError::Call {
-                function,
-                status,
-                messages: self.log.since(mark),
-            }),
+    fn call(
+        &self,
+        function: &'static str,
+        f: impl FnOnce(&fmi_import::Instance<'a>) -> fmi2Status,
+    ) -> Result<()> {
+        let mark = self.inner.log.len();
+        let status = Status::from_c(f(&self.inner));
+        if status.is_success() {
+            return Ok(());
         }
+        Err(ImportError::Call {
+            function,
+            status,
+            messages: self.inner.log.since(mark),
+        })
     }
 
     /// fmi2SetDebugLogging; an empty `categories` means all of them.
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Result<()> {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| CString::new(*c).expect("category names have no NUL"))
-            .collect();
-        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: `ptrs` holds `ptrs.len()` NUL-terminated strings alive
-        // across the call.
-        self.call("fmi2SetDebugLogging", || unsafe {
-            (self.fmu.api.set_debug_logging)(
-                self.c,
-                if on { fmi2True } else { fmi2False },
-                ptrs.len(),
-                ptrs.as_ptr(),
-            )
+        self.call("fmi2SetDebugLogging", |i| {
+            i.set_debug_logging(on, categories)
         })
     }
 
     /// fmi2SetupExperiment (no tolerance).
     pub fn setup_experiment(&self, start_time: f64, stop_time: Option<f64>) -> Result<()> {
-        // SAFETY: plain values.
-        self.call("fmi2SetupExperiment", || unsafe {
-            (self.fmu.api.setup_experiment)(
-                self.c,
-                fmi2False,
-                0.0,
-                start_time,
-                if stop_time.is_some() {
-                    fmi2True
-                } else {
-                    fmi2False
-                },
-                stop_time.unwrap_or(0.0),
-            )
+        self.call("fmi2SetupExperiment", |i| {
+            i.setup_experiment(start_time, stop_time)
         })
     }
 
     pub fn enter_initialization_mode(&self) -> Result<()> {
-        // SAFETY: a live component.
-        self.call("fmi2EnterInitializationMode", || unsafe {
-            (self.fmu.api.enter_initialization_mode)(self.c)
-        })
+        self.call("fmi2EnterInitializationMode", |i| i.enter_init())
     }
 
     pub fn exit_initialization_mode(&self) -> Result<()> {
-        // SAFETY: a live component.
-        self.call("fmi2ExitInitializationMode", || unsafe {
-            (self.fmu.api.exit_initialization_mode)(self.c)
-        })
+        self.call("fmi2ExitInitializationMode", |i| i.exit_init())
     }
 
     /// fmi2DoStep from `t` by `h` (noSetFMUStatePriorToCurrentPoint = true).
     pub fn do_step(&self, t: f64, h: f64) -> Result<()> {
-        // SAFETY: plain values.
-        self.call("fmi2DoStep", || unsafe {
-            (self.fmu.api.do_step)(self.c, t, h, fmi2True)
-        })
+        self.call("fmi2DoStep", |i| i.step(t, h))
     }
 
     pub fn terminate(&self) -> Result<()> {
-        // SAFETY: a live component.
-        self.call("fmi2Terminate", || unsafe {
-            (self.fmu.api.terminate)(self.c)
-        })
+        self.call("fmi2Terminate", |i| i.terminate())
     }
 
     pub fn reset(&self) -> Result<()> {
-        // SAFETY: a live component.
-        self.call("fmi2Reset", || unsafe { (self.fmu.api.reset)(self.c) })
+        self.call("fmi2Reset", |i| i.reset())
     }
 
     /// The variable `name`, checked to be of type `t`.
@@ -991,11 +660,7 @@ impl<'a> Instance<'a> {
 
     /// fmi2GetReal for several value references at once.
     pub fn get_reals_vr(&self, vrs: &[fmi2ValueReference], out: &mut [f64]) -> Result<()> {
-        assert_eq!(vrs.len(), out.len(), "one output per value reference");
-        // SAFETY: both arrays hold vrs.len() elements.
-        self.call("fmi2GetReal", || unsafe {
-            (self.fmu.api.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        })
+        self.call("fmi2GetReal", |i| i.get_reals_into(vrs, out))
     }
 
     pub fn get_real(&self, name: &str) -> Result<f64> {
@@ -1007,34 +672,35 @@ impl<'a> Instance<'a> {
 
     pub fn get_integer(&self, name: &str) -> Result<i32> {
         let vr = [self.typed(name, VarType::Integer)?.value_reference];
-        let mut v = [0];
-        // SAFETY: one value reference, one output.
-        self.call("fmi2GetInteger", || unsafe {
-            (self.fmu.api.get_integer)(self.c, vr.as_ptr(), 1, v.as_mut_ptr())
+        let mut v = vec![];
+        self.call("fmi2GetInteger", |i| {
+            let (s, got) = i.get_integers(&vr);
+            v = got;
+            s
         })?;
         Ok(v[0])
     }
 
     pub fn get_boolean(&self, name: &str) -> Result<bool> {
         let vr = [self.typed(name, VarType::Boolean)?.value_reference];
-        let mut v = [fmi2False];
-        // SAFETY: one value reference, one output.
-        self.call("fmi2GetBoolean", || unsafe {
-            (self.fmu.api.get_boolean)(self.c, vr.as_ptr(), 1, v.as_mut_ptr())
+        let mut v = vec![];
+        self.call("fmi2GetBoolean", |i| {
+            let (s, got) = i.get_booleans(&vr);
+            v = got;
+            s
         })?;
         Ok(v[0] != fmi2False)
     }
 
     pub fn get_string(&self, name: &str) -> Result<String> {
         let vr = [self.typed(name, VarType::String)?.value_reference];
-        let mut v: [fmi2String; 1] = [std::ptr::null()];
-        // SAFETY: one value reference, one output; the FMU's string stays
-        // valid until the next call on this instance, and is copied at once.
-        self.call("fmi2GetString", || unsafe {
-            (self.fmu.api.get_string)(self.c, vr.as_ptr(), 1, v.as_mut_ptr())
+        let mut v = vec![];
+        self.call("fmi2GetString", |i| {
+            let (s, got) = i.get_strings(&vr);
+            v = got;
+            s
         })?;
-        // SAFETY: NULL or NUL-terminated, per FMI 2.0.
-        Ok(unsafe { c_string(v[0]) })
+        Ok(v.swap_remove(0))
     }
 
     /// Reads `name` whatever its type.
@@ -1049,41 +715,24 @@ impl<'a> Instance<'a> {
 
     pub fn set_real(&self, name: &str, value: f64) -> Result<()> {
         let vr = [self.real_vr(name)?];
-        // SAFETY: one value reference, one value.
-        self.call("fmi2SetReal", || unsafe {
-            (self.fmu.api.set_real)(self.c, vr.as_ptr(), 1, [value].as_ptr())
-        })
+        self.call("fmi2SetReal", |i| i.set_reals(&vr, &[value]))
     }
 
     pub fn set_integer(&self, name: &str, value: i32) -> Result<()> {
         let vr = [self.typed(name, VarType::Integer)?.value_reference];
-        // SAFETY: one value reference, one value.
-        self.call("fmi2SetInteger", || unsafe {
-            (self.fmu.api.set_integer)(self.c, vr.as_ptr(), 1, [value].as_ptr())
-        })
+        self.call("fmi2SetInteger", |i| i.set_integers(&vr, &[value]))
     }
 
     pub fn set_boolean(&self, name: &str, value: bool) -> Result<()> {
         let vr = [self.typed(name, VarType::Boolean)?.value_reference];
         let b = if value { fmi2True } else { fmi2False };
-        // SAFETY: one value reference, one value.
-        self.call("fmi2SetBoolean", || unsafe {
-            (self.fmu.api.set_boolean)(self.c, vr.as_ptr(), 1, [b].as_ptr())
-        })
+        self.call("fmi2SetBoolean", |i| i.set_booleans(&vr, &[b]))
     }
 
     pub fn set_string(&self, name: &str, value: &str) -> Result<()> {
         let vr = [self.typed(name, VarType::String)?.value_reference];
-        let s = CString::new(value).map_err(|_| ImportError::BadValue {
-            name: name.into(),
-            value: value.into(),
-            why: "contains a NUL byte".into(),
-        })?;
-        // SAFETY: one value reference, one NUL-terminated string alive
-        // across the call (the FMU copies it).
-        self.call("fmi2SetString", || unsafe {
-            (self.fmu.api.set_string)(self.c, vr.as_ptr(), 1, [s.as_ptr()].as_ptr())
-        })
+        no_nul(name, value)?;
+        self.call("fmi2SetString", |i| i.set_strings(&vr, &[value]))
     }
 
     /// Sets `name` to a typed value.
@@ -1167,10 +816,5 @@ mod tests {
             file_uri(Path::new("/tmp/a b/ü/resources")),
             "file:///tmp/a%20b/%C3%BC/resources/"
         );
-    }
-
-    #[test]
-    fn messages_are_unescaped() {
-        assert_eq!(unescape("100%% ##r1## done"), "100% #r1# done");
     }
 }

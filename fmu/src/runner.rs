@@ -165,7 +165,7 @@ pub fn simulate(fmu: &Fmu, name: &str, exp: &Experiment, bar: &ProgressBar) -> R
         // not a terminal), where println would drop the line.
         // Errors are not echoed: they come back in the ImportError.
         inst.on_message(move |r| {
-            if r.status < Status::Error {
+            if r.status() < Status::Error {
                 bar.suspend(|| eprintln!("{r}"))
             }
         });
