@@ -167,7 +167,12 @@ impl<'a> Instance<'a> {
 }
 
 // The calls: `self.c` is this library's component (or NULL, which the FMU
-// refuses), and each buffer has the length passed with it.
+// refuses), and each buffer has the length passed with it. A state pointer
+// is passed on as given: the export layer checks it against its registry of
+// live states and refuses an unknown one without reading it (the tests pass
+// freed and foreign ones on purpose), so the calls taking one are safe
+// functions for the FMUs of this workspace.
+#[allow(clippy::not_unsafe_ptr_arg_deref)]
 impl Instance<'_> {
     /// fmi2SetupExperiment without a tolerance.
     pub fn setup_experiment(&self, start: f64, stop: Option<f64>) -> fmi2Status {
