@@ -37,7 +37,7 @@ cargo test --workspace
 
 if [ "$ALL" = 1 ]; then
   step "a third importer: the fmi crate runs the FMU (--all)"
-  cargo test -p fmu --features fmi-import --test fmi_crate
+  cargo test -p fmu --features fmi-crate --test fmi_crate
 fi
 
 step "valgrind memcheck on the FMU through its C symbols (subsets, ~50 s)"
