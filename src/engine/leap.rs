@@ -54,11 +54,6 @@ impl<T: Real> Leap<T> {
         Leap::new(self.dt.wide(), self.floor.wide() > 0.0)
     }
 
-    /// Whether this step flushes.
-    pub fn flushes(self) -> bool {
-        self.floor.wide() > 0.0
-    }
-
     /// eq. (7)-(8) at one particle: v += dt a and the next displacement
     /// u + dt v, each flushed to +0 below the floor.
     #[inline(always)]

@@ -713,26 +713,41 @@ mod tests {
     use super::*;
     use model_description::{Start, VARIABLES};
 
-    /// The modelDescription's start values are the engine's paper scene.
+    /// What a user of a scene file sees: an empty file, and a further crack
+    /// that gives only its centre, take every other value from the
+    /// modelDescription's start values (the one table).
     #[test]
-    fn start_values_are_the_paper_scene() {
-        let s = Scene::paper();
+    fn scene_file_defaults_are_the_start_values() {
+        let want = |start: Start| match start {
+            Start::Real(x) => Value::Real(x),
+            Start::Integer(i) => Value::Integer(i),
+            Start::Boolean(b) => Value::Boolean(b),
+            Start::String(_) => unreachable!(),
+        };
+        let empty = Scene::from_str("", true).expect("an empty scene file");
+        let further = Scene::from_str("[[cracks]]\nx1 = 0.01\n", true).expect("a further crack");
+        assert_eq!(further.cracks.len(), 1);
+        // The further crack in the first crack's place, to read it by name.
+        let mut as_first = Scene::paper();
+        as_first.crack = further.cracks[0].clone();
+        let mut checked = 0;
         for v in VARIABLES {
             let Some(start) = v.start else { continue };
             if v.name == "scene.file" {
                 continue;
             }
-            let got = s
+            let got = empty
                 .get(v.name)
                 .unwrap_or_else(|| panic!("{} is not a scene parameter", v.name));
-            let want = match start {
-                Start::Real(x) => Value::Real(x),
-                Start::Integer(i) => Value::Integer(i),
-                Start::Boolean(b) => Value::Boolean(b),
-                Start::String(_) => unreachable!(),
-            };
-            assert_eq!(got, want, "{}", v.name);
+            assert_eq!(got, want(start), "{} in an empty scene file", v.name);
+            if v.name.starts_with("crack.") && v.name != "crack.x1" {
+                let got = as_first.get(v.name).expect("a crack parameter");
+                assert_eq!(got, want(start), "{} of a further crack", v.name);
+                checked += 1;
+            }
         }
+        assert!(checked > 5, "{checked} crack parameters");
+        assert_eq!(as_first.crack.x1, 0.01);
     }
 
     /// An instance's model part alone is larger than half a kB (the bound

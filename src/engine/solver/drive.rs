@@ -21,25 +21,20 @@ impl Simulation {
     /// drive mode: the burst's amplitude A of eq. (10) from now on [m]
     /// (the slope unused), or in direct mode the face displacement
     /// u3 = value + slope (t' - t) from t on [m, m/s].
-    pub fn set_input(&mut self, value: f64, slope: f64, t: f64) {
-        self.set_amplitude(value);
-        self.set_direct_drive(value, slope, t);
-    }
-
-    /// Burst mode: the amplitude A of eq. (10) from now on [m].
-    pub fn set_amplitude(&mut self, amplitude: f64) {
-        if let DriveState::Burst { amplitude: a } = &mut self.drive {
-            *a = amplitude;
-        }
-    }
-
-    /// Direct mode: the face displacement u3 = value + slope (t - t0) from
-    /// t0 on [m, m/s, s]. The grid point that lands just past the end of a
+    ///
+    /// In direct mode the grid point that lands just past the end of a
     /// communication step continues the same line, so the output
     /// interpolated at the communication point lies on it.
-    pub fn set_direct_drive(&mut self, value: f64, slope: f64, t0: f64) {
-        if let DriveState::Direct { .. } = self.drive {
-            self.drive = DriveState::Direct { value, slope, t0 };
+    pub fn set_input(&mut self, value: f64, slope: f64, t: f64) {
+        match &mut self.drive {
+            DriveState::Burst { amplitude } => *amplitude = value,
+            DriveState::Direct { .. } => {
+                self.drive = DriveState::Direct {
+                    value,
+                    slope,
+                    t0: t,
+                }
+            }
         }
     }
 
