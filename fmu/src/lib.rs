@@ -5,6 +5,7 @@
 //! - [`package`]: `fmu build` (cargo build + the .fmu archive).
 //! - [`runner`]: `fmu run` (one co-simulation, probe.csv, summary.json).
 //! - [`native`]: `fmu native` (the same on the engine directly).
+//! - [`snapshots`]: `--snapshots` of run and paper (wavefield frames).
 //! - [`paper`]: `fmu paper` (with/without crack, figures, harmonic table).
 //! - [`report`]: `fmu report` (the accuracy/speed report).
 //! - [`header`]: `fmu header` (the C header by cbindgen).
@@ -16,3 +17,4 @@ pub mod package;
 pub mod paper;
 pub mod report;
 pub mod runner;
+pub mod snapshots;

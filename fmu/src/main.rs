@@ -2,8 +2,9 @@
 //!
 //! ```text
 //! cargo run --profile tool -p fmu -- build [--model all|mpscrack|transducer] [--out PATH]
-//! cargo run --profile tool -p fmu -- run [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] --out DIR
-//! cargo run --profile tool -p fmu -- paper --out DIR [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H]
+//! cargo run --profile tool -p fmu -- run [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] [SNAPSHOTS] --out DIR
+//! cargo run --profile tool -p fmu -- paper --out DIR [--fmu PATH] [--set NAME=VALUE]... [--stop-time T] [--step H] [SNAPSHOTS]
+//!   SNAPSHOTS: --snapshots DIR [--snapshot-interval S] [--snapshot-field u3|magnitude] [--snapshot-clip M] [--snapshot-no-vtk]
 //! cargo run --profile tool -p fmu -- report --out DIR [--finest L0] [--budget-minutes M] [--quick]
 //! cargo run -p fmu -- header [--check]
 //! ```
@@ -40,9 +41,15 @@ enum Command {
         lib: Option<PathBuf>,
     },
     /// Simulate through the FMU; write DIR/probe.csv and DIR/summary.json.
+    /// With --snapshots the engine runs in process instead of the FMU's
+    /// library (the same scene from the same --set values, the same
+    /// communication points and probe outputs; --fmu is not loaded), and
+    /// the wavefield is written between its steps.
     Run {
         #[command(flatten)]
         exp: ExpArgs,
+        #[command(flatten)]
+        snap: SnapshotArgs,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -60,10 +67,15 @@ enum Command {
         out: PathBuf,
     },
     /// Reproduce the paper's comparison: with and without the crack, two
-    /// instances in two threads; figures and harmonic levels in DIR.
+    /// instances in two threads; figures and harmonic levels in DIR. With
+    /// --snapshots both cases run on the engine in process (as `run
+    /// --snapshots`), their frames in DIR/with_crack and DIR/without_crack
+    /// of the snapshot directory, on one colour scale.
     Paper {
         #[command(flatten)]
         exp: ExpArgs,
+        #[command(flatten)]
+        snap: SnapshotArgs,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -121,6 +133,43 @@ struct ExpArgs {
     step: Option<f64>,
 }
 
+#[derive(Args)]
+struct SnapshotArgs {
+    /// Write the wavefield to DIR: frame_NNNN.png (the field over the plate
+    /// with the cracks, the probes and the driven aperture marked, the
+    /// time on each), wavefield.gif (the frames animated), frames.csv,
+    /// and for ParaView vtk/frame_NNNN.vti (u1, u3 at every lattice site)
+    /// with wavefield.pvd (the frames' times). Runs the engine in process.
+    #[arg(long, value_name = "DIR")]
+    snapshots: Option<PathBuf>,
+    /// Time between frames [s]; the first frame is at t = 0.
+    #[arg(long, value_name = "S", default_value_t = fmu::snapshots::DEFAULT_INTERVAL, requires = "snapshots")]
+    snapshot_interval: f64,
+    /// The field shown: u3 on a symmetric scale, or |u| = sqrt(u1^2 + u3^2).
+    #[arg(long, value_enum, default_value_t = fmu::snapshots::Field::U3, requires = "snapshots")]
+    snapshot_field: fmu::snapshots::Field,
+    /// The colour scale's end [m], the same on every frame; values beyond it
+    /// saturate [default: the largest |field| of the run, of both cases in
+    /// `paper`].
+    #[arg(long, value_name = "M", requires = "snapshots")]
+    snapshot_clip: Option<f64>,
+    /// No VTK files (PNG, GIF and frames.csv only).
+    #[arg(long, requires = "snapshots")]
+    snapshot_no_vtk: bool,
+}
+
+impl SnapshotArgs {
+    fn options(self) -> Option<fmu::snapshots::Snapshots> {
+        self.snapshots.map(|dir| fmu::snapshots::Snapshots {
+            dir,
+            interval: self.snapshot_interval,
+            field: self.snapshot_field,
+            clip: self.snapshot_clip,
+            vtk: !self.snapshot_no_vtk,
+        })
+    }
+}
+
 impl ExpArgs {
     fn split(self) -> (PathBuf, Experiment) {
         (
@@ -155,17 +204,17 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Build { model, out, lib } => build(model, out, lib).map(|_| true),
-        Command::Run { exp, out } => {
+        Command::Run { exp, snap, out } => {
             let (path, exp) = exp.split();
-            fmu::runner::run(&path, &exp, &out).map(|_| true)
+            fmu::runner::run(&path, &exp, &out, snap.options().as_ref()).map(|_| true)
         }
         Command::Native { exp, scene, out } => {
             let (_, exp) = exp.split();
             fmu::native::native(scene.as_deref(), &exp, &out).map(|_| true)
         }
-        Command::Paper { exp, out } => {
+        Command::Paper { exp, snap, out } => {
             let (path, exp) = exp.split();
-            fmu::paper::paper(&path, &exp, &out).map(|_| true)
+            fmu::paper::paper(&path, &exp, &out, snap.options().as_ref()).map(|_| true)
         }
         Command::Report {
             out,

@@ -11,13 +11,13 @@ use anyhow::{bail, Context, Result};
 use indicatif::ProgressBar;
 use model_description::{DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME};
 use mpscrack::engine::scene::{Value, PARAMETER_NAMES};
-use mpscrack::engine::Scene;
+use mpscrack::engine::{Outputs, Scene};
 
 use crate::runner::{bar_style, write_outputs, Experiment, Run, Summary, OUTPUTS};
 
 /// Apply NAME=VALUE assignments to a scene, typed by the parameter's
 /// current value.
-fn apply(scene: &mut Scene, exp: &Experiment) -> Result<()> {
+pub(crate) fn apply(scene: &mut Scene, exp: &Experiment) -> Result<()> {
     for a in &exp.sets {
         let current = scene
             .get(&a.name)
@@ -45,6 +45,37 @@ fn apply(scene: &mut Scene, exp: &Experiment) -> Result<()> {
     Ok(())
 }
 
+/// The value of the recorded output `name` (one of [`OUTPUTS`]) in `o`.
+pub(crate) fn output(o: &Outputs, name: &str) -> f64 {
+    match name {
+        "probe.u1" => o.probe[0],
+        "probe.u3" => o.probe[1],
+        "probe2.u1" => o.probe2[0],
+        "probe2.u3" => o.probe2[1],
+        "crack.opening" => o.opening,
+        "crack.contactRatio" => o.contact_ratio,
+        "crack.frictionEnergy" => o.friction_energy,
+        _ => o.drive_u3,
+    }
+}
+
+/// Every parameter of `scene` by name, as summary.json lists them.
+pub(crate) fn parameters(scene: &Scene) -> BTreeMap<String, serde_json::Value> {
+    PARAMETER_NAMES
+        .iter()
+        .filter_map(|&n| {
+            scene.get(n).map(|v| {
+                let j = match v {
+                    Value::Real(x) => serde_json::json!(x),
+                    Value::Integer(i) => serde_json::json!(i),
+                    Value::Boolean(b) => serde_json::json!(b),
+                };
+                (n.to_string(), j)
+            })
+        })
+        .collect()
+}
+
 /// `fmu native [--scene FILE] [--set ...] --out DIR`.
 pub fn native(scene_file: Option<&Path>, exp: &Experiment, out: &Path) -> Result<Summary> {
     let mut scene = match scene_file {
@@ -68,34 +99,8 @@ pub fn native(scene_file: Option<&Path>, exp: &Experiment, out: &Path) -> Result
     for w in &rec.advice {
         eprintln!("advice: {w}");
     }
-    let column = |name: &str| -> Vec<f64> {
-        rec.outputs
-            .iter()
-            .map(|o| match name {
-                "probe.u1" => o.probe[0],
-                "probe.u3" => o.probe[1],
-                "probe2.u1" => o.probe2[0],
-                "probe2.u3" => o.probe2[1],
-                "crack.opening" => o.opening,
-                "crack.contactRatio" => o.contact_ratio,
-                "crack.frictionEnergy" => o.friction_energy,
-                _ => o.drive_u3,
-            })
-            .collect()
-    };
-    let parameters: BTreeMap<String, serde_json::Value> = PARAMETER_NAMES
-        .iter()
-        .filter_map(|&n| {
-            scene.get(n).map(|v| {
-                let j = match v {
-                    Value::Real(x) => serde_json::json!(x),
-                    Value::Integer(i) => serde_json::json!(i),
-                    Value::Boolean(b) => serde_json::json!(b),
-                };
-                (n.to_string(), j)
-            })
-        })
-        .collect();
+    let column = |name: &str| -> Vec<f64> { rec.outputs.iter().map(|o| output(o, name)).collect() };
+    let parameters = parameters(&scene);
     let run = Run {
         time: (0..rec.outputs.len()).map(|k| k as f64 * h).collect(),
         columns: OUTPUTS.iter().map(|n| column(n)).collect(),

@@ -11,6 +11,7 @@ use mpscrack::engine::analysis::normalised_spectrum;
 use plotters::prelude::*;
 
 use crate::runner::{self, Assignment, Experiment, Levels, Run, Summary};
+use crate::snapshots::{self, Frames, Recorder, Snapshots};
 
 /// The two cases, in plotting order.
 pub const CASES: [(&str, bool); 2] = [("with_crack", true), ("without_crack", false)];
@@ -79,12 +80,30 @@ fn case_sets(sets: &[Assignment], crack: bool, cores: usize) -> Vec<Assignment> 
     v
 }
 
-/// Runs both cases on two instances of one loaded FMU, in two threads.
-pub fn run_cases(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Vec<Case>> {
+/// Runs both cases on two instances of one loaded FMU, in two threads; with
+/// `snapshots` on the engine in process instead (as `fmu run
+/// --snapshots`), each case's frames in its directory under the options'
+/// one, on one colour scale for both cases (the options' clip, else the
+/// largest |field| of either), so the frames compare.
+pub fn run_cases(
+    fmu_path: &Path,
+    exp: &Experiment,
+    out: &Path,
+    snapshots: Option<&Snapshots>,
+) -> Result<(Vec<Case>, Vec<Frames>)> {
     if exp.sets.iter().any(|a| a.name == "crack.enabled") {
         eprintln!("note: --set crack.enabled is ignored: `paper` runs both cases");
     }
-    let fmu = runner::open_fmu(fmu_path)?;
+    let fmu = match snapshots {
+        None => Some(runner::open_fmu(fmu_path)?),
+        Some(opts) => {
+            opts.check(
+                exp.stop_time
+                    .unwrap_or(model_description::DEFAULT_STOP_TIME),
+            )?;
+            None
+        }
+    };
     let mp = MultiProgress::new();
     let bars: Vec<ProgressBar> = CASES
         .iter()
@@ -97,7 +116,7 @@ pub fn run_cases(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Vec<Ca
         })
         .collect();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let runs: Vec<Result<Run>> = std::thread::scope(|s| {
+    let runs: Vec<Result<(Run, Option<Recorder>)>> = std::thread::scope(|s| {
         let handles: Vec<_> = CASES
             .iter()
             .zip(&bars)
@@ -106,9 +125,21 @@ pub fn run_cases(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Vec<Ca
                     sets: case_sets(&exp.sets, crack, cores),
                     ..exp.clone()
                 };
-                let fmu = &fmu;
+                let fmu = fmu.as_ref();
                 s.spawn(move || {
-                    runner::simulate(fmu, dir, &exp, bar).with_context(|| format!("case {dir}"))
+                    match (fmu, snapshots) {
+                        (Some(fmu), _) => runner::simulate(fmu, dir, &exp, bar).map(|r| (r, None)),
+                        (None, Some(opts)) => {
+                            let mut rec = Recorder::new(
+                                opts,
+                                opts.dir.join(dir),
+                                model_description::DEFAULT_START_TIME,
+                            );
+                            snapshots::simulate(&exp, bar, &mut rec).map(|r| (r, Some(rec)))
+                        }
+                        (None, None) => unreachable!("the FMU is loaded without snapshots"),
+                    }
+                    .with_context(|| format!("case {dir}"))
                 })
             })
             .collect();
@@ -118,8 +149,9 @@ pub fn run_cases(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Vec<Ca
             .collect()
     });
     let mut cases = Vec::new();
+    let mut recorders = Vec::new();
     for (run, &(dir, crack)) in runs.into_iter().zip(&CASES) {
-        let run = run?;
+        let (run, rec) = run?;
         let summary = runner::write_outputs(&run, &out.join(dir))?;
         cases.push(Case {
             dir,
@@ -127,8 +159,14 @@ pub fn run_cases(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Vec<Ca
             run,
             summary,
         });
+        recorders.extend(rec);
     }
-    Ok(cases)
+    let largest = recorders.iter().fold(0.0f64, |m, r| m.max(r.largest()));
+    let frames = recorders
+        .into_iter()
+        .map(|r| r.finish((largest > 0.0).then_some(largest)))
+        .collect::<Result<_>>()?;
+    Ok((cases, frames))
 }
 
 /// The Markdown table of the harmonic levels.
@@ -400,10 +438,16 @@ pub fn plot_spectra(cases: &[Case], path: &Path) -> DrawResult<()> {
     Ok(())
 }
 
-/// `fmu paper`.
-pub fn paper(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<()> {
+/// `fmu paper`: through the FMU, or with `snapshots` on the engine in
+/// process ([`run_cases`]).
+pub fn paper(
+    fmu_path: &Path,
+    exp: &Experiment,
+    out: &Path,
+    snapshots: Option<&Snapshots>,
+) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let cases = run_cases(fmu_path, exp, out)?;
+    let (cases, frames) = run_cases(fmu_path, exp, out, snapshots)?;
     for c in &cases {
         println!(
             "{}: {} particles, {} steps in {:.1} s ({:.3e} particle updates/s)",
@@ -437,6 +481,9 @@ pub fn paper(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<()> {
         fig3.display(),
         md_path.display()
     );
+    for f in &frames {
+        snapshots::report(f);
+    }
     Ok(())
 }
 

@@ -12,6 +12,7 @@ use mpscrack::engine::analysis::{harmonics, Gate};
 use serde::Serialize;
 
 use crate::importer::{Fmu, Instance, Status};
+use crate::snapshots::{Recorder, Snapshots};
 
 /// The outputs recorded at every communication point, in CSV column order.
 pub const OUTPUTS: [&str; 7] = [
@@ -415,13 +416,34 @@ pub fn open_fmu(path: &Path) -> Result<Fmu> {
     Fmu::open(path).with_context(|| format!("loading {}", path.display()))
 }
 
-/// `fmu run`.
-pub fn run(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Summary> {
-    let fmu = open_fmu(fmu_path)?;
+/// `fmu run`: through the FMU at `fmu_path`, or with `snapshots` on the
+/// engine in process (the same scene and communication points, the same
+/// probe outputs; [`crate::snapshots`]), writing the frames too.
+pub fn run(
+    fmu_path: &Path,
+    exp: &Experiment,
+    out: &Path,
+    snapshots: Option<&Snapshots>,
+) -> Result<Summary> {
     let bar = ProgressBar::new(1)
         .with_style(bar_style())
         .with_prefix("run");
-    let run = simulate(&fmu, "run", exp, &bar)?;
+    let (run, frames) = match snapshots {
+        None => (simulate(&open_fmu(fmu_path)?, "run", exp, &bar)?, None),
+        Some(opts) => {
+            let stop = exp
+                .stop_time
+                .unwrap_or(model_description::DEFAULT_STOP_TIME);
+            opts.check(stop)?;
+            let mut rec = Recorder::new(
+                opts,
+                opts.dir.clone(),
+                model_description::DEFAULT_START_TIME,
+            );
+            let run = crate::snapshots::simulate(exp, &bar, &mut rec)?;
+            (run, Some(rec.finish(None)?))
+        }
+    };
     let s = write_outputs(&run, out)?;
     println!(
         "{} particles, {} steps of {:.4e} s (stability limit {:.4e} s) in {:.2} s: {:.3e} particle updates/s",
@@ -442,6 +464,9 @@ pub fn run(fmu_path: &Path, exp: &Experiment, out: &Path) -> Result<Summary> {
         out.join("probe.csv").display(),
         out.join("summary.json").display()
     );
+    if let Some(f) = &frames {
+        crate::snapshots::report(f);
+    }
     Ok(s)
 }
 
