@@ -339,3 +339,28 @@ fn snapshot_path_outputs_equal_the_fmu_path() {
         assert!(peak > 1e-11, "{label}: the wave reached probe 2 ({peak:e})");
     }
 }
+
+/// `fmu paper --snapshots`: both cases in process, each case's frames in
+/// its directory, on one colour scale (the larger case's largest |u3|).
+#[test]
+fn paper_cases_share_one_colour_scale() {
+    let dir = tempdir("mpscrack-snapshots-paper-");
+    let exp = experiment(&["crack.x3=0.09", "probe2.x3=0.08"], 4e-6);
+    let mut opts = Snapshots::new(dir.path().join("frames"));
+    opts.interval = 1e-6;
+    opts.vtk = false;
+    let no_fmu = dir.path().join("none.fmu");
+    let (cases, frames) =
+        fmu::paper::run_cases(&no_fmu, &exp, &dir.path().join("out"), Some(&opts)).unwrap();
+    assert_eq!(cases.len(), 2);
+    assert_eq!(frames.len(), 2);
+    let largest = frames.iter().fold(0.0f64, |m, f| m.max(f.largest));
+    for (f, (case, _)) in frames.iter().zip(fmu::paper::CASES) {
+        assert_eq!(f.dir, opts.dir.join(case));
+        assert_eq!(f.times.len(), 5);
+        assert_eq!(f.clip, largest);
+        assert!(f.gif.is_file() && f.png.iter().all(|p| p.is_file()));
+        assert!(f.pvd.is_none() && !f.dir.join("vtk").exists());
+    }
+    assert!(dir.path().join("out/with_crack/probe.csv").is_file());
+}
