@@ -549,15 +549,11 @@ fn render(
     let (w, h) = (w as usize, h as usize);
     let mut buf = vec![255u8; 3 * w * h];
     let (fw, fh) = (raster.fw(), raster.fh());
-    let norm = |v: f64| match field {
-        Field::U3 => v / clip,
-        Field::Magnitude => v / clip,
-    };
     for py in 0..fh {
         let row = &f.pixels[py * fw..(py + 1) * fw];
         let o = 3 * ((TOP + py) * w + LEFT);
         for (px, &v) in row.iter().enumerate() {
-            buf[o + 3 * px..o + 3 * px + 3].copy_from_slice(&colour(norm(v as f64)));
+            buf[o + 3 * px..o + 3 * px + 3].copy_from_slice(&colour(v as f64 / clip));
         }
     }
     // The colour bar: top +clip, bottom -clip (|u|: 0).
