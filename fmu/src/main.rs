@@ -121,7 +121,8 @@ struct ExpArgs {
     #[arg(long)]
     fmu: Option<PathBuf>,
     /// Set a parameter or input before initialization (repeatable); the type
-    /// comes from the FMU's modelDescription.xml (Boolean: true/false/1/0).
+    /// comes from the FMU's modelDescription.xml (with --snapshots from the
+    /// scene's parameter; Boolean: true/false/1/0).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     sets: Vec<Assignment>,
     /// Stop time [s] [default: the DefaultExperiment's stopTime, 5.5e-5].
