@@ -17,9 +17,9 @@
 //! callbacks, and a C variadic logger that formats each message with
 //! `vsnprintf` (ours never expands a format).
 
-use std::ffi::OsString;
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::{Mutex, OnceLock};
 
 use fmi::fmi2::import::Fmi2Import;
@@ -53,56 +53,6 @@ fn t(i: usize) -> f64 {
 // The FMU under test
 // ---------------------------------------------------------------------------
 
-/// The newest of target/<profile>/deps/libmpscrack.so (the cdylib `cargo
-/// test -p fmu` builds along with the rlib) and target/<profile>/
-/// libmpscrack.so (what `cargo build` uplifts), found from this test binary
-/// in target/<profile>/deps/; built with `cargo build -p mpscrack --lib`
-/// if there is neither.
-fn debug_cdylib() -> &'static Path {
-    static LIB: OnceLock<PathBuf> = OnceLock::new();
-    LIB.get_or_init(|| {
-        let exe = std::env::current_exe().expect("current_exe");
-        let deps = exe.parent().expect("target/<profile>/deps/<test>");
-        let profile = deps.parent().expect("target/<profile>/deps");
-        let name = format!(
-            "{}mpscrack{}",
-            std::env::consts::DLL_PREFIX,
-            std::env::consts::DLL_SUFFIX
-        );
-        let newest = || {
-            let modified = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-            [deps.join(&name), profile.join(&name)]
-                .into_iter()
-                .filter(|p| p.is_file())
-                .max_by_key(modified)
-        };
-        if let Some(lib) = newest() {
-            return lib;
-        }
-        let target = profile.parent().expect("target/<profile>");
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| OsString::from(env!("CARGO")));
-        let mut cmd = Command::new(&cargo);
-        cmd.args(["build", "-p", "mpscrack", "--lib", "--manifest-path"])
-            .arg(fmu::package::workspace_root().join("Cargo.toml"))
-            .arg("--target-dir")
-            .arg(target);
-        match profile.file_name().and_then(|p| p.to_str()) {
-            Some("debug") => {}
-            Some("release") => {
-                cmd.arg("--release");
-            }
-            Some(other) => {
-                cmd.args(["--profile", other]);
-            }
-            None => panic!("no profile directory in {}", profile.display()),
-        }
-        eprintln!("no {name} next to the test binary; running {cmd:?}");
-        let status = cmd.status().expect("running cargo");
-        assert!(status.success(), "{cmd:?}: {status}");
-        newest().unwrap_or_else(|| panic!("cargo built no {name} in {}", profile.display()))
-    })
-}
-
 /// MpsCrack.fmu around the debug cdylib, in a temporary directory of the
 /// caller's (removed when it is dropped).
 fn package() -> (tempfile::TempDir, PathBuf) {
@@ -111,7 +61,7 @@ fn package() -> (tempfile::TempDir, PathBuf) {
         .tempdir()
         .expect("temporary directory");
     let fmu = dir.path().join("MpsCrack.fmu");
-    fmu::package::write_fmu(&fmu, debug_cdylib()).expect("write_fmu");
+    fmu::package::write_fmu(&fmu, common::cdylib()).expect("write_fmu");
     (dir, fmu)
 }
 

@@ -5,10 +5,9 @@
 //! The scene of every test: the paper's plate at l0 = 1 mm (51 x 101
 //! particles), fast in a debug build.
 
-use std::ffi::OsString;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::OnceLock;
+mod common;
+
+use std::path::Path;
 
 use fmu::runner::{Assignment, Experiment, OUTPUTS};
 use fmu::snapshots::{self, Field, Recorder, Snapshots};
@@ -239,54 +238,6 @@ fn bad_options_name_the_option() {
 // Against the FMU
 // ---------------------------------------------------------------------------
 
-/// The cdylib `cargo test -p fmu` builds with the rlib
-/// (target/<profile>/deps/libmpscrack.so) or `cargo build` uplifts; built
-/// with `cargo build -p mpscrack --lib` if there is neither (as
-/// tests/fmi_crate.rs).
-fn cdylib() -> &'static Path {
-    static LIB: OnceLock<PathBuf> = OnceLock::new();
-    LIB.get_or_init(|| {
-        let exe = std::env::current_exe().expect("current_exe");
-        let deps = exe.parent().expect("target/<profile>/deps/<test>");
-        let profile = deps.parent().expect("target/<profile>/deps");
-        let name = format!(
-            "{}mpscrack{}",
-            std::env::consts::DLL_PREFIX,
-            std::env::consts::DLL_SUFFIX
-        );
-        let newest = || {
-            let modified = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-            [deps.join(&name), profile.join(&name)]
-                .into_iter()
-                .filter(|p| p.is_file())
-                .max_by_key(modified)
-        };
-        if let Some(lib) = newest() {
-            return lib;
-        }
-        let target = profile.parent().expect("target/<profile>");
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| OsString::from(env!("CARGO")));
-        let mut cmd = Command::new(&cargo);
-        cmd.args(["build", "-p", "mpscrack", "--lib", "--manifest-path"])
-            .arg(fmu::package::workspace_root().join("Cargo.toml"))
-            .arg("--target-dir")
-            .arg(target);
-        match profile.file_name().and_then(|p| p.to_str()) {
-            Some("debug") => {}
-            Some("release") => {
-                cmd.arg("--release");
-            }
-            Some(other) => {
-                cmd.args(["--profile", other]);
-            }
-            None => panic!("no profile directory in {}", profile.display()),
-        }
-        let status = cmd.status().expect("running cargo");
-        assert!(status.success(), "{cmd:?}: {status}");
-        newest().unwrap_or_else(|| panic!("cargo built no {name} in {}", profile.display()))
-    })
-}
-
 /// The probe outputs of the snapshot path equal the FMU's bit for bit at
 /// every communication point: formulation 1 with the crack (the burst
 /// reaches and claps it), formulation 3 (its twins are not drawn but
@@ -295,7 +246,7 @@ fn cdylib() -> &'static Path {
 fn snapshot_path_outputs_equal_the_fmu_path() {
     let dir = tempdir("mpscrack-snapshots-fmu-");
     let fmu_path = dir.path().join("MpsCrack.fmu");
-    fmu::package::write_fmu(&fmu_path, cdylib()).unwrap();
+    fmu::package::write_fmu(&fmu_path, common::cdylib()).unwrap();
     let fmu = fmu::runner::open_fmu(&fmu_path).unwrap();
     // The crack 10 mm below the top face so the burst claps it early.
     let near = ["crack.x3=0.09", "probe2.x3=0.08"];
