@@ -417,3 +417,18 @@ fn flush_case(formulation: Formulation) {
         "{formulation:?}: threads or level"
     );
 }
+
+/// Goal: the automatic thread count (`solver.threads = 0`) gives a scene
+/// below `PARALLEL_FROM` particles one thread (handing a small step's
+/// bands to more threads costs more than it saves) and says so; an
+/// explicit count is kept.
+/// Setup: the small box (2,401 particles) with 0 and with 2 threads.
+#[test]
+fn small_scenes_step_on_one_thread() {
+    let auto = Simulation::new(&scene(0), 0.0).unwrap();
+    assert!(auto.particles() < mpscrack::engine::solver::PARALLEL_FROM);
+    assert_eq!(auto.threads(), 1);
+    assert!(auto.threads_note().contains("1 thread"), "{}", auto.threads_note());
+    let two = Simulation::new(&scene(2), 0.0).unwrap();
+    assert_eq!(two.threads(), 2);
+}

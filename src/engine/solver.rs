@@ -111,6 +111,7 @@ use fused::BandScratch;
 use probes::{Listener, ProbeStencil};
 use rest::Live;
 
+pub use build::PARALLEL_FROM;
 pub use diagnostics::Energy;
 pub use drive::DriveState;
 pub use probes::Outputs;
@@ -439,6 +440,8 @@ pub struct Simulation {
     /// What the build chose on its own (the automatic spacing), for the
     /// log.
     notes: Vec<String>,
+    /// The worker threads chosen and why (`solver.threads`), for the log.
+    threads_note: String,
     /// Scratch of the contact: the pairs that changed sides in the last
     /// step.
     transitions: Vec<Transition>,
@@ -511,6 +514,15 @@ impl Simulation {
     /// Time of the current state t_k [s].
     pub fn time(&self) -> f64 {
         self.t_start + self.step as f64 * self.dt
+    }
+    /// The worker threads the simulation steps on (1: the calling thread).
+    pub fn threads(&self) -> usize {
+        self.bands.len() - 1
+    }
+    /// How the worker threads were chosen (`solver.threads`; 0 gives one
+    /// thread to a scene too small for more to pay).
+    pub fn threads_note(&self) -> &str {
+        &self.threads_note
     }
     /// What the build chose on its own (the automatic spacing).
     pub fn notes(&self) -> &[String] {

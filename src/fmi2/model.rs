@@ -405,6 +405,7 @@ impl Fmi2Model for MpsCrack {
                     if sim.single_precision() { "single" } else { "double" }
                 ),
             );
+            log.log(Status::Ok, SCENE, sim.threads_note());
         }
         sim.set_input(self.input, 0.0, self.start_time);
         self.outputs = sim.outputs_at(self.start_time);

@@ -21,6 +21,8 @@ struct Built {
 
 /// The threads' pool, bands, tasks and per-band scratch.
 struct Threads {
+    /// How many and why, for the log.
+    note: String,
     pool: Option<Arc<Workers>>,
     bands: Vec<usize>,
     tasks: Vec<usize>,
@@ -72,7 +74,8 @@ impl Simulation {
             bands,
             tasks,
             scratch,
-        } = threads(&s, &lattice, &op)?;
+            note: threads_note,
+        } = threads(&s, &lattice, &op, n)?;
         let slotted: &[u32] = if op.exact.is_some() || op.high.is_some() {
             &[]
         } else {
@@ -153,6 +156,7 @@ impl Simulation {
             listener: Listener::new(&s, dt),
             advice,
             notes: resolved.notes.clone(),
+            threads_note,
             transitions: Vec::with_capacity(faces_pairs),
             slip: vec![0.0; faces_pairs],
             dissipated: 0.0,
@@ -266,12 +270,28 @@ fn operator(s: &Scene, lattice: &Lattice) -> Result<Built, EngineError> {
     })
 }
 
-/// The worker threads (`solver.threads`, 0: every core), their row bands
-/// (and the smaller tasks of formulation 2's sweeps) and band scratch.
-fn threads(s: &Scene, lattice: &Lattice, op: &Operator) -> Result<Threads, EngineError> {
-    let threads = match s.solver.threads {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        t => t as usize,
+/// The automatic thread count (`solver.threads = 0`) is one below this
+/// many particles: a smaller scene's step takes less time than handing its
+/// bands to the other threads and waiting for them costs
+/// (docs/performance.md, "Small scenes").
+pub const PARALLEL_FROM: usize = 40_000;
+
+/// The worker threads (`solver.threads`, 0: every core, or one below
+/// [`PARALLEL_FROM`] particles), their row bands (and the smaller tasks
+/// of formulation 2's sweeps) and band scratch; `n` particles.
+fn threads(s: &Scene, lattice: &Lattice, op: &Operator, n: usize) -> Result<Threads, EngineError> {
+    let (threads, note) = match s.solver.threads {
+        0 if n < PARALLEL_FROM => (
+            1,
+            format!(
+                "solver.threads = 0: 1 thread ({n} particles, fewer than the {PARALLEL_FROM} from which more threads pay)"
+            ),
+        ),
+        0 => {
+            let t = std::thread::available_parallelism().map_or(1, |n| n.get());
+            (t, format!("solver.threads = 0: {t} threads (every core)"))
+        }
+        t => (t as usize, format!("solver.threads = {t}")),
     };
     let pool = if threads > 1 {
         Some(Arc::new(Workers::new(threads)?))
@@ -294,6 +314,7 @@ fn threads(s: &Scene, lattice: &Lattice, op: &Operator) -> Result<Threads, Engin
         })
         .collect();
     Ok(Threads {
+        note,
         pool,
         bands,
         tasks,

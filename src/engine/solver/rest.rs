@@ -113,6 +113,12 @@ impl Live {
     /// band k holding about `shares[k]` of the rows to compute.
     fn balance(&mut self, bands: &mut Vec<usize>, count: usize, nx: usize) {
         let nz = self.cur.len();
+        if count < 2 {
+            // One band: the whole lattice, no rows to count.
+            bands.clear();
+            bands.extend([0, nz * nx]);
+            return;
+        }
         if self.shares.len() != count {
             self.shares = vec![1.0 / count as f64; count];
         }
