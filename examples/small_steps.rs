@@ -84,7 +84,9 @@ fn fit(pts: &[(f64, f64)]) -> (f64, f64) {
 }
 
 fn main() {
-    let threads = arg("--threads", "1,2", |x| x.parse::<u32>().expect("--threads 1,2"));
+    let threads = arg("--threads", "1,2", |x| {
+        x.parse::<u32>().expect("--threads 1,2")
+    });
     let forms = arg("--formulations", "1,3", |x| match x {
         "1" => Formulation::Paper,
         "2" => Formulation::Exact,
@@ -96,7 +98,9 @@ fn main() {
         "full" => None,
         n => Some(n.parse::<u64>().expect("--steps N|full")),
     })[0];
-    let only = arg("--scenes", "0,1,2", |x| x.parse::<usize>().expect("--scenes 0,1,2"));
+    let only = arg("--scenes", "0,1,2", |x| {
+        x.parse::<usize>().expect("--scenes 0,1,2")
+    });
     let ways = ["step", "call/step", "run"];
     println!(
         "| formulation | threads | scene | particles | steps | step [us/step] | call/step [us/step] | run [us/step] |"

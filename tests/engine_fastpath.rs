@@ -428,7 +428,11 @@ fn small_scenes_step_on_one_thread() {
     let auto = Simulation::new(&scene(0), 0.0).unwrap();
     assert!(auto.particles() < mpscrack::engine::solver::PARALLEL_FROM);
     assert_eq!(auto.threads(), 1);
-    assert!(auto.threads_note().contains("1 thread"), "{}", auto.threads_note());
+    assert!(
+        auto.threads_note().contains("1 thread"),
+        "{}",
+        auto.threads_note()
+    );
     let two = Simulation::new(&scene(2), 0.0).unwrap();
     assert_eq!(two.threads(), 2);
 }
