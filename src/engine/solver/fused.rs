@@ -173,12 +173,13 @@ impl Simulation {
         // updated with their rows).
         self.add_contact_in(f, super::Contact::Step);
         let leap = self.leap().to::<T>();
+        let mut row = super::rest::RowOf::new(nx);
         for &i in self.ell.held() {
             let i = i as usize;
             f.un1[i] = leap.advance(f.u1[i], &mut f.v1[i], f.a1[i]);
             f.un3[i] = leap.advance(f.u3[i], &mut f.v3[i], f.a3[i]);
             let bits = f.v1[i].bits() | f.v3[i].bits() | f.un1[i].bits() | f.un3[i].bits();
-            next[i / nx] |= bits != 0;
+            next[row.of(i)] |= bits != 0;
         }
         for &i in &self.driven {
             next[i as usize / nx] = true;

@@ -4,7 +4,7 @@
 //! own rows, the contact of eq. (9), eq. (7)-(8) and the drive as for the
 //! other formulations.
 
-use super::rest::moved;
+use super::rest::{moved, RowOf};
 use super::*;
 use crate::engine::high_order::kernels::{
     stencil_block, ClassRuns, ColumnRuns, Interior, Precision,
@@ -208,12 +208,13 @@ impl Simulation {
         });
         self.add_contact_in(f, Contact::Step);
         let h = self.op.high.as_ref().expect("formulation 3");
+        let mut row = RowOf::new(nx);
         for &i in &h.rows.irregular {
             let i = i as usize;
             f.un1[i] = leap.advance(f.u1[i], &mut f.v1[i], f.a1[i]);
             f.un3[i] = leap.advance(f.u3[i], &mut f.v3[i], f.a3[i]);
             let bits = f.v1[i].bits() | f.v3[i].bits() | f.un1[i].bits() | f.un3[i].bits();
-            next[h.layout.site(i) / nx] |= bits != 0;
+            next[row.of(h.layout.site(i))] |= bits != 0;
         }
         for &i in &self.driven {
             next[i as usize / nx] = true;

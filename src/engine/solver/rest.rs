@@ -191,6 +191,39 @@ impl Live {
     }
 }
 
+/// The lattice row of a particle index, without a division while the
+/// indices asked for stay on one row (the particles updated after the
+/// sweep come in index order, a row's at a time).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RowOf {
+    nx: usize,
+    row: usize,
+    lo: usize,
+    hi: usize,
+}
+
+impl RowOf {
+    pub(super) fn new(nx: usize) -> Self {
+        RowOf {
+            nx,
+            row: 0,
+            lo: 0,
+            hi: nx,
+        }
+    }
+
+    /// The row of lattice site `s` (s / nx).
+    #[inline(always)]
+    pub(super) fn of(&mut self, s: usize) -> usize {
+        if s < self.lo || s >= self.hi {
+            self.row = s / self.nx;
+            self.lo = self.row * self.nx;
+            self.hi = self.lo + self.nx;
+        }
+        self.row
+    }
+}
+
 /// Whether any row of `live` within `reach` of row r is live.
 #[inline(always)]
 pub(super) fn near(live: &[bool], r: usize, reach: usize) -> bool {
