@@ -418,21 +418,22 @@ fn flush_case(formulation: Formulation) {
     );
 }
 
-/// Goal: the automatic thread count (`solver.threads = 0`) gives a scene
-/// below `PARALLEL_FROM` particles one thread (handing a small step's
-/// bands to more threads costs more than it saves) and says so; an
-/// explicit count is kept.
-/// Setup: the small box (2,401 particles) with 0 and with 2 threads.
+/// Goal: the simulation steps on the threads asked for and says how they
+/// were chosen (the FMU logs it); 0 is every core.
+/// Setup: the small box (2,401 particles) with 0, 1 and 2 threads.
 #[test]
-fn small_scenes_step_on_one_thread() {
+fn threads_as_asked_and_logged() {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let auto = Simulation::new(&scene(0), 0.0).unwrap();
-    assert!(auto.particles() < mpscrack::engine::solver::PARALLEL_FROM);
-    assert_eq!(auto.threads(), 1);
+    assert_eq!(auto.threads(), cores);
     assert!(
-        auto.threads_note().contains("1 thread"),
+        auto.threads_note().contains("every core"),
         "{}",
         auto.threads_note()
     );
-    let two = Simulation::new(&scene(2), 0.0).unwrap();
-    assert_eq!(two.threads(), 2);
+    for t in [1, 2] {
+        let sim = Simulation::new(&scene(t), 0.0).unwrap();
+        assert_eq!(sim.threads(), t as usize);
+        assert_eq!(sim.threads_note(), format!("solver.threads = {t}"));
+    }
 }

@@ -111,7 +111,6 @@ use fused::BandScratch;
 use probes::{Listener, ProbeStencil};
 use rest::Live;
 
-pub use build::PARALLEL_FROM;
 pub use diagnostics::Energy;
 pub use drive::DriveState;
 pub use probes::Outputs;
@@ -519,8 +518,8 @@ impl Simulation {
     pub fn threads(&self) -> usize {
         self.bands.len() - 1
     }
-    /// How the worker threads were chosen (`solver.threads`; 0 gives one
-    /// thread to a scene too small for more to pay).
+    /// How the worker threads were chosen (`solver.threads`, 0: every
+    /// core), for the log.
     pub fn threads_note(&self) -> &str {
         &self.threads_note
     }

@@ -75,7 +75,7 @@ impl Simulation {
             tasks,
             scratch,
             note: threads_note,
-        } = threads(&s, &lattice, &op, n)?;
+        } = threads(&s, &lattice, &op)?;
         let slotted: &[u32] = if op.exact.is_some() || op.high.is_some() {
             &[]
         } else {
@@ -270,23 +270,14 @@ fn operator(s: &Scene, lattice: &Lattice) -> Result<Built, EngineError> {
     })
 }
 
-/// The automatic thread count (`solver.threads = 0`) is one below this
-/// many particles: a smaller scene's step takes less time than handing its
-/// bands to the other threads and waiting for them costs
-/// (docs/performance.md, "Small scenes").
-pub const PARALLEL_FROM: usize = 40_000;
-
-/// The worker threads (`solver.threads`, 0: every core, or one below
-/// [`PARALLEL_FROM`] particles), their row bands (and the smaller tasks
-/// of formulation 2's sweeps) and band scratch; `n` particles.
-fn threads(s: &Scene, lattice: &Lattice, op: &Operator, n: usize) -> Result<Threads, EngineError> {
+/// The worker threads (`solver.threads`, 0: every core), their row bands
+/// (and the smaller tasks of formulation 2's sweeps) and band scratch.
+///
+/// Every core even for the smallest scenes: within one call of many steps
+/// two threads pay from a few hundred particles on (docs/performance.md,
+/// "Small scenes"); only one step per call loses to the hand-off.
+fn threads(s: &Scene, lattice: &Lattice, op: &Operator) -> Result<Threads, EngineError> {
     let (threads, note) = match s.solver.threads {
-        0 if n < PARALLEL_FROM => (
-            1,
-            format!(
-                "solver.threads = 0: 1 thread ({n} particles, fewer than the {PARALLEL_FROM} from which more threads pay)"
-            ),
-        ),
         0 => {
             let t = std::thread::available_parallelism().map_or(1, |n| n.get());
             (t, format!("solver.threads = 0: {t} threads (every core)"))
