@@ -6,7 +6,8 @@
 //!
 //! Scenes: `Scene::small_box()` (2,401 particles) and the paper's scene at
 //! l0 = 1 mm (5,151) and 0.5 mm (20,301) (`--scenes 0,1,2`; 3 adds
-//! 0.25 mm, 80,601), each over the whole default run
+//! 0.25 mm, 80,601; 4 and 5 the box at 0.5 mm, 625, and 0.125 mm,
+//! 9,409), each over the whole default run
 //! (55 us) or its first `--steps N` steps. Three ways of stepping: `step`
 //! (one `Simulation::step` per call), `call/step` (one
 //! `Simulation::advance_to` per internal step, as an importer with a
@@ -15,7 +16,10 @@
 //! runs of a freshly built simulation [us per step]. Then, per way, the
 //! least-squares line time = fixed + particles x marginal over the
 //! sizes of the paper's scene: the fixed cost per step [us] and the marginal
-//! rate [M updates/s].
+//! rate [M updates/s]; with the box at three spacings (`--scenes 4,0,5`)
+//! also time = fixed + sqrt(particles) x edge + particles x marginal, the
+//! cost of the particles near the faces and the crack (their number grows
+//! as the square root of the particles) apart from the fixed cost.
 
 use mpscrack::engine::scene::Formulation;
 use mpscrack::engine::{Scene, Simulation};
@@ -36,6 +40,10 @@ fn scenes() -> Vec<(&'static str, Scene)> {
     mm1.mesh.spacing = 1e-3;
     let mut mm05 = Scene::paper();
     mm05.mesh.spacing = 0.5e-3;
+    let mut fine = Scene::small_box();
+    fine.mesh.spacing = 0.125e-3;
+    let mut tiny = Scene::small_box();
+    tiny.mesh.spacing = 0.5e-3;
     let mut mm025 = Scene::paper();
     mm025.mesh.spacing = 0.25e-3;
     vec![
@@ -43,6 +51,8 @@ fn scenes() -> Vec<(&'static str, Scene)> {
         ("paper 1 mm", mm1),
         ("paper 0.5 mm", mm05),
         ("paper 0.25 mm", mm025),
+        ("small_box 0.5 mm", tiny),
+        ("small_box 0.125 mm", fine),
     ]
 }
 
@@ -83,6 +93,35 @@ fn fit(pts: &[(f64, f64)]) -> (f64, f64) {
     (my - b * mx, b)
 }
 
+/// Least squares y = a + b sqrt(x) + c x (Cramer's rule on the normal
+/// equations).
+fn fit3(pts: &[(f64, f64)]) -> [f64; 3] {
+    let basis = |x: f64| [1.0, x.sqrt(), x];
+    let (mut m, mut r) = ([[0.0; 3]; 3], [0.0; 3]);
+    for &(x, y) in pts {
+        let b = basis(x);
+        for i in 0..3 {
+            r[i] += b[i] * y;
+            for j in 0..3 {
+                m[i][j] += b[i] * b[j];
+            }
+        }
+    }
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(m);
+    [0, 1, 2].map(|k| {
+        let mut mk = m;
+        for i in 0..3 {
+            mk[i][k] = r[i];
+        }
+        det(mk) / d
+    })
+}
+
 fn main() {
     let threads = arg("--threads", "1,2", |x| {
         x.parse::<u32>().expect("--threads 1,2")
@@ -107,9 +146,11 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut fits = Vec::new();
+    let mut fits3 = Vec::new();
     for &f in &forms {
         for &t in &threads {
             let mut pts = vec![Vec::new(); ways.len()];
+            let mut boxes = vec![Vec::new(); ways.len()];
             for (k, (name, mut s)) in scenes().into_iter().enumerate() {
                 if !only.contains(&k) {
                     continue;
@@ -127,8 +168,11 @@ fn main() {
                 }
                 // The line through the paper's scene only (the box is
                 // another geometry).
-                for (w, b) in best.iter().enumerate().filter(|_| k > 0) {
-                    pts[w].push((np as f64, *b));
+                for (w, b) in best.iter().enumerate() {
+                    match k {
+                        1..=3 => pts[w].push((np as f64, *b)),
+                        _ => boxes[w].push((np as f64, *b)),
+                    }
                 }
                 println!(
                     "| {} | {t} | {name} | {np} | {ns} | {:.1} | {:.1} | {:.1} |",
@@ -142,6 +186,10 @@ fn main() {
                 let (a, b) = fit(p);
                 fits.push((f.number(), t, ways[w], a, 1.0 / b));
             }
+            for (w, p) in boxes.iter().enumerate().filter(|(_, p)| p.len() > 2) {
+                let c = fit3(p);
+                fits3.push((f.number(), t, ways[w], c));
+            }
         }
     }
     println!();
@@ -149,5 +197,15 @@ fn main() {
     println!("|---|---|---|---|---|");
     for (f, t, w, a, r) in fits {
         println!("| {f} | {t} | {w} | {a:.1} | {r:.1} |");
+    }
+    if !fits3.is_empty() {
+        println!();
+        println!(
+            "| formulation | threads | way | fixed [us/step] | edge [us/step per sqrt(particle)] | marginal [M updates/s] |"
+        );
+        println!("|---|---|---|---|---|---|");
+        for (f, t, w, [a, b, c]) in fits3 {
+            println!("| {f} | {t} | {w} | {a:.1} | {b:.3} | {:.1} |", 1.0 / c);
+        }
     }
 }
