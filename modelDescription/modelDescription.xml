@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{83081490-654f-983a-b13c-1a6504a11adf}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{4cc8af9e-be21-171c-332c-8890ce78d94b}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -31,6 +31,9 @@
     </Unit>
     <Unit name="dB">
       <BaseUnit/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -97,6 +100,12 @@
     </ScalarVariable>
     <ScalarVariable name="probe2.h3" valueReference="115" description="Level [dB] of u3 at the second probe point at three times drive.frequency relative to the level at drive.frequency, as probe2.h2." causality="output" variability="continuous" initial="calculated">
       <Real unit="dB"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.force" valueReference="116" description="Reaction [N/m] (per unit thickness) of the plate on the driven face: the sum over the driven top-face particles of mass times the acceleration the rest of the plate gives them (eq. 6, before the drive's constraint overrides their motion); positive when the plate pushes the face outwards (+x3), so pressing the face in (u3 &lt; 0) gives a positive force. Each internal step's value is the reaction at the start of the step; interpolated to the communication point like drive.u3, the output is the reaction one internal step (solver.timeStep) before it, 0 before the first step. The work the face does on the plate in an internal step is -(F + F') / 2 v dt, F this step's reaction, F' the next step's and v its drive.velocity (the scheme's energy balance, exact). In either drive mode (after the burst the held face's reaction)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive.velocity" valueReference="117" description="Velocity v3 [m/s] (along x3) the drive gave the driven face in the internal step, (u_k - u_{k-1}) / dt, interpolated like probe.v3: the face velocity half an internal step before the communication point." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="drive.mode" valueReference="200" description="Drive mode: 1 = burst, the internal tone burst of eq. (10) with amplitude drive.amplitude; 2 = direct, the input drive.amplitude is the top-face displacement." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
@@ -252,6 +261,8 @@
       <Unknown index="15"/>
       <Unknown index="16"/>
       <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -270,9 +281,11 @@
       <Unknown index="15"/>
       <Unknown index="16"/>
       <Unknown index="17"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
       <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -173,7 +173,7 @@ fn blobs_of_other_versions_are_refused_naming_both() {
     cases.push((
         "schema",
         b,
-        vec!["state schema 1".into(), "schema 4".into()],
+        vec!["state schema 1".into(), "schema 5".into()],
     ));
     let mut c = json.clone();
     c["layout"] = serde_json::json!(12345u64);

@@ -219,6 +219,7 @@ pub const UNITS: &[Unit] = &[
     unit("J/m", 1, 1, -2, 0),
     unit("m/s", 0, 1, -1, 0),
     unit("dB", 0, 0, 0, 0),
+    unit("N/m", 1, 0, -2, 0),
 ];
 
 /// The value references, by variable name (`drive.amplitude` ->
@@ -245,6 +246,8 @@ pub mod vr {
     pub const PROBE_H3: u32 = 113;
     pub const PROBE2_H2: u32 = 114;
     pub const PROBE2_H3: u32 = 115;
+    pub const DRIVE_FORCE: u32 = 116;
+    pub const DRIVE_VELOCITY: u32 = 117;
 
     // parameters: drive
     pub const DRIVE_MODE: u32 = 200;
@@ -589,6 +592,30 @@ pub const VARIABLES: &[Variable] = &[
         "dB",
         "Level [dB] of u3 at the second probe point at three times drive.frequency relative to \
          the level at drive.frequency, as probe2.h2.",
+    ),
+    output_real(
+        "drive.force",
+        vr::DRIVE_FORCE,
+        "N/m",
+        "Reaction [N/m] (per unit thickness) of the plate on the driven face: the sum over the \
+         driven top-face particles of mass times the acceleration the rest of the plate gives \
+         them (eq. 6, before the drive's constraint overrides their motion); positive when \
+         the plate pushes the face outwards (+x3), so pressing the face in (u3 < 0) gives a \
+         positive force. Each internal step's value is the reaction at the start of the \
+         step; interpolated to the communication point like drive.u3, the output is the \
+         reaction one internal step (solver.timeStep) before it, 0 before the first step. \
+         The work the face does on the plate in an internal step is -(F + F') / 2 v dt, F \
+         this step's reaction, F' the next step's and v its drive.velocity (the scheme's \
+         energy balance, exact). \
+         In either drive mode (after the burst the held face's reaction).",
+    ),
+    output_real(
+        "drive.velocity",
+        vr::DRIVE_VELOCITY,
+        "m/s",
+        "Velocity v3 [m/s] (along x3) the drive gave the driven face in the internal step, \
+         (u_k - u_{k-1}) / dt, interpolated like probe.v3: the face velocity half an internal \
+         step before the communication point.",
     ),
     // ---- parameters: drive ----
     param_int(

@@ -681,7 +681,7 @@ mod tests {
     #[test]
     fn structure_indices() {
         let outs = output_indices(VARIABLES);
-        assert_eq!(outs.len(), 16);
+        assert_eq!(outs.len(), 18);
         for &i in &outs {
             assert_eq!(VARIABLES[i - 1].causality, Causality::Output);
         }

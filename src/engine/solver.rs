@@ -680,13 +680,21 @@ impl Simulation {
     fn finish_step_in<T: Real>(&mut self, f: &mut Fields<T>) {
         let dt = self.dt;
         let ud = self.drive_at(self.step + 1);
+        // The reaction of the plate on the driven face: the sum of m a3 the
+        // operator (eq. 6, per unit thickness) gave the driven particles at
+        // u_k, before the constraint overrides their motion [N/m], positive
+        // when the plate pushes the face along +x3 (outwards).
+        let mut force = 0.0;
         for &i in &self.driven {
             let i = i as usize;
+            force += self.mass_weight(i) * f.a3[i].wide();
             // The face lands on u_in(t_{k+1}); its velocity is the one that
             // takes it there.
             f.v3[i] = T::of((ud - f.u3[i].wide()) / dt);
             f.un3[i] = T::of(ud);
         }
+        let l0 = self.lattice.l0;
+        force *= self.scene.material.density * l0 * l0;
         std::mem::swap(&mut f.u1, &mut f.un1);
         std::mem::swap(&mut f.u3, &mut f.un3);
         self.live.advance();
@@ -694,6 +702,7 @@ impl Simulation {
         self.prev = self.cur;
         self.cur = self.measure_in(&f.u1, &f.u3, &f.v1, &f.v3);
         self.cur.drive_u3 = ud;
+        self.cur.drive_force = force;
         self.listen();
     }
 

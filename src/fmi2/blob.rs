@@ -31,8 +31,9 @@ pub struct MpsCrackState {
 /// outputs and the drive as the engine's own types (plain serde, no NaN
 /// sentinel for "no amplitude in direct drive"), 4 adds the probe
 /// velocities and the harmonic analysis (its sums, and the magnitudes in
-/// the outputs).
-pub(super) const STATE_SCHEMA: u32 = 4;
+/// the outputs), 5 adds the driven face's reaction and velocity to the
+/// outputs.
+pub(super) const STATE_SCHEMA: u32 = 5;
 
 /// This engine's version, written into every saved state.
 pub(super) const ENGINE_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -355,6 +356,8 @@ mod tests {
             contact_ratio: _,
             drive_u3: _,
             friction_energy: _,
+            drive_force: _,
+            drive_v3: _,
             probe_v: _,
             probe2_v: _,
             spectrum: _,
@@ -378,6 +381,8 @@ mod tests {
             "contact_ratio",
             "drive_u3",
             "friction_energy",
+            "drive_force",
+            "drive_v3",
             "probe_v",
             "probe2_v",
             "spectrum",

@@ -509,6 +509,8 @@ impl Fmi2Model for MpsCrack {
             vr::CRACK_CONTACT_RATIO => o.contact_ratio,
             vr::CRACK_FRICTION_ENERGY => o.friction_energy,
             vr::DRIVE_U3 => o.drive_u3,
+            vr::DRIVE_FORCE => o.drive_force,
+            vr::DRIVE_VELOCITY => o.drive_v3,
             vr::PROBE_V1 => o.probe_v[0],
             vr::PROBE_V3 => o.probe_v[1],
             vr::PROBE2_V1 => o.probe2_v[0],

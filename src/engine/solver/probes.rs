@@ -37,6 +37,15 @@ pub struct Outputs {
     /// Energy dissipated by friction on the crack faces since the start,
     /// per unit thickness [J/m].
     pub friction_energy: f64,
+    /// The reaction of the plate on the driven face [N/m, per unit
+    /// thickness]: the sum over the driven particles of m a3 by the
+    /// operator at the start of the step (before the drive's constraint),
+    /// positive when the plate pushes the face along +x3 (outwards); 0
+    /// before the first step.
+    pub drive_force: f64,
+    /// The driven face's velocity v3 of the step [m/s] ((u_k - u_{k-1}) /
+    /// dt, the velocity the drive gave it).
+    pub drive_v3: f64,
     /// Probe A velocity v1, v3 [m/s].
     pub probe_v: [f64; 2],
     /// Second probe velocity v1, v3 [m/s].
@@ -65,6 +74,8 @@ impl Outputs {
             contact_ratio: l(a.contact_ratio, b.contact_ratio),
             drive_u3: l(a.drive_u3, b.drive_u3),
             friction_energy: l(a.friction_energy, b.friction_energy),
+            drive_force: l(a.drive_force, b.drive_force),
+            drive_v3: l(a.drive_v3, b.drive_v3),
             probe_v: l2(a.probe_v, b.probe_v),
             probe2_v: l2(a.probe2_v, b.probe2_v),
             spectrum: if t >= 1.0 - REACHED {
@@ -214,6 +225,7 @@ impl Simulation {
             }
         }
         let drive_u3 = self.driven.first().map_or(0.0, |&d| u3[d as usize].wide());
+        let drive_v3 = self.driven.first().map_or(0.0, |&d| v3[d as usize].wide());
         let [a, b] = &self.probes;
         Outputs {
             probe: [a.read(u1), a.read(u3)],
@@ -222,6 +234,8 @@ impl Simulation {
             contact_ratio: ratio,
             drive_u3,
             friction_energy: self.dissipated,
+            drive_force: self.cur.drive_force,
+            drive_v3,
             probe_v: [a.read(v1), a.read(v3)],
             probe2_v: [b.read(v1), b.read(v3)],
             spectrum: self.cur.spectrum,

@@ -108,7 +108,7 @@ impl State {
     pub const LAYOUT: &'static str = "step:u64 t_start:f64 u1:[f64;n] u3:[f64;n] v1:[f64;n] \
          v3:[f64;n] prev:Outputs cur:Outputs drive:DriveState slip:[f64;pairs] \
          dissipated:f64 harmonics:[[Dft;3];2] Outputs=probe:[f64;2],probe2:[f64;2],opening,\
-         contact_ratio,drive_u3,friction_energy,probe_v:[f64;2],probe2_v:[f64;2],\
+         contact_ratio,drive_u3,friction_energy,drive_force,drive_v3,probe_v:[f64;2],probe2_v:[f64;2],\
          spectrum:[[f64;3];2] DriveState=Burst{amplitude}|Direct{value,slope,t0} \
          Dft=w,sw,cw,re,im,c,s,n:u64";
 }
