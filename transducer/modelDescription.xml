@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Transducer" guid="{bd1e9996-a05e-161c-3715-22e047c8e127}" description="A piezoelectric transmitter as a Butterworth-Van Dyke equivalent circuit (C0 in parallel with R1-L1-C1, force factor N) driven by a voltage source: the face displacement and velocity for a voltage input" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Transducer" guid="{092089eb-6286-7df9-da1a-9078ffd7d5c4}" description="A piezoelectric transmitter as a Butterworth-Van Dyke equivalent circuit (C0 in parallel with R1-L1-C1, force factor N) driven by a voltage source: the face displacement and velocity for a voltage input" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Transducer" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -32,6 +32,9 @@
     <Unit name="1">
       <BaseUnit/>
     </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls of the FMI functions and changes of the instance state"/>
@@ -47,6 +50,9 @@
   <ModelVariables>
     <ScalarVariable name="source.voltage" valueReference="1" description="Open-circuit voltage V [V] of the source driving the transducer; within a communication step it is interpolated linearly from its derivative (fmi2SetRealInputDerivatives, order 1), held constant without one." causality="input" variability="continuous">
       <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="load.force" valueReference="2" description="Load [N/m] (per unit depth) of the specimen on the radiating face, positive when it pushes the face back (against face.x, out of the specimen): MpsCrack's drive.force as it is. Times load.depth it is the force F [N] the motional branch feels through the force factor, as the voltage F / N against the current (L1 di_m/dt = v_t - R1 i_m - q1 / C1 - F / N); F face.v is the power delivered to the specimen. Interpolated within a step from its derivative (order 1) like source.voltage; 0 (the default) = no load beyond bvd.R1." causality="input" variability="continuous">
+      <Real unit="N/m" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="face.x" valueReference="100" description="Displacement x [m] of the radiating face, positive out of the transducer (into the specimen): x = q1 / N, q1 the charge on bvd.C1 and N bvd.forceFactor. Its derivative (order 1) is face.v." causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
@@ -69,7 +75,7 @@
     <ScalarVariable name="bvd.C0" valueReference="210" description="Static (clamped) capacitance C0 [F] of the piezoelectric element, in parallel with the motional branch." causality="parameter" variability="fixed" initial="exact">
       <Real unit="F" min="1e-15" max="1" start="1.5e-9"/>
     </ScalarVariable>
-    <ScalarVariable name="bvd.R1" valueReference="211" description="Motional resistance R1 [Ohm]: mechanical losses and the acoustic load of the specimen and the backing, seen on the electrical side." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="bvd.R1" valueReference="211" description="Motional resistance R1 [Ohm]: mechanical losses and the acoustic load of the specimen and the backing, seen on the electrical side; with the specimen's load coupled through load.force, the losses and the backing only (docs/transducer.md)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="Ohm" min="1e-6" max="1e9" start="50"/>
     </ScalarVariable>
     <ScalarVariable name="bvd.L1" valueReference="212" description="Motional inductance L1 [H]: the vibrating mass seen on the electrical side." causality="parameter" variability="fixed" initial="exact">
@@ -80,6 +86,9 @@
     </ScalarVariable>
     <ScalarVariable name="bvd.forceFactor" valueReference="214" description="Electromechanical turns ratio (force factor) N [C/m = N/V]: the motional current is N times the face velocity, i_m = N v." causality="parameter" variability="fixed" initial="exact">
       <Real unit="C/m" min="1e-9" max="1e9" start="1.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="load.depth" valueReference="220" description="Depth D [m] of the aperture across the 2D plane: load.force [N/m] times D is the force [N] on the face (a 2D aperture of width W and depth D has the area W D)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-9" max="1e3" start="0.019"/>
     </ScalarVariable>
     <ScalarVariable name="bvd.seriesResonance" valueReference="300" description="Series (motional) resonance frequency f_s = 1 / (2 pi sqrt(L1 C1)) [Hz]." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
@@ -93,21 +102,21 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="2"/>
       <Unknown index="3"/>
       <Unknown index="4"/>
       <Unknown index="5"/>
       <Unknown index="6"/>
+      <Unknown index="7"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2"/>
       <Unknown index="3"/>
       <Unknown index="4"/>
       <Unknown index="5"/>
       <Unknown index="6"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
+      <Unknown index="7"/>
       <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -64,12 +64,14 @@ pub const UNITS: &[Unit] = &[
     electrical_unit("C/m", 0, -1, 1, 1),
     electrical_unit("Hz", 0, 0, -1, 0),
     electrical_unit("1", 0, 0, 0, 0),
+    electrical_unit("N/m", 1, 0, -2, 0),
 ];
 
 /// The value references, by variable name.
 pub mod vr {
     // input
     pub const SOURCE_VOLTAGE: u32 = 1;
+    pub const LOAD_FORCE: u32 = 2;
     // outputs
     pub const FACE_X: u32 = 100;
     pub const FACE_V: u32 = 101;
@@ -84,6 +86,8 @@ pub mod vr {
     pub const BVD_L1: u32 = 212;
     pub const BVD_C1: u32 = 213;
     pub const BVD_FORCE_FACTOR: u32 = 214;
+    // parameters: load
+    pub const LOAD_DEPTH: u32 = 220;
     // calculated parameters
     pub const BVD_SERIES_RESONANCE: u32 = 300;
     pub const BVD_PARALLEL_RESONANCE: u32 = 301;
@@ -101,6 +105,9 @@ pub mod defaults {
     pub const L1: f64 = 50.66e-6;
     pub const C1: f64 = 0.5e-9;
     pub const FORCE_FACTOR: f64 = 1.5;
+    /// The aperture's depth across the 2D plane [m]: the 19 mm disc's
+    /// diameter.
+    pub const LOAD_DEPTH: f64 = 0.019;
 }
 
 /// Every variable, in the order of ModelVariables.
@@ -113,6 +120,19 @@ pub const VARIABLES: &[Variable] = &[
         "Open-circuit voltage V [V] of the source driving the transducer; within a communication \
          step it is interpolated linearly from its derivative (fmi2SetRealInputDerivatives, \
          order 1), held constant without one.",
+    ),
+    input_real(
+        "load.force",
+        vr::LOAD_FORCE,
+        "N/m",
+        0.0,
+        "Load [N/m] (per unit depth) of the specimen on the radiating face, positive when it \
+         pushes the face back (against face.x, out of the specimen): MpsCrack's drive.force \
+         as it is. Times load.depth it is the force F [N] the motional branch feels through \
+         the force factor, as the voltage F / N against the current (L1 di_m/dt = v_t - R1 \
+         i_m - q1 / C1 - F / N); F face.v is the power delivered to the specimen. \
+         Interpolated within a step from its derivative (order 1) like source.voltage; 0 (the \
+         default) = no load beyond bvd.R1.",
     ),
     output_real(
         "face.x",
@@ -177,7 +197,8 @@ pub const VARIABLES: &[Variable] = &[
         1e-6,
         1e9,
         "Motional resistance R1 [Ohm]: mechanical losses and the acoustic load of the specimen \
-         and the backing, seen on the electrical side.",
+         and the backing, seen on the electrical side; with the specimen's load coupled through \
+         load.force, the losses and the backing only (docs/transducer.md).",
     ),
     param_real(
         "bvd.L1",
@@ -206,6 +227,16 @@ pub const VARIABLES: &[Variable] = &[
         1e9,
         "Electromechanical turns ratio (force factor) N [C/m = N/V]: the motional current is N \
          times the face velocity, i_m = N v.",
+    ),
+    param_real(
+        "load.depth",
+        vr::LOAD_DEPTH,
+        "m",
+        defaults::LOAD_DEPTH,
+        1e-9,
+        1e3,
+        "Depth D [m] of the aperture across the 2D plane: load.force [N/m] times D is the \
+         force [N] on the face (a 2D aperture of width W and depth D has the area W D).",
     ),
     calculated(
         "bvd.seriesResonance",

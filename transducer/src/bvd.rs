@@ -14,7 +14,17 @@
 //! ```
 //!
 //! The mechanical side: i_m = N v, N the force factor [C/m]; the face
-//! velocity is v = i_m / N and the displacement x = q1 / N.
+//! velocity is v = i_m / N and the displacement x = q1 / N. A load force
+//! F [N] on the face, positive when it pushes the face back (against x,
+//! out of the specimen), enters the motional branch as the voltage F / N:
+//!
+//! ```text
+//! L1 di_m/dt = v_t - R1 i_m - q1 / C1 - F / N
+//! ```
+//!
+//! (the mechanical equation m dv/dt = N v_t - r v - k x - F with m = N^2 L1,
+//! r = N^2 R1, k = N^2 / C1), and F v is the power the face delivers to
+//! the load.
 //!
 //! # Scaling and discretisation
 //!
@@ -234,13 +244,17 @@ pub fn expm(a: &Mat) -> Mat {
 }
 
 /// The circuit ready to step: its generator matrix in units of 1/w_s and
-/// the transition matrix of the last step size.
+/// the transition matrix of the last step size; the same for the load
+/// force as the input (its response added to the voltage's: the system is
+/// linear).
 #[derive(Debug, Clone)]
 pub struct Circuit {
     pub params: Params,
     omega_s: f64,
     m: Mat,
     cache: Option<(f64, Mat)>,
+    m_load: Mat,
+    cache_load: Option<(f64, Mat)>,
 }
 
 /// What the outputs are at one instant.
@@ -279,31 +293,79 @@ impl Circuit {
             m[1][3] = 1.0;
         }
         m[3][4] = 1.0;
+        // The load: the same circuit with the input phi = F / N [V] in the
+        // motional branch (z1' = ... - phi) and none from the source.
+        let mut m_load = m;
+        for row in m_load.iter_mut() {
+            row[3] = 0.0;
+        }
+        m_load[2][3] = 0.0;
+        m_load[1][3] = -1.0;
         Circuit {
             params,
             omega_s: params.omega_s(),
             m,
             cache: None,
+            m_load,
+            cache_load: None,
         }
     }
 
     /// The transition matrix exp(M w_s h) (cached for the last `h`).
     fn transition(&mut self, h: f64) -> Mat {
-        if let Some((hc, e)) = self.cache {
+        let (m, omega_s) = (self.m, self.omega_s);
+        Self::cached(&mut self.cache, &m, omega_s, h)
+    }
+
+    /// exp(m w_s h), cached in `cache` for the last `h`.
+    fn cached(cache: &mut Option<(f64, Mat)>, m: &Mat, omega_s: f64, h: f64) -> Mat {
+        if let Some((hc, e)) = *cache {
             if hc == h {
                 return e;
             }
         }
-        let ht = self.omega_s * h;
-        let mut a = self.m;
+        let ht = omega_s * h;
+        let mut a = *m;
         for row in a.iter_mut() {
             for v in row.iter_mut() {
                 *v *= ht;
             }
         }
         let e = expm(&a);
-        self.cache = Some((h, e));
+        *cache = Some((h, e));
         e
+    }
+
+    /// [`Circuit::step`] with the load force F = f + df (t - t_c) [N, N/s]
+    /// on the face as well; exact for inputs linear in the step. Without a
+    /// load (f = df = 0) it is [`Circuit::step`], bit for bit.
+    pub fn step_loaded(&mut self, z: &mut State, u: f64, du: f64, f: f64, df: f64, h: f64) {
+        self.step(z, u, du, h);
+        if f == 0.0 && df == 0.0 {
+            return;
+        }
+        let (m, omega_s) = (self.m_load, self.omega_s);
+        let e = Self::cached(&mut self.cache_load, &m, omega_s, h);
+        // The forced response from rest (the state's own evolution is in
+        // the step above).
+        let n = self.params.n;
+        let aug = [0.0, 0.0, 0.0, f / n, df / (n * omega_s)];
+        // (With Rs = 0 the terminal voltage is the source's: its row of
+        // the load's system is zero.)
+        for (i, x) in z.iter_mut().enumerate() {
+            *x += (0..K).map(|j| e[i][j] * aug[j]).sum::<f64>();
+        }
+    }
+
+    /// [`Circuit::outputs`] with the load force `f` [N] on the face (its
+    /// acceleration feels it).
+    pub fn outputs_loaded(&self, z: &State, u: f64, du: f64, f: f64) -> Outputs {
+        let mut o = self.outputs(z, u, du);
+        if f != 0.0 {
+            let p = &self.params;
+            o.a -= f / (p.n * p.l1) / p.n;
+        }
+        o
     }
 
     /// Advances `z` over a step of `h` [s] with the input V = u + du (t -

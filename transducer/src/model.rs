@@ -34,6 +34,11 @@ pub struct TransducerState {
     /// source.voltage [V] and its derivative [V/s].
     pub input: f64,
     pub input_derivative: f64,
+    /// `load.force` [N/m] and its derivative [N/(m s)].
+    pub load: f64,
+    pub load_derivative: f64,
+    /// `load.depth` [m].
+    pub depth: f64,
     pub z: State,
 }
 
@@ -45,6 +50,9 @@ impl TransducerState {
             time: 0.0,
             input: 0.0,
             input_derivative: 0.0,
+            load: 0.0,
+            load_derivative: 0.0,
+            depth: model_description::transducer::defaults::LOAD_DEPTH,
             z: [0.0; 3],
         }
     }
@@ -99,11 +107,13 @@ impl Transducer {
             vr::BVD_L1 => &mut p.l1,
             vr::BVD_C1 => &mut p.c1,
             vr::BVD_FORCE_FACTOR => &mut p.n,
+            vr::LOAD_DEPTH => &mut self.s.depth,
             _ => return None,
         })
     }
 
-    fn param_values(p: &Params) -> [(ValueRef, f64); 6] {
+    fn param_values(s: &TransducerState) -> [(ValueRef, f64); 7] {
+        let p = &s.params;
         [
             (vr::SOURCE_RESISTANCE, p.rs),
             (vr::BVD_C0, p.c0),
@@ -111,7 +121,16 @@ impl Transducer {
             (vr::BVD_L1, p.l1),
             (vr::BVD_C1, p.c1),
             (vr::BVD_FORCE_FACTOR, p.n),
+            (vr::LOAD_DEPTH, s.depth),
         ]
+    }
+
+    /// The load force on the face [N] and its derivative [N/s].
+    fn load(&self) -> (f64, f64) {
+        (
+            self.s.load * self.s.depth,
+            self.s.load_derivative * self.s.depth,
+        )
     }
 
     fn outputs(&self) -> Outputs {
@@ -123,7 +142,12 @@ impl Transducer {
                 &circuit
             }
         };
-        c.outputs(&self.s.z, self.s.input, self.s.input_derivative)
+        c.outputs_loaded(
+            &self.s.z,
+            self.s.input,
+            self.s.input_derivative,
+            self.load().0,
+        )
     }
 }
 
@@ -159,7 +183,7 @@ impl Fmi2Model for Transducer {
     }
 
     fn exit_initialization_mode(&mut self, log: &dyn Log) -> Result<(), ModelError> {
-        for (r, x) in Self::param_values(&self.s.params) {
+        for (r, x) in Self::param_values(&self.s) {
             Self::check_range(Self::variable(Kind::Real, r)?, x)?;
         }
         let p = self.s.params;
@@ -203,8 +227,13 @@ impl Fmi2Model for Transducer {
             return Err(error("fmi2DoStep before initialization".into()));
         };
         let (u, du) = (self.s.input, self.s.input_derivative);
-        circuit.step(&mut self.s.z, u, du, h);
+        let (f, df) = (
+            self.s.load * self.s.depth,
+            self.s.load_derivative * self.s.depth,
+        );
+        circuit.step_loaded(&mut self.s.z, u, du, f, df, h);
         self.s.input = u + du * h;
+        self.s.load += self.s.load_derivative * h;
         self.s.time = current_time + h;
         Ok(())
     }
@@ -227,6 +256,7 @@ impl Fmi2Model for Transducer {
         let p = &self.s.params;
         Ok(match r {
             vr::SOURCE_VOLTAGE => self.s.input,
+            vr::LOAD_FORCE => self.s.load,
             vr::FACE_X => self.outputs().x,
             vr::FACE_V => self.outputs().v,
             vr::SOURCE_CURRENT => self.outputs().source_current,
@@ -236,7 +266,7 @@ impl Fmi2Model for Transducer {
             vr::BVD_PARALLEL_RESONANCE => p.parallel_resonance(),
             vr::BVD_QUALITY_FACTOR => p.quality_factor(),
             _ => {
-                let p = Self::param_values(p);
+                let p = Self::param_values(&self.s);
                 match p.iter().find(|(v, _)| *v == r) {
                     Some((_, x)) => *x,
                     None => return Err(no_variable(Kind::Real, r)),
@@ -274,7 +304,11 @@ impl Fmi2Model for Transducer {
                     )));
                 }
                 Self::check_range(v, value)?;
-                self.s.input = value;
+                if r == vr::LOAD_FORCE {
+                    self.s.load = value;
+                } else {
+                    self.s.input = value;
+                }
                 Ok(())
             }
             Causality::Parameter => {
@@ -332,20 +366,25 @@ impl Fmi2Model for Transducer {
         value: f64,
         phase: Phase,
     ) -> Result<(), ModelError> {
-        if r != vr::SOURCE_VOLTAGE {
-            return Err(error(format!(
-                "fmi2SetRealInputDerivatives: value reference {r} is not an input (only source.voltage, vr {})",
-                vr::SOURCE_VOLTAGE
-            )));
-        }
+        let name = match r {
+            vr::SOURCE_VOLTAGE => "source.voltage",
+            vr::LOAD_FORCE => "load.force",
+            _ => {
+                return Err(error(format!(
+                    "fmi2SetRealInputDerivatives: value reference {r} is not an input (source.voltage, vr {}; load.force, vr {})",
+                    vr::SOURCE_VOLTAGE,
+                    vr::LOAD_FORCE
+                )))
+            }
+        };
         if order != 1 {
             return Err(error(format!(
-                "fmi2SetRealInputDerivatives: order {order} for 'source.voltage'; only order 1 is supported"
+                "fmi2SetRealInputDerivatives: order {order} for '{name}'; only order 1 is supported"
             )));
         }
         if !value.is_finite() {
             return Err(error(format!(
-                "fmi2SetRealInputDerivatives: the derivative of 'source.voltage' = {value}: must be finite"
+                "fmi2SetRealInputDerivatives: the derivative of '{name}' = {value}: must be finite"
             )));
         }
         if phase == Phase::Terminated {
@@ -353,7 +392,11 @@ impl Fmi2Model for Transducer {
                 "fmi2SetRealInputDerivatives after fmi2Terminate".into(),
             ));
         }
-        self.s.input_derivative = value;
+        if r == vr::LOAD_FORCE {
+            self.s.load_derivative = value;
+        } else {
+            self.s.input_derivative = value;
+        }
         Ok(())
     }
 
@@ -398,6 +441,9 @@ impl Fmi2Model for Transducer {
             s.time,
             s.input,
             s.input_derivative,
+            s.load,
+            s.load_derivative,
+            s.depth,
             s.z[0],
             s.z[1],
             s.z[2],
@@ -434,14 +480,17 @@ impl Fmi2Model for Transducer {
             time: f(6),
             input: f(7),
             input_derivative: f(8),
-            z: [f(9), f(10), f(11)],
+            load: f(9),
+            load_derivative: f(10),
+            depth: f(11),
+            z: [f(12), f(13), f(14)],
         };
-        for (r, x) in Self::param_values(&s.params) {
+        for (r, x) in Self::param_values(&s) {
             Self::check_range(Self::variable(Kind::Real, r)?, x)?;
         }
         Ok(s)
     }
 }
 
-/// Twelve f64 and the initialized flag.
-const SERIAL_LEN: usize = 12 * 8 + 1;
+/// Fifteen f64 and the initialized flag.
+const SERIAL_LEN: usize = 15 * 8 + 1;

@@ -189,3 +189,59 @@ fn derivatives_reset_and_states() {
     assert_eq!(again[..1000], first[..]);
     assert_eq!(again[1000..], cont[..]);
 }
+
+/// Goal: the load input through the C API: load.force 0 (never set, or set
+/// to 0 with a zero derivative) is the unloaded FMU bit for bit, and a
+/// load set with its derivative moves the face as the circuit computes
+/// it with load.depth turning N/m into N.
+/// Setup: 200 steps of 10 ns of the 10 V, 1 MHz drive, three instances:
+/// no load; load.force = 0 and derivative 0 set at every step; a load of
+/// 2000 N/m rising at 1e9 N/(m s), load.depth = 0.01 m; and the circuit
+/// itself (transducer::bvd) with the same inputs.
+/// Reference: the first instance (bits) and the circuit (bits: the FMU
+/// steps the same arithmetic). Tolerance: identical bits.
+#[test]
+fn the_load_input_through_the_api() {
+    use transducer::bvd::{Circuit, Params};
+    let (w, h) = (2.0 * std::f64::consts::PI * 1e6, 1e-8);
+    let free = instantiate(guid());
+    assert_eq!(free.init(&[]), fmi2OK);
+    let zero = instantiate(guid());
+    assert_eq!(zero.init(&[]), fmi2OK);
+    let loaded = instantiate(guid());
+    assert_eq!(loaded.init(&[(vr::LOAD_DEPTH, 0.01)]), fmi2OK);
+    let mut c = Circuit::new(Params::default());
+    let mut z = [0.0; 3];
+    for k in 0..200 {
+        let t = k as f64 * h;
+        let (u, du) = (10.0 * (w * t).sin(), 10.0 * w * (w * t).cos());
+        let (f, df) = (2000.0 + 1e9 * t, 1e9);
+        for inst in [&free, &zero, &loaded] {
+            assert_eq!(inst.set(vr::SOURCE_VOLTAGE, u), fmi2OK);
+            assert_eq!(inst.set_derivative(vr::SOURCE_VOLTAGE, du), fmi2OK);
+        }
+        assert_eq!(zero.set(vr::LOAD_FORCE, 0.0), fmi2OK);
+        assert_eq!(zero.set_derivative(vr::LOAD_FORCE, 0.0), fmi2OK);
+        assert_eq!(loaded.set(vr::LOAD_FORCE, f), fmi2OK);
+        assert_eq!(loaded.set_derivative(vr::LOAD_FORCE, df), fmi2OK);
+        for inst in [&free, &zero, &loaded] {
+            assert_eq!(inst.step(t, h), fmi2OK);
+        }
+        c.step_loaded(&mut z, u, du, f * 0.01, df * 0.01, h);
+        let x = free.get(vr::FACE_X);
+        assert_eq!(x.to_bits(), zero.get(vr::FACE_X).to_bits(), "step {k}");
+        assert_eq!(
+            free.get(vr::FACE_V).to_bits(),
+            zero.get(vr::FACE_V).to_bits()
+        );
+        let (u1, du1) = (u + du * h, du);
+        let o = c.outputs_loaded(&z, u1, du1, (f + df * h) * 0.01);
+        assert_eq!(loaded.get(vr::FACE_X).to_bits(), o.x.to_bits(), "step {k}");
+        assert_eq!(loaded.get(vr::LOAD_FORCE), f + df * h);
+        assert_eq!(
+            loaded.output_derivative(vr::FACE_V, 1).1.to_bits(),
+            o.a.to_bits()
+        );
+    }
+    assert!(free.get(vr::FACE_X) != loaded.get(vr::FACE_X));
+}
