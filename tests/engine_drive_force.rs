@@ -9,7 +9,7 @@
 //! moves as one and the waves are plane waves along x3 at
 //! c_P = sqrt(C33 / rho).
 
-use mpscrack::engine::scene::{DriveMode, Formulation};
+use mpscrack::engine::scene::{DriveMode, Formulation, GeometricForm};
 use mpscrack::engine::{Scene, Simulation};
 
 const L0: f64 = 0.25e-3;
@@ -84,7 +84,9 @@ fn onset(t: f64, t_r: f64) -> (f64, f64) {
 }
 
 /// Goal: a face pushed into a thick plate at a constant velocity V feels
-/// the plane wave's radiation load, the plate pushing it back outwards.
+/// the plane wave's radiation load, the plate pushing it back outwards
+/// (every sweep: the five cases and formulations 1 and 2 in the current
+/// configuration).
 /// Setup: the strip 30 mm high; the face velocity rises smoothly (raised
 /// cosine, 1 us) to V = -0.01 m/s (into the plate), then stays; the
 /// reaction is read from 3 us to 2 H / c_P - 3 us (19.5 us: the echo from
@@ -100,13 +102,29 @@ fn radiation_load_of_a_plane_wave() {
     let height = 30e-3;
     let v0: f64 = -0.01;
     let t_r = 1e-6;
-    for (name, f, single) in cases() {
-        let s = strip(f, single, height);
+    let current = [
+        (
+            "1 current",
+            Formulation::Paper,
+            false,
+            GeometricForm::Current,
+        ),
+        (
+            "2 current",
+            Formulation::Exact,
+            false,
+            GeometricForm::Current,
+        ),
+    ];
+    let linearised = cases().map(|(n, f, single)| (n, f, single, GeometricForm::Linearised));
+    for (name, f, single, form) in linearised.into_iter().chain(current) {
+        let mut s = strip(f, single, height);
+        s.solver.geometry = form;
         let rho = s.material.density;
         let c = (s.material.C33 / rho).sqrt();
-        let reference = rho * c * v0.abs() * face_width();
         let mut sim = Simulation::new(&s, 0.0).unwrap();
         let dt = sim.dt();
+        let reference = rho * c * v0.abs() * face_width();
         let (t0, t1) = (3e-6, 2.0 * height / c - 3e-6);
         let (mut worst, mut samples) = (0.0f64, 0);
         let mut worst_v = 0.0f64;
@@ -279,5 +297,39 @@ fn the_face_work_is_the_plate_energy() {
         );
         let tol = if single { 1e-6 } else { 1e-12 };
         assert!(rel < tol, "formulation {name}: {rel:e}");
+    }
+}
+
+/// Goal: the reaction is bit-identical for any thread count (the sum runs
+/// over the driven particles in their order, after the sweep).
+/// Setup: the burst of the energy test, 300 steps, 1 and 2 threads, every
+/// case. Reference: one thread. Tolerance: identical bits at every step.
+#[test]
+fn the_reaction_is_bit_identical_for_any_thread_count() {
+    use std::f64::consts::PI;
+    for (name, f, single) in cases() {
+        let record = |threads: u32| {
+            let mut s = strip(f, single, 30e-3);
+            s.solver.threads = threads;
+            let mut sim = Simulation::new(&s, 0.0).unwrap();
+            let end = 300.0 * sim.dt();
+            let mut out = vec![];
+            drive(
+                &mut sim,
+                end,
+                |t| {
+                    let w = 2.0 * PI * 1e6;
+                    (-10e-9 * (w * t).sin(), -10e-9 * w * (w * t).cos())
+                },
+                |sim| {
+                    let o = sim.outputs();
+                    out.push((o.drive_force.to_bits(), o.drive_v3.to_bits()));
+                },
+            );
+            out
+        };
+        let one = record(1);
+        assert!(one.iter().any(|&(f, _)| f64::from_bits(f) != 0.0), "{name}");
+        assert_eq!(one, record(2), "formulation {name}");
     }
 }
