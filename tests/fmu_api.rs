@@ -1310,6 +1310,62 @@ fn direct_drive_between_grid_points() {
     }
 }
 
+/// Goal: in direct drive the FMU outputs the face velocity it gave
+/// (drive.velocity) and the plate's reaction on the face (drive.force,
+/// positive outwards), which takes energy from the face at the rate of the
+/// plane wave's radiation load.
+/// Setup: the small scene in direct mode, a 0.2 MHz sine of amplitude A
+/// with its derivative, a communication step of one internal step dt, 60
+/// steps (4 us: the wave has not reached the crack or the sides).
+/// Reference: drive.velocity = the face's move in the step over dt (from
+/// the last line's end to this one's, u(t_i) + u'(t_i) dt); the
+/// work the face does on the plate, -sum F v h, against the plane-wave
+/// load's, sum rho c_P v^2 W h (W = drive.width; the engine test checks the
+/// load to 2e-4 on a 1D strip; here the aperture's edges, the lattice's
+/// dispersion and the reaction's lag of one internal step count).
+/// Tolerance: velocity 1e-9 of A w; the work within 15 % (measured ratio
+/// 0.914).
+#[test]
+fn direct_drive_outputs_the_face_velocity_and_the_reaction() {
+    let setup = Setup::small(2e-5).integer(vr::DRIVE_MODE, 2);
+    // 0.2 MHz: 15 particles a wavelength at this spacing (at 1 MHz the
+    // lattice barely carries the wave and the load is mostly reactive).
+    let w = 2.0 * PI * 0.2e6;
+    let u = |t: f64| A * (w * t).sin();
+    let du = |t: f64| A * w * (w * t).cos();
+    let inst = instantiate("direct");
+    inst.init(&setup);
+    let h = inst.real(vr::SOLVER_TIME_STEP);
+    let (rho, c33, width) = (
+        inst.real(vr::MATERIAL_DENSITY),
+        inst.real(vr::MATERIAL_C33),
+        inst.real(vr::DRIVE_WIDTH),
+    );
+    let mut t = 0.0;
+    let (mut work, mut plane, mut last) = (0.0, 0.0, 0.0);
+    for i in 0..60 {
+        assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[u(t)]), fmi2OK);
+        let s = inst.set_input_derivatives(&[vr::DRIVE_AMPLITUDE], &[1], &[du(t)]);
+        assert_eq!(s, fmi2OK);
+        assert_eq!(inst.step(t, h), fmi2OK);
+        let v = inst.real(vr::DRIVE_VELOCITY);
+        // The face moved from the last line's end to this one's.
+        let end = u(t) + du(t) * h;
+        let want = (end - last) / h;
+        last = end;
+        assert!(
+            (v - want).abs() <= 1e-9 * A * w,
+            "step {i}: {v:e} vs {want:e}"
+        );
+        work -= inst.real(vr::DRIVE_FORCE) * v * h;
+        plane += rho * (c33 / rho).sqrt() * v * v * width * h;
+        t += h;
+    }
+    let ratio = work / plane;
+    println!("direct drive: the face's work {work:.4e} J/m, the plane-wave load's {plane:.4e} J/m, ratio {ratio:.4}");
+    assert!((ratio - 1.0).abs() < 0.15, "{ratio}");
+}
+
 // ---------------------------------------------------------------------------
 // 14. fmi2GetRealStatus
 // ---------------------------------------------------------------------------
