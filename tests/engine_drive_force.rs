@@ -65,7 +65,7 @@ fn drive(
     while sim.time() < t_end {
         let t = sim.time();
         let (u, v) = face(t);
-        sim.set_direct_drive(u, v, t);
+        sim.set_input(u, v, t);
         sim.step();
         each(sim);
     }
