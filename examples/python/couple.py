@@ -106,31 +106,45 @@ def burst(t, volts, f0, cycles):
 
 
 def run_coupled(transducer, mpscrack, scene, stop_time, step=1e-8, volts=10.0, f0=1e6,
-                cycles=5, transducer_values=None, outputs=("probe.u3", "probe2.u3")):
+                cycles=5, transducer_values=None, outputs=("probe.u3", "probe2.u3"),
+                two_way=False):
     """One coupled run on two instantiated `Slave`s (reset afterwards, so
     they can be reused). Returns the times and a dict of the recorded
-    signals: the voltage, face.x and the MpsCrack `outputs`."""
+    signals: the voltage, the transducer's face.x, face.v, source.current
+    and bvd.motionalCurrent, MpsCrack's drive.force and the MpsCrack
+    `outputs`. With `two_way` the plate's reaction on the driven face
+    (drive.force, positive when the plate pushes the face back out) is the
+    transducer's load.force at each communication point: the plate loads
+    the transmitter instead of a load folded into R1."""
     transducer.start(transducer_values or {})
     mpscrack.start({**scene, "drive.mode": 2})
     td, mp = transducer.fmu, mpscrack.fmu
     v_in = transducer.vr["source.voltage"]
-    v_x, v_v = transducer.vr["face.x"], transducer.vr["face.v"]
+    v_td = [transducer.vr[n] for n in ("face.x", "face.v", "source.current",
+                                       "bvd.motionalCurrent")]
+    v_load = transducer.vr["load.force"]
     v_drive = mpscrack.vr["drive.amplitude"]
-    v_out = [mpscrack.vr[n] for n in outputs]
+    v_out = [mpscrack.vr[n] for n in ("drive.force", *outputs)]
     n = int(round(stop_time / step))
     times = np.arange(n + 1) * step
     volt, dvolt = burst(times, volts, f0, cycles)
-    rec = {name: np.empty(n + 1) for name in ("voltage", "face.x", *outputs)}
+    names = ("face.x", "face.v", "source.current", "bvd.motionalCurrent")
+    rec = {name: np.empty(n + 1) for name in ("voltage", *names, "drive.force", *outputs)}
     for k, t in enumerate(times):
-        x, v = td.getReal([v_x, v_v])
+        x, v, *_ = values = td.getReal(v_td)
+        for name, value in zip(names, values):
+            rec[name][k] = value
         rec["voltage"][k] = volt[k]
-        rec["face.x"][k] = x
-        for name, value in zip(outputs, mp.getReal(v_out)):
+        force, *rest = mp.getReal(v_out)
+        rec["drive.force"][k] = force
+        for name, value in zip(outputs, rest):
             rec[name][k] = value
         if k == n:
             break
         td.setReal([v_in], [volt[k]])
         td.setRealInputDerivatives([v_in], [1], [dvolt[k]])
+        if two_way:
+            td.setReal([v_load], [force])
         mp.setReal([v_drive], [-x])
         mp.setRealInputDerivatives([v_drive], [1], [-v])
         td.doStep(currentCommunicationPoint=t, communicationStepSize=step)
@@ -199,6 +213,8 @@ def main(argv=None):
     p.add_argument("--step", type=float, default=1e-8, help="communication step [s]")
     p.add_argument("--stop-time", type=float, default=None)
     p.add_argument("--probe", default="probe2.u3")
+    p.add_argument("--two-way", action="store_true",
+                   help="feed MpsCrack's drive.force back into the transducer's load.force")
     a = p.parse_args(argv)
     scene = {} if a.paper else dict(SMALL_SCENE)
     stop = a.stop_time or (40.5e-6 if a.paper else SMALL_STOP_TIME)
@@ -207,7 +223,8 @@ def main(argv=None):
     mp = Slave(a.mpscrack, "mpscrack")
     cases = {}
     for label, crack in (("with crack", True), ("without crack", False)):
-        t, rec = run_coupled(td, mp, {**scene, "crack.enabled": crack}, stop, a.step, a.volts)
+        t, rec = run_coupled(td, mp, {**scene, "crack.enabled": crack}, stop, a.step, a.volts,
+                             two_way=a.two_way)
         cases[label] = rec
         h2, h3 = harmonics(t, rec[a.probe])
         print(f"{label}: {a.probe} peak {np.max(np.abs(rec[a.probe])):.3e} m, "

@@ -80,6 +80,54 @@ def test_coupled_run_shows_the_harmonics(fmus):
     assert levels[True][1] - levels[False][1] > 10
 
 
+def test_two_way_coupling_balances_energy_and_converges(fmus):
+    """Goal: with the plate's reaction fed back (MpsCrack drive.force into
+    Transducer load.force), the coupled pair conserves energy and converges
+    with the communication step.
+
+    Setup: couple.py's master with two_way, the small scene without the
+    crack, 16 us (the 5-cycle burst and the loaded ring-down), at
+    communication steps h = 20, 10 and 5 ns. Energy: the source's work
+    int V_s i dt against the circuit's losses int (R_s i^2 + R1 i_m^2) dt
+    plus the work on the plate, load.depth x int F face.v dt (trapezoids
+    over the communication points; what is left stored at 16 us is
+    negligible). Reference: the balance, and the input energy's
+    differences between the steps. Tolerance: the balance within 2e-2 of
+    the input at every h (measured 5.4e-3, 2.9e-4, -4.3e-4: the
+    trapezoids and the coupling's lag are first-order-small pieces of it);
+    the plate takes between 5 and 50 % of the input (measured 17 %); the
+    input energy converges with an observed order between 1.5 and 2.5
+    (measured 1.8: the inputs' derivatives make the exchange second order
+    in h).
+    """
+    td = couple.Slave(fmus[0], "transducer")
+    mp = couple.Slave(fmus[1], "mpscrack")
+    rs, r1, depth = None, None, None
+    energy = {}
+    for h in (2e-8, 1e-8, 5e-9):
+        t, rec = couple.run_coupled(td, mp, {**couple.SMALL_SCENE, "crack.enabled": False},
+                                    couple.SMALL_STOP_TIME, step=h, outputs=(), two_way=True)
+        if rs is None:
+            td.start({})
+            rs, r1, depth = td.get("source.resistance", "bvd.R1", "load.depth")
+            td.reset()
+        i, im = rec["source.current"], rec["bvd.motionalCurrent"]
+        e_in = np.trapezoid(rec["voltage"] * i, t)
+        e_loss = np.trapezoid(rs * i * i + r1 * im * im, t)
+        e_plate = depth * np.trapezoid(rec["drive.force"] * rec["face.v"], t)
+        miss = (e_in - e_loss - e_plate) / e_in
+        print(f"h {h:.0e}: in {e_in:.4e} J, losses {e_loss:.4e} J, plate {e_plate:.4e} J, "
+              f"balance {miss:+.2e}")
+        assert abs(miss) < 2e-2, (h, miss)
+        assert 0.05 < e_plate / e_in < 0.5, (h, e_plate / e_in)
+        energy[h] = e_in
+    td.close()
+    mp.close()
+    order = np.log2(abs(energy[2e-8] - energy[1e-8]) / abs(energy[1e-8] - energy[5e-9]))
+    print(f"observed order of the input energy: {order:.2f}")
+    assert 1.5 < order < 2.5, order
+
+
 def test_example_writes_its_figures(fmus, tmp_path):
     assert couple.main(["--transducer", fmus[0], "--mpscrack", fmus[1], "--out", str(tmp_path),
                         "--stop-time", "8e-6"]) == 0
