@@ -69,7 +69,8 @@ pub trait Precision: Real {
     /// the operator is built) rather than to u(j) itself. In single
     /// precision the plain sum cancels a large own term against the
     /// neighbours' and the probes' round-off was 50 times formulation 1's
-    /// (tests/engine_single.rs); the differences, each exact for close
+    /// (tests/engine_single.rs, `single_precision_follows_double_precision`
+    /// with f32's `DIFFERENCES = false`); the differences, each exact for close
     /// neighbours, bring it to formulation 1's. Double precision keeps the
     /// plain sum (fewer operations; its round-off is far below anything
     /// measured).
@@ -177,29 +178,26 @@ pub fn stencil_block<T: Precision, const W: usize>(
 ) -> ([T; W], [T; W]) {
     let (c1, c3) = (&u1[a..a + W], &u3[a..a + W]);
     let (mut x, mut z) = ([T::default(); W], [T::default(); W]);
-    if T::DIFFERENCES {
-        for &(o, b11, b33) in &st.axes {
-            let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
-            let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
-            let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
-            for k in 0..W {
-                x[k] += b11 * ((p1[k] - c1[k]) + (m1[k] - c1[k]));
-                z[k] += b33 * ((p3[k] - c3[k]) + (m3[k] - c3[k]));
-            }
-        }
-    } else {
+    if !T::DIFFERENCES {
         for k in 0..W {
             x[k] = st.centre.0 * c1[k];
             z[k] = st.centre.1 * c3[k];
         }
-        for &(o, b11, b33) in &st.axes {
-            let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
-            let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
-            let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
-            for k in 0..W {
-                x[k] += b11 * (p1[k] + m1[k]);
-                z[k] += b33 * (p3[k] + m3[k]);
-            }
+    }
+    for &(o, b11, b33) in &st.axes {
+        let (hi, lo) = ((a as isize + o) as usize, (a as isize - o) as usize);
+        let (p1, p3) = (&u1[hi..hi + W], &u3[hi..hi + W]);
+        let (m1, m3) = (&u1[lo..lo + W], &u3[lo..lo + W]);
+        for k in 0..W {
+            let (s1, s3) = match T::DIFFERENCES {
+                true => (
+                    (p1[k] - c1[k]) + (m1[k] - c1[k]),
+                    (p3[k] - c3[k]) + (m3[k] - c3[k]),
+                ),
+                false => (p1[k] + m1[k], p3[k] + m3[k]),
+            };
+            x[k] += b11 * s1;
+            z[k] += b33 * s3;
         }
     }
     match st.e.len() {
