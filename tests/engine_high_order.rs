@@ -269,20 +269,29 @@ fn the_energy_without_contact_is_conserved() {
     }
 }
 
-/// Single precision is formulation 1's and 3's: formulation 2 refuses it
-/// with the parameter named and what it needs.
+/// Single precision is formulation 1's and 3's: formulation 2 runs in
+/// double precision with a note naming the parameter and the formulation.
 #[test]
-fn single_precision_is_refused_naming_the_formulation() {
+fn single_precision_falls_back_naming_the_formulation() {
     let mut s = small_box();
     s.solver.formulation = Formulation::Exact;
     s.solver.single_precision = true;
-    let e = Simulation::new(&s, 0.0).err().expect("refused").to_string();
+    let sim = Simulation::new(&s, 0.0).expect("runs in double precision");
+    assert!(!sim.single_precision());
     assert!(
-        e.contains("solver.singlePrecision")
-            && e.contains("solver.formulation = 1")
-            && e.contains("solver.formulation = 3"),
-        "{e}"
+        sim.notes()
+            .iter()
+            .any(|n| n.contains("solver.singlePrecision")
+                && n.contains("formulation 2")
+                && n.contains("double precision")),
+        "{:?}",
+        sim.notes()
     );
     s.solver.formulation = Formulation::HighOrder;
-    assert!(Simulation::new(&s, 0.0).unwrap().single_precision());
+    let sim = Simulation::new(&s, 0.0).unwrap();
+    assert!(sim.single_precision());
+    assert!(!sim
+        .notes()
+        .iter()
+        .any(|n| n.contains("solver.singlePrecision")));
 }

@@ -333,11 +333,11 @@ fn the_default_gates_are_the_paper_commands() {
 
 /// Goal: the gates are scene-file fields under their FMU names.
 /// Setup: a TOML scene setting probe2.gateStart and probe2.gateEnd.
-/// Reference: those two set, everything else the paper's.
+/// Reference: those two set, everything else the defaults.
 #[test]
 fn gates_are_scene_file_fields() {
     let s = Scene::from_str("[probe2]\ngateStart = 1e-5\ngateEnd = 3e-5\n", true).unwrap();
-    let mut want = Scene::paper();
+    let mut want = Scene::default();
     want.probe2.gate_start = 1e-5;
     want.probe2.gate_end = 3e-5;
     assert_eq!(s, want);

@@ -254,30 +254,39 @@ fn energy_follows(form: Formulation) {
     assert!((f - d).abs() < 1e-4 * d, "{form:?}: {f} vs {d}");
 }
 
-/// Goal: single precision where no single-precision sweep applies is
-/// refused with an error naming the parameter, not run in double
-/// precision silently.
+/// Goal: single precision where no single-precision sweep applies (it is
+/// the default, so every scene must still run) runs in double precision,
+/// not silently: a note names the parameter and why, and the state is the
+/// double-precision run's bit for bit.
 /// Setup: formulation 2; formulation 1 in the current form, or periodic
 /// along x3.
-/// Reference: the message. Tolerance: exact field name.
+/// Reference: the same scene with single precision off. Tolerance: exact.
 #[test]
-fn single_precision_is_refused_outside_the_linearised_sweep() {
-    let refuse = |edit: &dyn Fn(&mut Scene)| {
+fn single_precision_falls_back_to_double_outside_its_sweeps() {
+    let fallback = |edit: &dyn Fn(&mut Scene)| {
         let mut s = scene(Formulation::Paper, 1, true);
         edit(&mut s);
-        match Simulation::new(&s, 0.0) {
-            Err(EngineError::Scene(e)) => {
-                assert_eq!(e.0[0].field, "solver.singlePrecision", "{e}");
-                e.to_string()
-            }
-            Err(e) => panic!("unexpected error {e}"),
-            Ok(_) => panic!("accepted"),
+        let mut sim = Simulation::new(&s, 0.0).expect("runs");
+        assert!(!sim.single_precision());
+        let note = sim
+            .notes()
+            .iter()
+            .find(|n| n.contains("solver.singlePrecision") && n.contains("double precision"))
+            .unwrap_or_else(|| panic!("no note: {:?}", sim.notes()))
+            .clone();
+        s.solver.single_precision = false;
+        let mut double = Simulation::new(&s, 0.0).expect("runs");
+        for _ in 0..50 {
+            sim.step();
+            double.step();
         }
+        assert_eq!(sim.displacements(), double.displacements());
+        note
     };
-    let m = refuse(&|s| s.solver.formulation = Formulation::Exact);
+    let m = fallback(&|s| s.solver.formulation = Formulation::Exact);
     assert!(m.contains("formulation 2"), "{m}");
-    let m = refuse(&|s| s.solver.geometry = GeometricForm::Current);
-    assert!(m.contains("geometry 2"), "{m}");
-    let m = refuse(&|s| s.geometry.periodic_x3 = true);
+    let m = fallback(&|s| s.solver.geometry = GeometricForm::Current);
+    assert!(m.contains("solver.geometry = 2"), "{m}");
+    let m = fallback(&|s| s.geometry.periodic_x3 = true);
     assert!(m.contains("periodic along x3"), "{m}");
 }

@@ -861,9 +861,12 @@ fn reset_restores_start_values() {
             inst.get_strings(&[vr::SCENE_FILE]),
             (fmi2OK, vec![String::new()])
         );
+        // The defaults' formulation 3 adds a twin for each particle of
+        // the crack's row along the 2 mm crack (its upper face):
+        // 2 mm / 0.125 mm + 1 = 17.
         assert_eq!(
             inst.get_integers(&[vr::MESH_PARTICLES]),
-            (fmi2OK, vec![401 * 801])
+            (fmi2OK, vec![401 * 801 + 17])
         );
         // Rerun.
         inst.set_parameters(&setup);
@@ -1479,6 +1482,8 @@ fn scene_file_from_resources() {
         assert_eq!(inst.enter_init(), fmi2OK);
         assert_eq!(inst.set_strings(&[vr::SCENE_FILE], &[file]), fmi2OK);
         assert_eq!(inst.set_reals(&[vr::PROBE_X3], &[0.08]), fmi2OK);
+        // The paper's method: the lattice of 51 x 101 particles, no twins.
+        assert_eq!(inst.set_integers(&[vr::SOLVER_FORMULATION], &[1]), fmi2OK);
         inst
     };
     let inst = open("scene.toml", Some(&location));
@@ -1652,9 +1657,9 @@ fn flush_subnormals_through_the_fmu() {
 
 /// Goal: `solver.singlePrecision` through the FMU: accepted as a Boolean
 /// parameter, read back, the outputs those of double precision to f32
-/// round-off; with formulation 2 refused at initialization by an
-/// fmi2Error whose logged message names the parameter, the instance then
-/// usable after a reset; the scene log says which precision runs.
+/// round-off; with formulation 2 (no single-precision sweep) run in
+/// double precision with a logged note naming the parameter; the scene
+/// log says which precision runs.
 /// Setup: the small scene, 300 communication steps of 50 ns, the
 /// parameter false (the default) and true.
 /// Reference: the run with the parameter false. Tolerance: the probe
@@ -1689,21 +1694,31 @@ fn single_precision_through_the_fmu() {
     );
     assert!(peak > 1e-10, "the wave reached probe A");
     assert!(worst < 1e-4 * peak, "{worst:e}");
-    // Refused where the single-precision sweep does not apply.
-    let bad = instantiate("single-f2");
-    assert_eq!(bad.setup_experiment(0.0, Some(1.5e-5)), fmi2OK);
-    assert_eq!(bad.enter_init(), fmi2OK);
+    // Where no single-precision sweep applies, the run is in double
+    // precision and the log says so (single precision is the default, so
+    // every formulation must still initialise).
+    let f2 = instantiate("single-f2");
+    assert_eq!(f2.set_debug_logging(true, &["logScene"]), fmi2OK);
+    assert_eq!(f2.setup_experiment(0.0, Some(1.5e-5)), fmi2OK);
+    assert_eq!(f2.enter_init(), fmi2OK);
     let setup = Setup::small(1.5e-5)
         .boolean(vr::SOLVER_SINGLE_PRECISION, true)
         .integer(vr::SOLVER_FORMULATION, 2);
-    bad.set_parameters(&setup);
-    let s = bad.exit_init();
-    assert_error_logged(
-        &bad,
-        s,
-        &["solver.singlePrecision", "solver.formulation = 1"],
+    f2.set_parameters(&setup);
+    assert_eq!(f2.exit_init(), fmi2OK);
+    assert!(
+        f2.logged(&[
+            "solver.singlePrecision",
+            "formulation 2",
+            "double precision"
+        ]),
+        "{:?}",
+        f2.records()
     );
-    assert_eq!(bad.reset(), fmi2OK);
-    bad.init(&Setup::small(1.5e-5));
-    assert_eq!(bad.step(0.0, 5e-8), fmi2OK);
+    assert!(
+        f2.logged(&["state in double precision"]),
+        "{:?}",
+        f2.records()
+    );
+    assert_eq!(f2.step(0.0, 5e-8), fmi2OK);
 }

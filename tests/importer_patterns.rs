@@ -82,6 +82,12 @@ fn defaults_and_documented_sets_initialize_with_ok() {
     let sets: Vec<(&str, Setup)> = vec![
         ("defaults", Setup::none()),
         (
+            "the paper's method",
+            Setup::none()
+                .integer(vr::SOLVER_FORMULATION, 1)
+                .boolean(vr::SOLVER_SINGLE_PRECISION, false),
+        ),
+        (
             "l0 = 0.25 mm",
             Setup::none().real(vr::MESH_SPACING, 0.25e-3),
         ),
@@ -114,6 +120,7 @@ fn defaults_and_documented_sets_initialize_with_ok() {
             "current configuration",
             Setup::none()
                 .integer(vr::SOLVER_GEOMETRY, 2)
+                .integer(vr::SOLVER_FORMULATION, 1)
                 .real(vr::MESH_SPACING, 0.5e-3),
         ),
         (
@@ -132,7 +139,10 @@ fn defaults_and_documented_sets_initialize_with_ok() {
         assert_eq!(inst.exit_init(), fmi2OK, "{what}: {:?}", inst.records());
         assert_eq!(inst.step(0.0, 1e-7), fmi2OK, "{what}: {:?}", inst.records());
         no_warning_logged(&inst, what);
-        if what == "defaults" {
+        // Formulation 1 keeps the lattice and moves the crack between two
+        // rows (advice); the defaults' formulation 3 puts it on the row
+        // at 0.0375 m, where it already is (no advice needed).
+        if what == "the paper's method" {
             assert!(
                 inst.records().iter().any(|r| r.category == "logAdvice"
                     && r.text().contains("crack.x3 = 0.0375 m")

@@ -80,7 +80,7 @@ pub(crate) fn parameters(scene: &Scene) -> BTreeMap<String, serde_json::Value> {
 pub fn native(scene_file: Option<&Path>, exp: &Experiment, out: &Path) -> Result<Summary> {
     let mut scene = match scene_file {
         Some(p) => Scene::from_file(p).map_err(|e| anyhow::anyhow!("{e}"))?,
-        None => Scene::paper(),
+        None => Scene::default(),
     };
     apply(&mut scene, exp)?;
     let stop = exp.stop_time.unwrap_or(DEFAULT_STOP_TIME);

@@ -55,7 +55,17 @@ impl Case {
     }
 }
 
-/// `--set` values for one case: the user's, then crack.enabled, and unless
+/// The paper's method where the user sets nothing else: its eq. (6)
+/// (solver.formulation = 1) in double precision. The FMU's defaults solve
+/// the exact equations (formulation 3, single precision); `fmu paper`
+/// reproduces the paper.
+pub const PAPER_METHOD: [(&str, &str); 2] = [
+    ("solver.formulation", "1"),
+    ("solver.singlePrecision", "false"),
+];
+
+/// `--set` values for one case: the user's, then crack.enabled, the
+/// paper's method ([`PAPER_METHOD`]) unless the user set it, and unless
 /// the user set it, solver.threads = the cores shared between the cases
 /// (they run at the same time; results are the same bits for every thread
 /// count). Each instance would otherwise take every core, and bands
@@ -71,6 +81,14 @@ fn case_sets(sets: &[Assignment], crack: bool, cores: usize) -> Vec<Assignment> 
         name: "crack.enabled".into(),
         value: crack.to_string(),
     });
+    for (name, value) in PAPER_METHOD {
+        if !sets.iter().any(|a| a.name == name) {
+            v.push(Assignment {
+                name: name.into(),
+                value: value.into(),
+            });
+        }
+    }
     if !sets.iter().any(|a| a.name == "solver.threads") {
         v.push(Assignment {
             name: "solver.threads".into(),
@@ -498,9 +516,26 @@ mod tests {
             "crack.enabled=false".parse().unwrap(),
         ];
         let v = case_sets(&sets, true, 2);
-        assert_eq!(v.len(), 3);
+        // mesh.spacing, crack.enabled, the paper's method, solver.threads.
+        assert_eq!(v.len(), 5);
         assert_eq!(v[1].value, "true");
         assert_eq!(case_sets(&sets, false, 2)[1].value, "false");
+    }
+
+    #[test]
+    fn cases_run_the_papers_method_unless_set() {
+        let value = |sets: &[Assignment], name: &str| {
+            case_sets(sets, true, 2)
+                .into_iter()
+                .filter(|a| a.name == name)
+                .map(|a| a.value)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(value(&[], "solver.formulation"), ["1"]);
+        assert_eq!(value(&[], "solver.singlePrecision"), ["false"]);
+        let set = vec!["solver.formulation=3".parse().unwrap()];
+        assert_eq!(value(&set, "solver.formulation"), ["3"]);
+        assert_eq!(value(&set, "solver.singlePrecision"), ["false"]);
     }
 
     #[test]

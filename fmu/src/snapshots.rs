@@ -4,7 +4,7 @@
 //!
 //! The field is the engine's state, so a run with snapshots drives the
 //! engine in process ([`simulate`]), not the FMU's shared library: the same
-//! scene the FMU builds from the same `--set` values (the paper's scene,
+//! scene the FMU builds from the same `--set` values (the FMU's defaults,
 //! `scene.file` read first, then the other assignments), the same
 //! `Simulation::new`, `set_input` and `advance_to` calls at the same
 //! communication points as the FMU's fmi2DoStep, so the probe outputs are
@@ -136,7 +136,7 @@ fn check_writable(dir: &Path) -> Result<()> {
 
 /// The scene the FMU builds from `exp`'s assignments: `scene.file` (here
 /// relative to the working directory; the FMU resolves it against its
-/// resources directory) over the paper's scene, then every other
+/// resources directory) over the FMU's defaults, then every other
 /// assignment.
 pub fn scene_of(exp: &Experiment) -> Result<Scene> {
     let file = exp
@@ -149,7 +149,7 @@ pub fn scene_of(exp: &Experiment) -> Result<Scene> {
     let mut scene = match file {
         Some(f) => Scene::from_file(Path::new(f))
             .map_err(|e| anyhow::anyhow!("--set scene.file={f}: {e}"))?,
-        None => Scene::paper(),
+        None => Scene::default(),
     };
     let rest: Vec<Assignment> = exp
         .sets

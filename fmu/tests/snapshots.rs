@@ -17,12 +17,20 @@ use mpscrack::engine::Simulation;
 const NX: usize = 51;
 const NZ: usize = 101;
 
+/// The 1 mm scene on one thread by the paper's method (formulation 1 in
+/// double precision, the bounds below were measured with it), then
+/// `extra` (later assignments win).
 fn experiment(extra: &[&str], stop: f64) -> Experiment {
-    let mut sets: Vec<Assignment> = ["mesh.spacing=1e-3", "solver.threads=1"]
-        .iter()
-        .chain(extra)
-        .map(|s| s.parse().unwrap())
-        .collect();
+    let mut sets: Vec<Assignment> = [
+        "solver.formulation=1",
+        "solver.singlePrecision=false",
+        "mesh.spacing=1e-3",
+        "solver.threads=1",
+    ]
+    .iter()
+    .chain(extra)
+    .map(|s| s.parse().unwrap())
+    .collect();
     sets.dedup_by(|a, b| a.name == b.name);
     Experiment {
         sets,

@@ -973,15 +973,17 @@ pub const VARIABLES: &[Variable] = &[
     param_int(
         "solver.formulation",
         vr::SOLVER_FORMULATION,
-        1,
+        3,
         1,
         3,
         "Equations of motion: 1 = the paper's eq. (6) (its shear waves run at \
          sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)) \
-         by second-order MPS operators; 3 = the exact equations by energy-stable \
+         by second-order MPS operators; 3 (the default) = the exact equations by energy-stable \
          summation-by-parts operators of order six on the lattice (phase error 2e-5 at 10 \
          particles per wavelength; horizontal cracks only, on the nearest particle row; \
-         solver.geometry = 1 only).",
+         solver.geometry = 1 only). At the default spacing 3 is within 1 dB of the converged \
+         exact physics on the paper's probe 2 levels, 1 is not (docs/accuracy-speed.md, \
+         \"Choosing the defaults\"); 1 reproduces the paper (`fmu paper` uses it).",
     ),
     param_int(
         "solver.threads",
@@ -1025,7 +1027,7 @@ pub const VARIABLES: &[Variable] = &[
         "solver.singlePrecision",
         vr::SOLVER_SINGLE_PRECISION,
         Kind::Boolean,
-        Start::Boolean(false),
+        Start::Boolean(true),
         None,
         None,
         "Hold the state (displacements, velocities, accelerations) in single precision, \
@@ -1035,7 +1037,8 @@ pub const VARIABLES: &[Variable] = &[
          double precision. The precision's effect on the harmonic levels and the probe 2 waveform \
          stays far below the discretisation error on every rung of the paper's scene \
          (docs/accuracy-speed.md, \"Single precision\", per formulation). \
-         With solver.formulation = 1 (solver.geometry = 1, not periodic along x3) or 3; formulation 2 is refused at initialization.",
+         Applies to the formulations with a single-precision sweep: 1 (solver.geometry = 1, not periodic along x3) and 3; \
+         with the others the state stays in double precision and the log says so.",
     ),
     // ---- parameters: scene ----
     param(

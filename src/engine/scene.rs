@@ -571,9 +571,32 @@ impl Scene {
             .collect()
     }
 
-    /// The paper's scene (section 5 of PAPER.md); the same as `default()`.
+    /// The paper's scene (section 5 of PAPER.md) by the paper's method:
+    /// the defaults with its eq. (6) (`solver.formulation = 1`) in double
+    /// precision. The defaults themselves solve the exact equations
+    /// (formulation 3, single precision: the best accuracy per cost,
+    /// docs/accuracy-speed.md).
     pub fn paper() -> Self {
-        Scene::default()
+        let mut s = Scene::default();
+        s.solver.formulation = Formulation::Paper;
+        s.solver.single_precision = false;
+        s
+    }
+
+    /// Whether the state is held in single precision: asked for
+    /// (`solver.singlePrecision`) and the formulation has a sweep for it
+    /// (formulation 1 linearised and not periodic along x3, or
+    /// formulation 3); else double precision.
+    pub fn single_sweep(&self) -> bool {
+        let sv = &self.solver;
+        sv.single_precision
+            && match sv.formulation {
+                Formulation::Paper => {
+                    sv.geometry == GeometricForm::Linearised && !self.geometry.periodic_x3
+                }
+                Formulation::HighOrder => true,
+                Formulation::Exact => false,
+            }
     }
 
     /// This scene at Courant 0.3 with the paper's k' = 0.1: the time step
@@ -610,7 +633,8 @@ impl Scene {
     }
 
     /// Read a scene from a TOML (`.toml`) or JSON (any other extension)
-    /// file; fields not given keep the paper's values.
+    /// file; fields not given keep the defaults (the interface's start
+    /// values, [`Scene::default`]).
     pub fn from_file(path: &Path) -> Result<Scene, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read scene file {}: {e}", path.display()))?;
@@ -622,9 +646,10 @@ impl Scene {
 
     /// Parse a scene from TOML or JSON text over the paper's defaults.
     pub fn from_str(text: &str, toml_format: bool) -> Result<Scene, String> {
-        // Parse into a generic tree and merge it over the paper's scene so an
-        // omitted probe2 keeps its paper default too.
-        let base = serde_json::to_value(Scene::paper()).map_err(|e| e.to_string())?;
+        // Parse into a generic tree and merge it over the defaults (the
+        // interface's start values) so an omitted probe2 keeps its default
+        // too.
+        let base = serde_json::to_value(Scene::default()).map_err(|e| e.to_string())?;
         let over: serde_json::Value = if toml_format {
             let t: toml::Value = toml::from_str(text).map_err(|e| e.to_string())?;
             serde_json::to_value(t).map_err(|e| e.to_string())?

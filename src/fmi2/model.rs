@@ -225,14 +225,14 @@ impl MpsCrack {
     pub(super) fn fresh(resource_dir: Option<PathBuf>) -> Self {
         MpsCrack {
             resource_dir,
-            scene: Scene::paper(),
+            scene: Scene::default(),
             explicit: Vec::new(),
             scene_file: String::new(),
             sim: None,
             start_time: 0.0,
             stop_time: None,
             time: 0.0,
-            input: Scene::paper().drive.amplitude,
+            input: Scene::default().drive.amplitude,
             input_derivative: 0.0,
             outputs: Outputs::default(),
             prepared: RefCell::new(None),
@@ -731,7 +731,7 @@ mod tests {
         let further = Scene::from_str("[[cracks]]\nx1 = 0.01\n", true).expect("a further crack");
         assert_eq!(further.cracks.len(), 1);
         // The further crack in the first crack's place, to read it by name.
-        let mut as_first = Scene::paper();
+        let mut as_first = Scene::default();
         as_first.crack = further.cracks[0].clone();
         let mut checked = 0;
         for v in VARIABLES {

@@ -58,7 +58,9 @@ fn spacing(
             let speed = r.updates_per_second();
             let _ = writeln!(
                 d,
-                "**Spacing:** the coarsest rung whose probe 2 levels h2 and h3 (gated) are \
+                "**Spacing of the paper's method** (formulation 1; the FMU's defaults, \
+                 formulation 3 in single precision, are in the table \"The formulations side by \
+                 side\" below): the coarsest rung whose probe 2 levels h2 and h3 (gated) are \
                  within {CRITERION_DB} dB of the reference, with every finer rung also within \
                  it, is **l0 = {} mm** ({} particles): h2 {:.2} dB (reference {:.2}, Δ {:+.2}), \
                  h3 {:.2} dB (reference {:.2}, Δ {:+.2}). One run of the paper's scene at it \
@@ -81,7 +83,7 @@ fn spacing(
             if (r.spec.l0 - default_l0).abs() > 1e-12 {
                 let _ = writeln!(
                     d,
-                    " The FMU's default mesh.spacing = {} mm {}.",
+                    " The FMU's default mesh.spacing = {} mm {} for formulation 1.",
                     mm(default_l0),
                     if default_l0 > r.spec.l0 {
                         "is coarser than that: it does not meet the criterion"

@@ -165,26 +165,6 @@ impl Scene {
             );
         }
         let sv = &self.solver;
-        // Single precision has the sweeps of formulation 1 (linearised, not
-        // periodic along x3) and formulation 3 (linearised only, checked
-        // below).
-        let single_sweep = match sv.formulation {
-            Formulation::Paper => sv.geometry == GeometricForm::Linearised && !g.periodic_x3,
-            Formulation::HighOrder => true,
-            Formulation::Exact => false,
-        };
-        if sv.single_precision && !single_sweep {
-            err!(
-                errs,
-                "solver.singlePrecision",
-                format!(
-                    "true needs solver.formulation = 1 with solver.geometry = 1 (linearised) and no periodicity along x3, or solver.formulation = 3; this scene has formulation {}, geometry {}{}",
-                    sv.formulation.number(),
-                    match sv.geometry { GeometricForm::Linearised => 1, GeometricForm::Current => 2 },
-                    if g.periodic_x3 { ", periodic along x3" } else { "" }
-                )
-            );
-        }
         if sv.formulation == Formulation::HighOrder && sv.geometry != GeometricForm::Linearised {
             err!(
                 errs,

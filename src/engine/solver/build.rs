@@ -51,15 +51,27 @@ impl Simulation {
             [s.geometry.periodic_x1, s.geometry.periodic_x3],
         );
         let built = operator(&s, &lattice)?;
-        if s.solver.single_precision && built.op.stencil.is_none() && built.op.high.is_none() {
-            return Err(SceneError(vec![FieldError {
-                field: "solver.singlePrecision",
-                message: format!(
-                    "true needs the fixed stencil of twelve neighbours (2 < mesh.radius < sqrt 5); mesh.radius = {} gives {}",
-                    s.mesh.radius, built.offsets
-                ),
-            }])
-            .into());
+        // Single precision where the formulation has a sweep for it
+        // (formulation 1 on its fixed stencil of twelve neighbours,
+        // formulation 3); else double precision, and the log says why.
+        let single = holds_single(&s, &built.op);
+        let mut notes = resolved.notes.clone();
+        if s.solver.single_precision && !single {
+            notes.push(format!(
+                "solver.singlePrecision = true: formulation {}{} has no single-precision sweep; the state is held in double precision",
+                s.solver.formulation.number(),
+                match (s.solver.geometry, s.geometry.periodic_x3, built.op.stencil.is_none()) {
+                    (GeometricForm::Current, _, _) => {
+                        " in the current configuration (solver.geometry = 2)".to_string()
+                    }
+                    (_, true, _) => " periodic along x3".to_string(),
+                    (_, _, true) if s.solver.formulation == Formulation::Paper => format!(
+                        " off its fixed stencil of twelve neighbours (2 < mesh.radius < sqrt 5; mesh.radius = {} gives {})",
+                        s.mesh.radius, built.offsets
+                    ),
+                    _ => String::new(),
+                }
+            ));
         }
         let Built {
             op,
@@ -117,7 +129,7 @@ impl Simulation {
         let mut sim = Simulation {
             // The fused sweep keeps pass-1 rows in a ring, so a row's
             // neighbours must be the rows next to it (no wrap along x3).
-            sweep: Sweep::of(&op, s.solver.single_precision, &lattice, true),
+            sweep: Sweep::of(&op, single, &lattice, true),
             live: Live::new(lattice.nz, reach),
             lattice,
             op,
@@ -150,12 +162,12 @@ impl Simulation {
             // orders of magnitude below the state's own round-off at any
             // drive of the scene (6e-20 m at 1e-12 m), and its subnormals
             // (below 1.2e-38) would be computed slowly.
-            flush: s.solver.flush_subnormals || s.solver.single_precision,
+            flush: s.solver.flush_subnormals || single,
             prev: Outputs::default(),
             cur: Outputs::default(),
             listener: Listener::new(&s, dt),
             advice,
-            notes: resolved.notes.clone(),
+            notes,
             threads_note,
             transitions: Vec::with_capacity(faces_pairs),
             slip: vec![0.0; faces_pairs],
@@ -167,7 +179,7 @@ impl Simulation {
         if check_stability {
             sim.check_time_step()?;
         }
-        if sim.scene.solver.single_precision {
+        if single {
             sim.single = Some(Box::new(Fields::zeros(n)));
         }
         sim.cur = sim.measure();
@@ -276,6 +288,13 @@ fn operator(s: &Scene, lattice: &Lattice) -> Result<Built, EngineError> {
 /// Every core even for the smallest scenes: within one call of many steps
 /// two threads pay from a few hundred particles on (docs/performance.md,
 /// "Small scenes"); only one step per call loses to the hand-off.
+/// Whether the state is held in single precision: asked for, and the
+/// formulation has a sweep for it ([`Scene::single_sweep`]) on this
+/// operator (formulation 1's needs its fixed stencil).
+fn holds_single(s: &Scene, op: &Operator) -> bool {
+    s.single_sweep() && (op.stencil.is_some() || op.high.is_some())
+}
+
 fn threads(s: &Scene, lattice: &Lattice, op: &Operator) -> Result<Threads, EngineError> {
     let (threads, note) = match s.solver.threads {
         0 => {
@@ -295,14 +314,7 @@ fn threads(s: &Scene, lattice: &Lattice, op: &Operator) -> Result<Threads, Engin
         t => self::bands(lattice, t * TASKS_PER_THREAD),
     };
     let scratch = (0..bands.len() - 1)
-        .map(|_| {
-            BandScratch::new(
-                lattice.nx,
-                lattice.nz,
-                op.current,
-                s.solver.single_precision,
-            )
-        })
+        .map(|_| BandScratch::new(lattice.nx, lattice.nz, op.current, holds_single(s, op)))
         .collect();
     Ok(Threads {
         note,
