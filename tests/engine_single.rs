@@ -4,7 +4,7 @@
 //! single precision: 1 (the paper's) and 3 (the high-order operator).
 
 use mpscrack::engine::scene::{Formulation, GeometricForm};
-use mpscrack::engine::{EngineError, Outputs, Scene, Simulation};
+use mpscrack::engine::{Outputs, Scene, Simulation};
 
 /// The small scene of tests/engine_fastpath.rs (at the default time step):
 /// free surfaces, a crack near the driven top face, contact that engages

@@ -731,8 +731,10 @@ mod tests {
         let further = Scene::from_str("[[cracks]]\nx1 = 0.01\n", true).expect("a further crack");
         assert_eq!(further.cracks.len(), 1);
         // The further crack in the first crack's place, to read it by name.
-        let mut as_first = Scene::default();
-        as_first.crack = further.cracks[0].clone();
+        let as_first = Scene {
+            crack: further.cracks[0].clone(),
+            ..Scene::default()
+        };
         let mut checked = 0;
         for v in VARIABLES {
             let Some(start) = v.start else { continue };

@@ -168,8 +168,7 @@ impl Setup {
     /// the wave there too; stop time `stop`. By the paper's method
     /// (formulation 1 in double precision: the lattice of 51 x 101
     /// particles and the figures these tests compare); [`Setup::none`]
-    /// and [`Setup::small_defaults`] keep the defaults' formulation 3 in
-    /// single precision.
+    /// keeps the defaults' formulation 3 in single precision.
     pub fn small(stop: f64) -> Setup {
         Setup {
             stop,
@@ -180,15 +179,6 @@ impl Setup {
                 (vr::SOLVER_SINGLE_PRECISION, false),
             ],
         }
-    }
-    /// [`Setup::small`] with the defaults' method (formulation 3, single
-    /// precision).
-    pub fn small_defaults(stop: f64) -> Setup {
-        let mut s = Setup::small(stop);
-        s.integers.retain(|(v, _)| *v != vr::SOLVER_FORMULATION);
-        s.booleans
-            .retain(|(v, _)| *v != vr::SOLVER_SINGLE_PRECISION);
-        s
     }
     pub fn real(mut self, r: u32, x: f64) -> Setup {
         self.reals.retain(|(v, _)| *v != r);
