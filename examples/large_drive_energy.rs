@@ -4,7 +4,7 @@
 //! formulation 2 linearised; with and without the crack.
 //!
 //! `cargo run --release --example large_drive_energy [-- SCENE STOP_US
-//! FORMS]`, SCENE `box` (tests/hard_cases.rs `box_quarter_mm`, default) or
+//! FORMS]`, SCENE `box` (tests/hard_cases/ `box_quarter_mm`, default) or
 //! `paper` (the paper's scene at 0.25 mm), STOP_US the stop time (default
 //! 30 for the box, 55 for the paper's scene), FORMS a comma list of `2c`
 //! (formulation 2, current), `1c`, `2l` (default all). Energy sampled every

@@ -162,13 +162,7 @@ fn a_restored_state_gives_the_same_levels_bit_for_bit() {
     assert_eq!(a.free_state(&mut st), fmi2OK);
     let b = instantiate("restored");
     b.init(&setup());
-    let mut restored: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(
-        b.deserialize(&blob, &mut restored),
-        fmi2OK,
-        "{:?}",
-        b.records()
-    );
+    let mut restored = b.deserialize_new(&blob);
     assert_eq!(b.set_state(restored), fmi2OK, "{:?}", b.records());
     assert_eq!(record(&b), straight, "deserialized into a new instance");
     assert_eq!(b.free_state(&mut restored), fmi2OK);

@@ -1,7 +1,7 @@
 //! Memory stays flat over many instance and FMU-state life cycles.
 //!
 //! A test binary of its own (a process of its own): the resident set size
-//! is a per-process number, and the simulations of tests/fmu_api.rs running
+//! is a per-process number, and the simulations of tests/fmu_api/ running
 //! in parallel threads would blur it. The tests here run one at a time (a
 //! mutex) for the same reason.
 

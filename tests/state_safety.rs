@@ -63,13 +63,7 @@ fn a_state_that_does_not_fit_is_refused_and_the_run_goes_on() {
     json["scene"]["drive"]["width"] = serde_json::json!(1e-9);
     json["scene"]["drive"]["x1"] = serde_json::json!(0.0255);
     let bad = join(state, phase, &json, &fields);
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(
-        inst.deserialize(&bad, &mut st),
-        fmi2OK,
-        "{:?}",
-        inst.records()
-    );
+    let mut st = inst.deserialize_new(&bad);
     inst.clear_log();
     let s = inst.set_state(st);
     assert_eq!(s, fmi2Error);
@@ -135,13 +129,7 @@ fn contact_pairs_that_do_not_match_the_cracks_are_refused_at_deserialization() {
             inst.records()
         );
     }
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(
-        inst.deserialize(&blob, &mut st),
-        fmi2OK,
-        "{:?}",
-        inst.records()
-    );
+    let mut st = inst.deserialize_new(&blob);
     assert_eq!(inst.free_state(&mut st), fmi2OK);
 }
 
@@ -307,20 +295,8 @@ fn a_logger_calling_back_into_the_fmu_is_refused() {
         stepFinished: None,
         componentEnvironment: &*env as *const Reentry as *mut c_void,
     };
-    let name = std::ffi::CString::new("reentry").unwrap();
-    let g = std::ffi::CString::new(guid()).unwrap();
-    // SAFETY: valid strings and callbacks for the call.
-    let c = unsafe {
-        (fmu().instantiate)(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            g.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            fmi2False,
-            fmi2False,
-        )
-    };
+    // SAFETY: valid callbacks for the call.
+    let c = unsafe { instantiate_raw("reentry", &callbacks) };
     assert!(!c.is_null());
     env.component.store(c, std::sync::atomic::Ordering::SeqCst);
     // SAFETY: a live component.
@@ -360,13 +336,7 @@ fn formulation_3_states_restore_with_their_twins() {
     assert_eq!(a.free_state(&mut st), fmi2OK);
     let b = instantiate("f3 b");
     b.init(&setup);
-    let mut restored: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(
-        b.deserialize(&blob, &mut restored),
-        fmi2OK,
-        "{:?}",
-        b.records()
-    );
+    let restored = b.deserialize_new(&blob);
     assert_eq!(b.set_state(restored), fmi2OK, "{:?}", b.records());
     let bits = |r: Vec<(f64, Outputs)>| {
         r.iter()

@@ -93,13 +93,7 @@ fn serialize_free_deserialize_into_a_new_instance() {
     a.free();
 
     let b = fmu.instantiate("restored");
-    let mut restored: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(
-        b.deserialize(&blob, &mut restored),
-        fmi2OK,
-        "{:?}",
-        b.records()
-    );
+    let mut restored = b.deserialize_new(&blob);
     assert!(!restored.is_null());
     // b is in Instantiated; the state brings it to StepComplete at t = 7 H.
     assert_eq!(b.set_state(restored), fmi2OK);

@@ -367,6 +367,21 @@ impl Instance<'_> {
         }
     }
 
+    /// fmi2DeSerializeFMUstate of `blob` into a new state, asserting
+    /// fmi2OK (the message shows the log): for a blob the caller's FMU
+    /// wrote and must take back.
+    #[track_caller]
+    pub fn deserialize_new(&self, blob: &[u8]) -> fmi2FMUstate {
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            self.deserialize(blob, &mut state),
+            fmi2OK,
+            "{:?}",
+            self.records()
+        );
+        state
+    }
+
     /// fmi2GetStatus.
     pub fn status(&self, kind: fmi2StatusKind) -> (fmi2Status, fmi2Status) {
         let mut v = -1;

@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
-# Runs a subset of the libloading FMU tests (tests/fmu_api.rs, built in the
+# Runs a subset of the libloading FMU tests (tests/fmu_api/, built in the
 # dev profile) under valgrind's memcheck: the cdylib is driven through its C
 # symbols, so invalid reads and writes, uses of uninitialised memory and
 # leaks in the FMI layer show up. Exits non-zero on any error or
 # definite/possible leak.
 #
 #   bash fmu/scripts/valgrind.sh                 # the default subset
-#   bash fmu/scripts/valgrind.sh TEST_NAME ...   # other tests of fmu_api.rs
+#   bash fmu/scripts/valgrind.sh TEST_NAME ...   # other tests of fmu_api, by
+#                                                # their full names (module::test,
+#                                                # as `cargo test --test fmu_api
+#                                                # -- --list` prints them)
 #   VALGRIND_TESTS=fmu_fuzz bash fmu/scripts/valgrind.sh random_call_sequences_are_survived
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -18,7 +21,7 @@ fi
 target=${VALGRIND_TESTS:-fmu_api}
 tests=("$@")
 if [ ${#tests[@]} -eq 0 ]; then
-  tests=(normal_life_cycle serialized_state_in_a_new_instance)
+  tests=(lifecycle::normal_life_cycle states::serialized_state_in_a_new_instance)
 fi
 
 # Build the test binary and the cdylib it loads (libmpscrack.so next to it).

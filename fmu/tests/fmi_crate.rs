@@ -10,7 +10,7 @@
 //! same target directory.
 //!
 //! What the `fmi` crate does differently from our importer, and so what
-//! these tests cover on top of tests/fmu_api.rs and the fmpy tests: it
+//! these tests cover on top of tests/fmu_api/ and the fmpy tests: it
 //! parses modelDescription.xml strictly (fmi-schema: an unknown attribute on
 //! most elements is an error), unzips with its own zip and tempfile, passes
 //! a resource URI without a trailing slash, the C `calloc`/`free` as memory

@@ -134,6 +134,32 @@ pub fn instantiate_with(args: InstantiateArgs<'_>) -> Inst {
     Inst(inst.expect("no NUL byte in the arguments"))
 }
 
+/// fmi2Instantiate through the bare symbol: `name`, Co-Simulation, the
+/// GUID, no resource location, `callbacks`, not visible, logging off; the
+/// component may be NULL (the caller frees it).
+///
+/// # Safety
+/// `callbacks` is NULL or valid for the call.
+pub unsafe fn instantiate_raw(
+    name: &str,
+    callbacks: *const fmi2CallbackFunctions,
+) -> fmi2Component {
+    let name = std::ffi::CString::new(name).unwrap();
+    let g = std::ffi::CString::new(guid()).unwrap();
+    // SAFETY: valid strings; `callbacks` by the contract.
+    unsafe {
+        (fmu().instantiate)(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            g.as_ptr(),
+            std::ptr::null(),
+            callbacks,
+            fmi2False,
+            fmi2False,
+        )
+    }
+}
+
 /// A Co-Simulation instance with the collecting logger (must succeed).
 pub fn instantiate(name: &str) -> Inst {
     let inst = instantiate_with(InstantiateArgs {
