@@ -14,9 +14,12 @@
 //! measured errors are printed; the 45-degree waves use a 28 x 28 square,
 //! 28 / sqrt 2 = 19.8 particles per wavelength).
 
+mod engine_common;
+
+use engine_common::{free_plate, noise, periodic, sweep_against_reference};
 use mpscrack::engine::exact::Split;
 use mpscrack::engine::kernel::{lattice_offsets, weight};
-use mpscrack::engine::scene::{Formulation, Probe};
+use mpscrack::engine::scene::Formulation;
 use mpscrack::engine::{Scene, Simulation};
 use std::f64::consts::PI;
 
@@ -151,21 +154,8 @@ fn setup(w: Wave, n: usize) -> ([f64; 2], (usize, usize), [f64; 2], f64) {
 fn measure(w: Wave, n: usize, courant: f64) -> (f64, f64, f64) {
     let l0 = 1e-3;
     let (k, (nx, nz), v, pred) = setup(w, n);
-    let mut s = exact(Scene::paper());
-    s.crack.enabled = false;
-    s.drive.width = 0.0;
-    s.mesh.spacing = l0;
+    let mut s = periodic(Formulation::Exact, nx, nz);
     s.solver.courant = courant;
-    s.geometry.periodic_x1 = true;
-    s.geometry.periodic_x3 = true;
-    s.geometry.width = nx as f64 * l0;
-    s.geometry.height = nz as f64 * l0;
-    s.probe = Probe {
-        x1: 0.0,
-        x3: 0.0,
-        ..Probe::default()
-    };
-    s.probe2 = s.probe.clone();
     let mut sim = Simulation::new(&s, 0.0).unwrap();
     let lat = sim.lattice().clone();
     let np = lat.len();
@@ -282,34 +272,7 @@ fn dispersion_error_converges_at_second_order() {
 
 /// A free plate (no drive, optional crack) at l0 = 1 mm, formulation 2.
 fn plate(nx: usize, nz: usize, crack: bool) -> Scene {
-    let l0 = 1e-3;
-    let mut s = exact(Scene::paper());
-    s.mesh.spacing = l0;
-    s.geometry.width = (nx - 1) as f64 * l0;
-    s.geometry.height = (nz - 1) as f64 * l0;
-    s.drive.width = 0.0;
-    s.crack.enabled = crack;
-    s.crack.x1 = s.geometry.width / 2.0;
-    s.crack.x3 = s.geometry.height / 2.0;
-    s.crack.length = 0.006;
-    s.probe = Probe {
-        x1: 0.0,
-        x3: 0.0,
-        ..Probe::default()
-    };
-    s.probe2 = s.probe.clone();
-    s
-}
-
-/// A deterministic pseudo-random sequence in [-0.5, 0.5).
-fn noise(seed: u64) -> impl FnMut() -> f64 {
-    let mut x = seed.wrapping_mul(0x9E3779B97F4A7C15) | 1;
-    move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
+    free_plate(nx, nz, crack)
 }
 
 /// The elastic acceleration of a displacement field (no contact engaged:
@@ -432,20 +395,7 @@ fn the_stiffness_is_symmetric_and_conserves_momentum_with_surfaces_and_crack() {
 #[test]
 fn checkerboard_modes_carry_energy() {
     let l0 = 1e-3;
-    let mut s = exact(Scene::paper());
-    s.crack.enabled = false;
-    s.drive.width = 0.0;
-    s.mesh.spacing = l0;
-    s.geometry.periodic_x1 = true;
-    s.geometry.periodic_x3 = true;
-    s.geometry.width = 8.0 * l0;
-    s.geometry.height = 8.0 * l0;
-    s.probe = Probe {
-        x1: 0.0,
-        x3: 0.0,
-        ..Probe::default()
-    };
-    s.probe2 = s.probe.clone();
+    let s = periodic(Formulation::Exact, 8, 8);
     let mut sim = Simulation::new(&s, 0.0).unwrap();
     let lam_max = (2.0 / sim.stability_limit()).powi(2);
     let lat = sim.lattice().clone();
@@ -692,25 +642,7 @@ fn the_fixed_stencil_sweep_is_the_reference_to_round_off() {
         let mut s = exact(Scene::paper());
         s.mesh.spacing = 1e-3;
         s.solver.threads = threads;
-        let mut fast = Simulation::new(&s, 0.0).unwrap();
-        let mut refr = Simulation::new(&s, 0.0).unwrap();
-        let mut contact = 0.0f64;
-        for _ in 0..1200 {
-            fast.step();
-            refr.step_reference();
-            contact = contact.max(fast.outputs().contact_ratio);
-        }
-        let (a1, a3) = fast.displacements();
-        let (b1, b3) = refr.displacements();
-        let scale = b1
-            .iter()
-            .chain(b3.iter())
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        let diff = a1
-            .iter()
-            .zip(b1.iter())
-            .chain(a3.iter().zip(b3.iter()))
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let (diff, scale, contact) = sweep_against_reference(&s, 1200);
         println!(
             "threads {threads}: max difference {:.2e} of max |u|, contact ratio reached {contact}",
             diff / scale

@@ -1,5 +1,8 @@
 //! The fast paths against the plain implementation of eq. (1)-(10).
 
+mod engine_common;
+
+use engine_common::{bits, run_with_a_detour};
 use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{Scene, Simulation};
 
@@ -172,10 +175,6 @@ fn state_after(s: &Scene, steps: usize, setup: impl Fn(&mut Simulation)) -> Stat
     )
 }
 
-fn bits(f: &[f64]) -> Vec<u64> {
-    f.iter().map(|x| x.to_bits()).collect()
-}
-
 fn same_bits(a: &State, b: &State) -> bool {
     bits(&a.0) == bits(&b.0)
         && bits(&a.1) == bits(&b.1)
@@ -262,20 +261,7 @@ fn skipping_the_rows_at_rest_is_bit_identical_to_the_full_update() {
     let mut a = Simulation::new(&s, 0.0).unwrap();
     let mut b = Simulation::new(&s, 0.0).unwrap();
     b.set_skip_at_rest(false);
-    for _ in 0..100 {
-        a.step();
-    }
-    let saved = a.state();
-    for _ in 0..50 {
-        a.step();
-    }
-    a.restore(&saved).unwrap();
-    for _ in 0..200 {
-        a.step();
-    }
-    for _ in 0..300 {
-        b.step();
-    }
+    run_with_a_detour(&mut a, &mut b);
     assert_eq!(bits(&a.displacements().1), bits(&b.displacements().1));
     assert_eq!(bits(&a.velocities().0), bits(&b.velocities().0));
 }

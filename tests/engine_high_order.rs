@@ -10,8 +10,11 @@
 //! goal of issue 18 is a phase error of at most 0.1 % at 10 particles per
 //! wavelength with an observed order of at least 3.5.
 
+mod engine_common;
+
+use engine_common::periodic;
 use mpscrack::engine::high_order::{HighOrder, Layout, Material};
-use mpscrack::engine::scene::{Formulation, Probe};
+use mpscrack::engine::scene::Formulation;
 use mpscrack::engine::{Scene, Simulation};
 use std::f64::consts::PI;
 
@@ -99,21 +102,8 @@ fn measure(w: Wave, n: usize) -> (f64, f64, [f64; 2]) {
     };
     let kk = k[0].hypot(k[1]) / l0;
     let predicted = lambda.sqrt() / kk;
-    let mut s = high(Scene::paper());
-    s.crack.enabled = false;
-    s.drive.width = 0.0;
-    s.mesh.spacing = l0;
+    let mut s = periodic(Formulation::HighOrder, nx, nz);
     s.solver.courant = 0.3;
-    s.geometry.periodic_x1 = true;
-    s.geometry.periodic_x3 = true;
-    s.geometry.width = nx as f64 * l0;
-    s.geometry.height = nz as f64 * l0;
-    s.probe = Probe {
-        x1: 0.0,
-        x3: 0.0,
-        ..Probe::default()
-    };
-    s.probe2 = s.probe.clone();
     let mut sim = Simulation::new(&s, 0.0).unwrap();
     let lat = sim.lattice().clone();
     let np = lat.len();

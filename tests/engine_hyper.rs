@@ -4,6 +4,9 @@
 //! finite rigid rotations, and it reduces to formulation 2 (linearised) at
 //! small amplitude.
 
+mod engine_common;
+
+use engine_common::{free_plate, noise, sweep_against_reference};
 use mpscrack::engine::run::run;
 use mpscrack::engine::scene::{Formulation, GeometricForm, Probe};
 use mpscrack::engine::{Scene, Simulation};
@@ -12,38 +15,11 @@ use mpscrack::engine::{Scene, Simulation};
 /// paper's material, formulation 2, current configuration; the crack
 /// (6 mm, horizontal, through the centre) optional, contact off.
 fn plate(nx: usize, nz: usize, crack: bool) -> Scene {
-    let l0 = 1e-3;
-    let mut s = Scene::paper();
-    s.solver.formulation = Formulation::Exact;
+    let mut s = free_plate(nx, nz, crack);
     s.solver.geometry = GeometricForm::Current;
     s.solver.threads = 1;
-    s.mesh.spacing = l0;
-    s.geometry.width = (nx - 1) as f64 * l0;
-    s.geometry.height = (nz - 1) as f64 * l0;
-    s.drive.width = 0.0;
-    s.crack.enabled = crack;
-    s.crack.x1 = s.geometry.width / 2.0;
-    s.crack.x3 = s.geometry.height / 2.0;
-    s.crack.length = 0.006;
     s.crack.penalty = 0.0;
-    s.probe = Probe {
-        x1: 0.0,
-        x3: 0.0,
-        ..Probe::default()
-    };
-    s.probe2 = s.probe.clone();
     s
-}
-
-/// A deterministic pseudo-random sequence in [-0.5, 0.5).
-fn noise(seed: u64) -> impl FnMut() -> f64 {
-    let mut x = seed.wrapping_mul(0x9E3779B97F4A7C15) | 1;
-    move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
 }
 
 /// The elastic acceleration and strain energy of a displacement field.
@@ -223,7 +199,7 @@ fn the_current_form_reduces_to_the_linearised_in_proportion_to_the_amplitude() {
     assert!((d100 / d10 / 10.0 - 1.0).abs() < 0.01, "{d100} {d10}");
 }
 
-/// The 12 mm box of tests/hard_cases.rs (`box_quarter_mm`, l0 = 0.25 mm)
+/// The 12 mm box of tests/hard_cases/ (`box_quarter_mm`, l0 = 0.25 mm)
 /// without the crack, formulation 2, current configuration.
 fn box_without_crack(amplitude: f64, courant: f64) -> Scene {
     let mut s = Scene::paper();
@@ -289,7 +265,7 @@ fn drifts(s: &Scene, stop: f64) -> (f64, f64) {
 /// 20 %; measured 4.07): the
 /// O(dt^2) term grows as the nonlinearity moves energy to higher
 /// frequencies; formulation 1's current form gains +3.1e-2 here
-/// (tests/hard_cases.rs).
+/// (tests/hard_cases/).
 #[test]
 fn the_modified_energy_is_conserved_at_large_drive() {
     let (e1, c1) = drifts(&box_without_crack(10e-6, 0.3), 30e-6);
@@ -318,25 +294,7 @@ fn the_fixed_stencil_sweep_is_the_reference() {
         s.solver.geometry = GeometricForm::Current;
         s.solver.threads = threads;
         s.drive.amplitude = 5e-6;
-        let mut fast = Simulation::new(&s, 0.0).unwrap();
-        let mut refr = Simulation::new(&s, 0.0).unwrap();
-        let mut contact = 0.0f64;
-        for _ in 0..1200 {
-            fast.step();
-            refr.step_reference();
-            contact = contact.max(fast.outputs().contact_ratio);
-        }
-        let (a1, a3) = fast.displacements();
-        let (b1, b3) = refr.displacements();
-        let scale = b1
-            .iter()
-            .chain(b3.iter())
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        let diff = a1
-            .iter()
-            .zip(b1.iter())
-            .chain(a3.iter().zip(b3.iter()))
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let (diff, scale, contact) = sweep_against_reference(&s, 1200);
         println!(
             "threads {threads}: max difference {:.2e} of max |u| ({scale:.2e} m), contact ratio reached {contact}",
             diff / scale

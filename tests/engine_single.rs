@@ -3,6 +3,9 @@
 //! rows at rest, save and restore), for both formulations that sweep in
 //! single precision: 1 (the paper's) and 3 (the high-order operator).
 
+mod engine_common;
+
+use engine_common::{bits, run_with_a_detour};
 use mpscrack::engine::scene::{Formulation, GeometricForm};
 use mpscrack::engine::{Outputs, Scene, Simulation};
 
@@ -38,10 +41,6 @@ fn trace(
 
 fn probes(o: &Outputs) -> [f64; 4] {
     [o.probe[0], o.probe[1], o.probe2[0], o.probe2[1]]
-}
-
-fn bits(f: &[f64]) -> Vec<u64> {
-    f.iter().map(|x| x.to_bits()).collect()
 }
 
 /// Goal: the single-precision state follows the double-precision one to
@@ -201,20 +200,7 @@ fn restores_exactly(form: Formulation) {
     let s = scene(form, 2, true);
     let mut a = Simulation::new(&s, 0.0).unwrap();
     let mut b = Simulation::new(&s, 0.0).unwrap();
-    for _ in 0..100 {
-        a.step();
-    }
-    let saved = a.state();
-    for _ in 0..50 {
-        a.step();
-    }
-    a.restore(&saved).unwrap();
-    for _ in 0..200 {
-        a.step();
-    }
-    for _ in 0..300 {
-        b.step();
-    }
+    run_with_a_detour(&mut a, &mut b);
     assert_eq!(bits(&a.displacements().0), bits(&b.displacements().0));
     assert_eq!(bits(&a.velocities().1), bits(&b.velocities().1));
     assert_eq!(a.outputs(), b.outputs());

@@ -1,0 +1,117 @@
+//! What the engine tests share: the scenes of free plates and periodic
+//! lattices, a deterministic noise, bit-identity checks and a run that
+//! saves and restores its state on the way.
+#![allow(dead_code)] // each test file uses some of them
+
+use mpscrack::engine::scene::{Formulation, Probe};
+use mpscrack::engine::{Scene, Simulation};
+
+/// Both probes at the origin (where every lattice has a particle).
+pub fn probes_at_origin(s: &mut Scene) {
+    s.probe = Probe {
+        x1: 0.0,
+        x3: 0.0,
+        ..Probe::default()
+    };
+    s.probe2 = s.probe.clone();
+}
+
+/// A free plate (no drive) of nx x nz particles at l0 = 1 mm with the
+/// paper's material, formulation 2; the crack (6 mm, horizontal, through
+/// the centre) optional.
+pub fn free_plate(nx: usize, nz: usize, crack: bool) -> Scene {
+    let l0 = 1e-3;
+    let mut s = Scene::paper();
+    s.solver.formulation = Formulation::Exact;
+    s.mesh.spacing = l0;
+    s.geometry.width = (nx - 1) as f64 * l0;
+    s.geometry.height = (nz - 1) as f64 * l0;
+    s.drive.width = 0.0;
+    s.crack.enabled = crack;
+    s.crack.x1 = s.geometry.width / 2.0;
+    s.crack.x3 = s.geometry.height / 2.0;
+    s.crack.length = 0.006;
+    probes_at_origin(&mut s);
+    s
+}
+
+/// A doubly periodic lattice of nx x nz particles at l0 = 1 mm with the
+/// paper's material in `formulation`: no crack, no drive.
+pub fn periodic(formulation: Formulation, nx: usize, nz: usize) -> Scene {
+    let l0 = 1e-3;
+    let mut s = Scene::paper();
+    s.solver.formulation = formulation;
+    s.crack.enabled = false;
+    s.drive.width = 0.0;
+    s.mesh.spacing = l0;
+    s.geometry.periodic_x1 = true;
+    s.geometry.periodic_x3 = true;
+    s.geometry.width = nx as f64 * l0;
+    s.geometry.height = nz as f64 * l0;
+    probes_at_origin(&mut s);
+    s
+}
+
+/// A deterministic pseudo-random sequence in [-0.5, 0.5).
+pub fn noise(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed.wrapping_mul(0x9E3779B97F4A7C15) | 1;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+/// The bits of every value (a bit-identity check that tells -0 from 0 and
+/// compares NaNs).
+pub fn bits(f: &[f64]) -> Vec<u64> {
+    f.iter().map(|x| x.to_bits()).collect()
+}
+
+/// A run with a detour: `a` steps 100 times, saves its state, steps 50
+/// more, restores it and steps 200; `b` steps 300 times straight. A
+/// restore that is exact leaves the two equal.
+pub fn run_with_a_detour(a: &mut Simulation, b: &mut Simulation) {
+    for _ in 0..100 {
+        a.step();
+    }
+    let saved = a.state();
+    for _ in 0..50 {
+        a.step();
+    }
+    a.restore(&saved).unwrap();
+    for _ in 0..200 {
+        a.step();
+    }
+    for _ in 0..300 {
+        b.step();
+    }
+}
+
+/// `s` stepped `steps` times by its sweep and by `step_reference` (the
+/// interaction lists of every particle): the largest difference of the
+/// displacements, the largest displacement of the reference and the
+/// largest contact ratio the sweep reached.
+pub fn sweep_against_reference(s: &Scene, steps: usize) -> (f64, f64, f64) {
+    let mut fast = Simulation::new(s, 0.0).unwrap();
+    let mut refr = Simulation::new(s, 0.0).unwrap();
+    let mut contact = 0.0f64;
+    for _ in 0..steps {
+        fast.step();
+        refr.step_reference();
+        contact = contact.max(fast.outputs().contact_ratio);
+    }
+    let (a1, a3) = fast.displacements();
+    let (b1, b3) = refr.displacements();
+    let scale = b1
+        .iter()
+        .chain(b3.iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = a1
+        .iter()
+        .zip(b1.iter())
+        .chain(a3.iter().zip(b3.iter()))
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    (diff, scale, contact)
+}
