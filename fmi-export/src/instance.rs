@@ -171,4 +171,27 @@ impl<M: Fmi2Model> Instance<M> {
     pub(crate) fn stops(status: Status) -> bool {
         status >= Status::Discard
     }
+
+    /// The loop over `n` value references: `call(self, i)` for each in
+    /// turn, every model error through [`Instance::value_error`], stopping
+    /// at the first that [`Instance::stops`] (the calls before it stay
+    /// done); the worst status.
+    pub(crate) fn each_value(
+        &mut self,
+        f: Func,
+        n: usize,
+        discard_allowed: bool,
+        mut call: impl FnMut(&mut Self, usize) -> Result<(), ModelError>,
+    ) -> Status {
+        let mut status = Status::Ok;
+        for i in 0..n {
+            if let Err(e) = call(self, i) {
+                status = status.max(self.value_error(f, &e, discard_allowed));
+                if Self::stops(status) {
+                    return status;
+                }
+            }
+        }
+        status
+    }
 }

@@ -31,22 +31,10 @@ pub unsafe fn fmi2_set_real_input_derivatives<M: Fmi2Model>(
             return inst.arg_error(f, format!("vr[], order[] or value[] is NULL, nvr = {nvr}"));
         };
         let phase = inst.phase_now();
-        let mut status = Status::Ok;
-        for i in 0..nvr {
-            let r = inst.model.set_real_input_derivative(
-                vrs.get(i),
-                orders.get(i),
-                values.get(i),
-                phase,
-            );
-            if let Err(e) = r {
-                status = status.max(inst.value_error(f, &e, false));
-                if Instance::<M>::stops(status) {
-                    return status;
-                }
-            }
-        }
-        status
+        inst.each_value(f, nvr, false, |inst, i| {
+            inst.model
+                .set_real_input_derivative(vrs.get(i), orders.get(i), values.get(i), phase)
+        })
     };
     // SAFETY: module contract.
     unsafe { guarded::<M>(c, f, body) }
@@ -76,22 +64,13 @@ pub unsafe fn fmi2_get_real_output_derivatives<M: Fmi2Model>(
         let (Some(vrs), Some(orders), Some(mut out)) = arrays else {
             return inst.arg_error(f, format!("vr[], order[] or value[] is NULL, nvr = {nvr}"));
         };
-        let mut status = Status::Ok;
-        for i in 0..nvr {
-            match inst
+        inst.each_value(f, nvr, false, |inst, i| {
+            let v = inst
                 .model
-                .get_real_output_derivative(vrs.get(i), orders.get(i))
-            {
-                Ok(v) => out.set(i, v),
-                Err(e) => {
-                    status = status.max(inst.value_error(f, &e, false));
-                    if Instance::<M>::stops(status) {
-                        return status;
-                    }
-                }
-            }
-        }
-        status
+                .get_real_output_derivative(vrs.get(i), orders.get(i))?;
+            out.set(i, v);
+            Ok(())
+        })
     };
     // SAFETY: module contract.
     unsafe { guarded::<M>(c, f, body) }

@@ -320,19 +320,40 @@ pub unsafe fn fmi2_setup_experiment<M: Fmi2Model>(
     unsafe { guarded::<M>(c, f, body) }
 }
 
+/// A life-cycle call without arguments: logged as an event, `call` on the
+/// model, and the state `next` when it succeeds.
+///
+/// # Safety
+/// See the module documentation.
+unsafe fn transition<M: Fmi2Model>(
+    c: fmi2Component,
+    f: Func,
+    call: fn(&mut M, &dyn Log) -> Result<(), ModelError>,
+    next: LayerState,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        event(inst, || f.name().to_owned());
+        let r = call(&mut inst.model, &inst.logger);
+        inst.lifecycle(f, r, next)
+    };
+    // SAFETY: module contract.
+    unsafe { guarded::<M>(c, f, body) }
+}
+
 /// fmi2EnterInitializationMode.
 ///
 /// # Safety
 /// See the module documentation.
 pub unsafe fn fmi2_enter_initialization_mode<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
-    let f = Func::EnterInitializationMode;
-    let body = |inst: &mut Instance<M>| {
-        event(inst, || f.name().to_owned());
-        let r = inst.model.enter_initialization_mode(&inst.logger);
-        inst.lifecycle(f, r, LayerState::InitializationMode)
-    };
     // SAFETY: module contract.
-    unsafe { guarded::<M>(c, f, body) }
+    unsafe {
+        transition::<M>(
+            c,
+            Func::EnterInitializationMode,
+            M::enter_initialization_mode,
+            LayerState::InitializationMode,
+        )
+    }
 }
 
 /// fmi2ExitInitializationMode.
@@ -340,14 +361,15 @@ pub unsafe fn fmi2_enter_initialization_mode<M: Fmi2Model>(c: fmi2Component) -> 
 /// # Safety
 /// See the module documentation.
 pub unsafe fn fmi2_exit_initialization_mode<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
-    let f = Func::ExitInitializationMode;
-    let body = |inst: &mut Instance<M>| {
-        event(inst, || f.name().to_owned());
-        let r = inst.model.exit_initialization_mode(&inst.logger);
-        inst.lifecycle(f, r, LayerState::StepComplete)
-    };
     // SAFETY: module contract.
-    unsafe { guarded::<M>(c, f, body) }
+    unsafe {
+        transition::<M>(
+            c,
+            Func::ExitInitializationMode,
+            M::exit_initialization_mode,
+            LayerState::StepComplete,
+        )
+    }
 }
 
 /// fmi2Terminate.
@@ -355,14 +377,8 @@ pub unsafe fn fmi2_exit_initialization_mode<M: Fmi2Model>(c: fmi2Component) -> f
 /// # Safety
 /// See the module documentation.
 pub unsafe fn fmi2_terminate<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
-    let f = Func::Terminate;
-    let body = |inst: &mut Instance<M>| {
-        event(inst, || f.name().to_owned());
-        let r = inst.model.terminate(&inst.logger);
-        inst.lifecycle(f, r, LayerState::Terminated)
-    };
     // SAFETY: module contract.
-    unsafe { guarded::<M>(c, f, body) }
+    unsafe { transition::<M>(c, Func::Terminate, M::terminate, LayerState::Terminated) }
 }
 
 /// fmi2Reset: back to Instantiated, from any state but Fatal.

@@ -26,19 +26,10 @@ unsafe fn get_values<M: Fmi2Model, T: Copy, C: Copy>(
             return inst.arg_error(f, format!("vr[] or value[] is NULL, nvr = {nvr}"));
         };
         let phase = inst.phase_now();
-        let mut status = Status::Ok;
-        for (i, r) in vrs.iter().enumerate() {
-            match get(&inst.model, r, phase) {
-                Ok(v) => out.set(i, to_c(v)),
-                Err(e) => {
-                    status = status.max(inst.value_error(f, &e, false));
-                    if Instance::<M>::stops(status) {
-                        return status;
-                    }
-                }
-            }
-        }
-        status
+        inst.each_value(f, vrs.len(), false, |inst, i| {
+            out.set(i, to_c(get(&inst.model, vrs.get(i), phase)?));
+            Ok(())
+        })
     };
     // SAFETY: module contract.
     unsafe { guarded::<M>(c, f, body) }
@@ -194,16 +185,11 @@ unsafe fn set_values<M: Fmi2Model, C: Copy, T>(
             }
         }
         let phase = inst.phase_now();
-        let mut status = Status::Ok;
-        for (r, v) in vrs.iter().zip(converted) {
-            if let Err(e) = set(&mut inst.model, r, v, phase, &inst.logger) {
-                status = status.max(inst.value_error(f, &e, true));
-                if Instance::<M>::stops(status) {
-                    return status;
-                }
-            }
-        }
-        status
+        let mut values = converted.into_iter();
+        inst.each_value(f, vrs.len(), true, |inst, i| {
+            let v = values.next().expect("one value per reference");
+            set(&mut inst.model, vrs.get(i), v, phase, &inst.logger)
+        })
     };
     // SAFETY: module contract.
     unsafe { guarded::<M>(c, f, body) }
