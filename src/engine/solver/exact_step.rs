@@ -34,6 +34,59 @@ impl<P: RunPass<K>, const K: usize> crate::simd::Kernel for OverRuns<'_, '_, P, 
     }
 }
 
+/// Pass 1 over the band [b0, b1) of formulation 2's sweep: `pass` on the
+/// band's regular runs, then `at(i)` at its particles off them, each into
+/// the K arrays `out` (the band's slices, from particle `b0`).
+#[inline(always)]
+pub(super) fn stress_band<P: RunPass<K>, const K: usize>(
+    sw: &Sweep,
+    pass: P,
+    (b0, b1): (usize, usize),
+    mut out: [&mut [f64]; K],
+    at: impl Fn(usize) -> [f64; K],
+) {
+    let runs = sw.runs_in(b0, b1);
+    let band = out.each_mut().map(|o| &mut **o);
+    crate::simd::dispatch(OverRuns {
+        pass,
+        runs,
+        b0,
+        out: band,
+    });
+    for &i in sw.irregular_in(b0, b1) {
+        let i = i as usize;
+        for (o, q) in out.iter_mut().zip(at(i)) {
+            o[i - b0] = q;
+        }
+    }
+}
+
+/// Pass 2 and the update over the band [b0, b1) of formulation 2's sweep:
+/// `pass` on the band's regular runs into v1, v3, un1, un3, then
+/// `accel_at(i)` into a1, a3 at its particles off them (updated after the
+/// contact forces, [`Simulation::update_off_runs`]).
+#[inline(always)]
+pub(super) fn accelerate_band<P: RunPass<4>>(
+    sw: &Sweep,
+    pass: P,
+    (b0, b1): (usize, usize),
+    [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6],
+    accel_at: impl Fn(usize) -> (f64, f64),
+) {
+    let runs = sw.runs_in(b0, b1);
+    let out = [v1, v3, un1, un3];
+    crate::simd::dispatch(OverRuns {
+        pass,
+        runs,
+        b0,
+        out,
+    });
+    for &i in sw.irregular_in(b0, b1) {
+        let i = i as usize;
+        (a1[i - b0], a3[i - b0]) = accel_at(i);
+    }
+}
+
 /// Pass 1: the remainder stresses s1, s3.
 struct Stress<'a> {
     x: &'a ExactOperator,
@@ -77,30 +130,20 @@ impl Simulation {
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let bands = &self.tasks[..];
         // Pass 1: the remainder stresses.
-        let pass1 = |b0: usize, b1: usize, [s1, s3]: [&mut [f64]; 2]| {
-            let runs = sw.runs_in(b0, b1);
-            let out = [&mut *s1, &mut *s3];
+        let pass1 = |b0: usize, b1: usize, out: [&mut [f64]; 2]| {
             let pass = Stress { x, sw, u1, u3 };
-            crate::simd::dispatch(OverRuns {
-                pass,
-                runs,
-                b0,
-                out,
+            stress_band(sw, pass, (b0, b1), out, |i| {
+                let (s1, s3) = x.stress_at(&op.nb, i, u1, u3);
+                [s1, s3]
             });
-            for &i in sw.irregular_in(b0, b1) {
-                let i = i as usize;
-                (s1[i - b0], s3[i - b0]) = x.stress_at(&op.nb, i, u1, u3);
-            }
         };
         let arrays = [&mut self.s1[..], &mut self.s3[..]];
         over_bands(&self.pool, bands, arrays, &pass1);
         // Pass 2 and the update on the regular runs.
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
         let leap = self.leap();
-        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
-            let runs = sw.runs_in(b0, b1);
+        let pass2 = |b0: usize, b1: usize, out: [&mut [f64]; 6]| {
             let s = [s1, s3];
-            let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
             let pass = Accelerate {
                 x,
                 sw,
@@ -109,16 +152,9 @@ impl Simulation {
                 u3,
                 s,
             };
-            crate::simd::dispatch(OverRuns {
-                pass,
-                runs,
-                b0,
-                out,
+            accelerate_band(sw, pass, (b0, b1), out, |i| {
+                x.accel_at(&op.nb, i, u1, u3, s1, s3)
             });
-            for &i in sw.irregular_in(b0, b1) {
-                let i = i as usize;
-                (a1[i - b0], a3[i - b0]) = x.accel_at(&op.nb, i, u1, u3, s1, s3);
-            }
         };
         let arrays = step_arrays!(self);
         over_bands(&self.pool, bands, arrays, &pass2);
@@ -152,7 +188,7 @@ impl Simulation {
         let op = &self.op;
         let x = op.exact.as_ref().expect("formulation 2");
         let sw = x.sweep.as_ref().expect("sweep");
-        let runs = &sw.runs[..];
+        let n = self.s1.len();
         let out = [&mut self.s1[..], &mut self.s3[..]];
         let pass = Stress {
             x,
@@ -160,16 +196,10 @@ impl Simulation {
             u1: x1,
             u3: x3,
         };
-        crate::simd::dispatch(OverRuns {
-            pass,
-            runs,
-            b0: 0,
-            out,
+        stress_band(sw, pass, (0, n), out, |i| {
+            let (s1, s3) = x.stress_at(&op.nb, i, x1, x3);
+            [s1, s3]
         });
-        for &i in &sw.irregular {
-            let i = i as usize;
-            (self.s1[i], self.s3[i]) = x.stress_at(&op.nb, i, x1, x3);
-        }
         self.a1.fill(0.0);
         self.a3.fill(0.0);
         let (s1, s3) = (&self.s1[..], &self.s3[..]);
@@ -192,7 +222,7 @@ impl Simulation {
         };
         crate::simd::dispatch(OverRuns {
             pass,
-            runs,
+            runs: &sw.runs,
             b0: 0,
             out,
         });

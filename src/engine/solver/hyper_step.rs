@@ -4,7 +4,7 @@
 //! interaction lists elsewhere; the same arithmetic per particle as
 //! [`Simulation::step_reference`] (tests/engine_hyper.rs).
 
-use super::exact_step::{OverRuns, RunPass};
+use super::exact_step::{accelerate_band, stress_band, RunPass};
 use super::{over_bands, Simulation};
 use crate::engine::exact::{ExactOperator, Sweep};
 use crate::engine::hyper;
@@ -67,23 +67,11 @@ impl Simulation {
         let (u1, u3) = (&self.u1[..], &self.u3[..]);
         let bands = &self.tasks[..];
         // Pass 1: the first Piola stresses.
-        let pass1 = |b0: usize, b1: usize, mut out: [&mut [f64]; 4]| {
-            let runs = sw.runs_in(b0, b1);
-            let band = out.each_mut().map(|p| &mut **p);
+        let pass1 = |b0: usize, b1: usize, out: [&mut [f64]; 4]| {
             let pass = Stress { x, sw, u1, u3 };
-            crate::simd::dispatch(OverRuns {
-                pass,
-                runs,
-                b0,
-                out: band,
+            stress_band(sw, pass, (b0, b1), out, |i| {
+                hyper::stress_at(x, &op.nb, i, u1, u3)
             });
-            for &i in sw.irregular_in(b0, b1) {
-                let i = i as usize;
-                let q = hyper::stress_at(x, &op.nb, i, u1, u3);
-                for (pk, qk) in out.iter_mut().zip(q) {
-                    pk[i - b0] = qk;
-                }
-            }
         };
         let [q11, q13, q31, q33] = &mut self.piola;
         let arrays = [&mut q11[..], &mut q13[..], &mut q31[..], &mut q33[..]];
@@ -96,9 +84,7 @@ impl Simulation {
             &self.piola[3][..],
         ];
         let leap = self.leap();
-        let pass2 = |b0: usize, b1: usize, [v1, v3, un1, un3, a1, a3]: [&mut [f64]; 6]| {
-            let runs = sw.runs_in(b0, b1);
-            let out = [&mut *v1, &mut *v3, &mut *un1, &mut *un3];
+        let pass2 = |b0: usize, b1: usize, out: [&mut [f64]; 6]| {
             let pass = Accelerate {
                 sw,
                 r0,
@@ -107,16 +93,9 @@ impl Simulation {
                 u3,
                 p,
             };
-            crate::simd::dispatch(OverRuns {
-                pass,
-                runs,
-                b0,
-                out,
+            accelerate_band(sw, pass, (b0, b1), out, |i| {
+                hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p)
             });
-            for &i in sw.irregular_in(b0, b1) {
-                let i = i as usize;
-                (a1[i - b0], a3[i - b0]) = hyper::accel_at(x, &op.nb, &op.r0, i, u1, u3, p);
-            }
         };
         let arrays = step_arrays!(self);
         over_bands(&self.pool, bands, arrays, &pass2);
