@@ -1,5 +1,5 @@
 //! The full sweep of the hard cases (the CI versions are in
-//! tests/hard_cases.rs): for each case, whether it ran or was refused (and
+//! tests/hard_cases/): for each case, whether it ran or was refused (and
 //! the message), the largest displacement, the energy drift after the burst
 //! and, where meaningful, the harmonic levels. Prints a markdown table.
 //!
@@ -523,41 +523,31 @@ fn long(rows: &mut Vec<Row>) {
 }
 
 fn blowup(rows: &mut Vec<Row>) {
-    let mut s = paper(1e-3);
-    s.crack.angle = 30f64.to_radians();
-    s.crack.penalty = 2.0;
-    rows.push(refusal("blowup", "30-degree crack, k' = 2", &s));
-    // Above the springs' limit but never all engaged together: the
-    // energy-consistent contact keeps it bounded.
-    rows.push(case(
-        "blowup",
-        "the same, unchecked",
-        &s,
-        60e-6,
-        None,
-        false,
-    ));
-    s.solver.courant = 1.0;
-    rows.push(refusal("blowup", "30-degree crack, k' = 2, Courant 1", &s));
-    rows.push(case(
-        "blowup",
-        "the same, unchecked",
-        &s,
-        60e-6,
-        None,
-        false,
-    ));
-    let mut s = paper(1e-3);
-    s.crack.penalty = 1.95;
-    rows.push(refusal("blowup", "horizontal crack, k' = 1.95", &s));
-    rows.push(case(
-        "blowup",
-        "the same, unchecked",
-        &s,
-        60e-6,
-        None,
-        false,
-    ));
+    let mut inclined = paper(1e-3);
+    inclined.crack.angle = 30f64.to_radians();
+    inclined.crack.penalty = 2.0;
+    let mut fast = inclined.clone();
+    fast.solver.courant = 1.0;
+    let mut horizontal = paper(1e-3);
+    horizontal.crack.penalty = 1.95;
+    // Each refused, then run without the check. The first is above the
+    // springs' limit but never all engaged together: the energy-consistent
+    // contact keeps it bounded.
+    for (name, s) in [
+        ("30-degree crack, k' = 2", inclined),
+        ("30-degree crack, k' = 2, Courant 1", fast),
+        ("horizontal crack, k' = 1.95", horizontal),
+    ] {
+        rows.push(refusal("blowup", name, &s));
+        rows.push(case(
+            "blowup",
+            "the same, unchecked",
+            &s,
+            60e-6,
+            None,
+            false,
+        ));
+    }
 }
 
 /// The crack faces beyond the paper on the paper's scene: closure
@@ -653,7 +643,7 @@ fn main() {
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
         let doc = format!(
             "# Hard cases: the full sweep\n\nWritten by `cargo run --release --example hard_cases -- --out docs/hard-cases.md` \
-             ({threads} threads, {cpu}); the CI versions are in `tests/hard_cases.rs`. Each case runs stably to its \
+             ({threads} threads, {cpu}); the CI versions are in `tests/hard_cases/`. Each case runs stably to its \
              end with finite outputs, or is refused up front with the message shown. Energies from one drive period \
              after the burst on (every microsecond); harmonic levels of the second probe (10 mm below the crack), \
              gated one period before the bottom echo, at l0 = 0.25 mm unless stated.\n\n{md}"

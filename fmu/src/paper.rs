@@ -298,19 +298,13 @@ pub fn plot_waveforms(cases: &[Case], path: &Path) -> DrawResult<()> {
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
         for c in cases {
-            let col = c.colour();
             let pts = c
                 .run
                 .time
                 .iter()
                 .zip(c.run.column(output))
                 .map(|(&t, &u)| (t * 1e6, u * 1e9));
-            chart
-                .draw_series(LineSeries::new(pts, col.stroke_width(2)))?
-                .label(c.label())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 25, y)], col.stroke_width(3))
-                });
+            draw_case(&mut chart, c, pts)?;
         }
         if let Some(end) = cases[0].levels(output).gate.end {
             let t = end * 1e6;
@@ -324,15 +318,43 @@ pub fn plot_waveforms(cases: &[Case], path: &Path) -> DrawResult<()> {
                 .label(format!("analysis gate end ({t:.1} µs)"))
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 25, y)], BLACK));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 18))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        draw_legend(&mut chart)?;
     }
     root.present()?;
+    Ok(())
+}
+
+/// One case's line in its colour, labelled in the legend.
+fn draw_case<'a, DB: DrawingBackend + 'a, CT: CoordTranslate<From = (f64, f64)>>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    c: &Case,
+    pts: impl Iterator<Item = (f64, f64)>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let col = c.colour();
+    chart
+        .draw_series(LineSeries::new(pts, col.stroke_width(2)))?
+        .label(c.label())
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 25, y)], col.stroke_width(3)));
+    Ok(())
+}
+
+/// The legend of the paper's figures: upper right, on translucent white.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
     Ok(())
 }
 
@@ -432,25 +454,13 @@ pub fn plot_spectra(cases: &[Case], path: &Path) -> DrawResult<()> {
             )))?;
         }
         for (c, db) in cases.iter().zip(&spectra) {
-            let col = c.colour();
             let pts = freqs
                 .iter()
                 .zip(db)
                 .map(|(&f, &v)| (f * 1e-6, if v.is_finite() { v.max(lo) } else { lo }));
-            chart
-                .draw_series(LineSeries::new(pts, col.stroke_width(2)))?
-                .label(c.label())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 25, y)], col.stroke_width(3))
-                });
+            draw_case(&mut chart, c, pts)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 18))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        draw_legend(&mut chart)?;
     }
     root.present()?;
     Ok(())
