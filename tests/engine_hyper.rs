@@ -7,7 +7,6 @@
 mod engine_common;
 
 use engine_common::{free_plate, noise, sweep_against_reference};
-use mpscrack::engine::run::run;
 use mpscrack::engine::scene::{Formulation, GeometricForm, Probe};
 use mpscrack::engine::{Scene, Simulation};
 
@@ -169,16 +168,7 @@ fn form_difference(amplitude: f64) -> f64 {
     lin.solver.formulation = Formulation::Exact;
     lin.solver.threads = 1;
     lin.drive.amplitude = amplitude;
-    let mut cur = lin.clone();
-    cur.solver.geometry = GeometricForm::Current;
-    let (rl, rc) = std::thread::scope(|sc| {
-        let h = sc.spawn(|| run(&lin, 30e-6, 2e-8, |_| {}).unwrap());
-        (h.join().unwrap(), run(&cur, 30e-6, 2e-8, |_| {}).unwrap())
-    });
-    let (a, b) = (rl.probe_u3(0), rc.probe_u3(0));
-    let num: f64 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let den: f64 = a.iter().map(|x| x * x).sum();
-    (num / den).sqrt()
+    engine_common::form_difference(&lin, 30e-6)
 }
 
 /// Goal: at small amplitude formulation 2 in the current configuration is

@@ -1,8 +1,9 @@
 //! Energy, contact and the paper's claim, on the engine directly.
 
+mod engine_common;
+
 use mpscrack::engine::analysis::Gate;
 use mpscrack::engine::run::{run, Record};
-use mpscrack::engine::scene::GeometricForm;
 use mpscrack::engine::{Scene, Simulation};
 
 fn paper_at(l0: f64) -> Scene {
@@ -215,16 +216,7 @@ fn harmonic_ratios_do_not_depend_on_the_amplitude() {
 fn form_difference(amplitude: f64) -> f64 {
     let mut lin = paper_at(0.5e-3);
     lin.drive.amplitude = amplitude;
-    let mut cur = lin.clone();
-    cur.solver.geometry = GeometricForm::Current;
-    let (rl, rc) = std::thread::scope(|sc| {
-        let h = sc.spawn(|| run(&lin, 45e-6, 2e-8, |_| {}).unwrap());
-        (h.join().unwrap(), run(&cur, 45e-6, 2e-8, |_| {}).unwrap())
-    });
-    let (a, b) = (rl.probe_u3(0), rc.probe_u3(0));
-    let num: f64 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let den: f64 = a.iter().map(|x| x * x).sum();
-    (num / den).sqrt()
+    engine_common::form_difference(&lin, 45e-6)
 }
 
 /// Goal: report how far the current-configuration form departs from the

@@ -150,10 +150,7 @@ fn a_restored_state_gives_the_same_levels_bit_for_bit() {
     let a = instantiate("saved");
     a.init(&setup());
     a.run(0.0, 0.5e-6, 60);
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(a.get_state(&mut st), fmi2OK);
-    let (s, blob) = a.serialize(st);
-    assert_eq!(s, fmi2OK, "{:?}", a.records());
+    let (mut st, blob) = a.save_serialized();
     let h = reals(&a, &H);
     assert!(h.iter().all(|x| *x > LEVEL_FLOOR_DB), "mid-gate: {h:?}");
     let straight = record(&a);

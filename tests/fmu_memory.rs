@@ -100,8 +100,7 @@ fn fmu_state_cycles() {
         assert_eq!(inst.get_state(&mut st), fmi2OK);
         let (s, blob) = inst.serialize(st);
         assert_eq!(s, fmi2OK);
-        let mut copy: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(inst.deserialize(&blob, &mut copy), fmi2OK);
+        let mut copy = inst.deserialize_new(&blob);
         assert_eq!(inst.set_state(copy), fmi2OK);
         assert_eq!(inst.free_state(&mut st), fmi2OK);
         assert_eq!(inst.free_state(&mut copy), fmi2OK);
@@ -124,12 +123,9 @@ fn states_are_freed_with_their_instance() {
         let inst = instantiate("owner");
         inst.init(&setup);
         inst.run(0.0, 1e-7, 2);
-        let mut st: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(inst.get_state(&mut st), fmi2OK);
-        let (s, blob) = inst.serialize(st);
-        assert_eq!(s, fmi2OK);
-        let mut copy: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(inst.deserialize(&blob, &mut copy), fmi2OK);
+        // Neither state is freed: both go with their instance.
+        let (_st, blob) = inst.save_serialized();
+        let _copy = inst.deserialize_new(&blob);
         drop(inst);
     });
 }

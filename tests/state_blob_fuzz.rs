@@ -23,10 +23,7 @@ fn blob() -> &'static Vec<u8> {
         let inst = instantiate("blob");
         inst.init(&Setup::small(2e-6));
         inst.run(0.0, 1e-7, 3);
-        let mut st: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(inst.get_state(&mut st), fmi2OK);
-        let (s, b) = inst.serialize(st);
-        assert_eq!(s, fmi2OK);
+        let (mut st, b) = inst.save_serialized();
         assert_eq!(inst.free_state(&mut st), fmi2OK);
         b
     })

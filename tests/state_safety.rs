@@ -38,10 +38,7 @@ fn running(name: &str, steps: usize) -> (Inst, Vec<u8>) {
     let inst = instantiate(name);
     inst.init(&Setup::small(2e-6));
     inst.run(0.0, 1e-7, steps);
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(inst.get_state(&mut st), fmi2OK);
-    let (s, blob) = inst.serialize(st);
-    assert_eq!(s, fmi2OK, "{:?}", inst.records());
+    let (mut st, blob) = inst.save_serialized();
     assert_eq!(inst.free_state(&mut st), fmi2OK);
     (inst, blob)
 }
@@ -184,8 +181,7 @@ fn blobs_of_other_versions_are_refused_naming_both() {
         let needles: Vec<&str> = needles.iter().map(String::as_str).collect();
         assert!(inst.logged_error(&needles), "{what}: {:?}", inst.records());
     }
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(inst.deserialize(&blob, &mut st), fmi2OK);
+    let mut st = inst.deserialize_new(&blob);
     assert_eq!(inst.set_state(st), fmi2OK);
     assert_eq!(inst.free_state(&mut st), fmi2OK);
 }
@@ -204,10 +200,7 @@ fn states_die_with_their_instance() {
     let mut a = instantiate("owner");
     a.init(&Setup::small(2e-6));
     a.run(0.0, 1e-7, 2);
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(a.get_state(&mut st), fmi2OK);
-    let (s, blob) = a.serialize(st);
-    assert_eq!(s, fmi2OK);
+    let (st, blob) = a.save_serialized();
     assert_eq!(
         blob.len(),
         serial::framed_len(8 + split(&blob).2.to_string().len() + 32 * PARTICLES as usize)
@@ -329,10 +322,7 @@ fn formulation_3_states_restore_with_their_twins() {
     let a = instantiate("f3 a");
     a.init(&setup);
     a.run(0.0, 1e-7, 30);
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(a.get_state(&mut st), fmi2OK);
-    let (s, blob) = a.serialize(st);
-    assert_eq!(s, fmi2OK, "{:?}", a.records());
+    let (mut st, blob) = a.save_serialized();
     assert_eq!(a.free_state(&mut st), fmi2OK);
     let b = instantiate("f3 b");
     b.init(&setup);

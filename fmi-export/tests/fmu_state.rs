@@ -83,10 +83,7 @@ fn serialize_free_deserialize_into_a_new_instance() {
     a.init(0.0, 0.3, 0.5);
     a.run(0.0, H, 7, -1.0);
     assert_eq!(a.set_booleans(&[FLAG], &[fmi2True]), fmi2OK);
-    let mut st: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(a.get_state(&mut st), fmi2OK);
-    let (s, blob) = a.serialize(st);
-    assert_eq!(s, fmi2OK);
+    let (mut st, blob) = a.save_serialized();
     assert_eq!(&blob[..8], b"FMI2STv1");
     let expected = a.run(7.0 * H, H, 20, -1.0);
     assert_eq!(a.free_state(&mut st), fmi2OK);

@@ -367,6 +367,17 @@ impl Instance<'_> {
         }
     }
 
+    /// fmi2GetFMUstate into a new state and that state serialized, both
+    /// asserted fmi2OK (the message shows the log).
+    #[track_caller]
+    pub fn save_serialized(&self) -> (fmi2FMUstate, Vec<u8>) {
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(self.get_state(&mut state), fmi2OK, "{:?}", self.records());
+        let (s, blob) = self.serialize(state);
+        assert_eq!(s, fmi2OK, "{:?}", self.records());
+        (state, blob)
+    }
+
     /// fmi2DeSerializeFMUstate of `blob` into a new state, asserting
     /// fmi2OK (the message shows the log): for a blob the caller's FMU
     /// wrote and must take back.

@@ -3,7 +3,8 @@
 //! saves and restores its state on the way.
 #![allow(dead_code)] // each test file uses some of them
 
-use mpscrack::engine::scene::{Formulation, Probe};
+use mpscrack::engine::run::run;
+use mpscrack::engine::scene::{Formulation, GeometricForm, Probe};
 use mpscrack::engine::{Scene, Simulation};
 
 /// Both probes at the origin (where every lattice has a particle).
@@ -114,4 +115,19 @@ pub fn sweep_against_reference(s: &Scene, steps: usize) -> (f64, f64, f64) {
         .chain(a3.iter().zip(b3.iter()))
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     (diff, scale, contact)
+}
+
+/// Relative L2 difference of probe A's u3 between `lin` and the same scene
+/// in the current configuration, both run to `stop` (in two threads).
+pub fn form_difference(lin: &Scene, stop: f64) -> f64 {
+    let mut cur = lin.clone();
+    cur.solver.geometry = GeometricForm::Current;
+    let (rl, rc) = std::thread::scope(|sc| {
+        let h = sc.spawn(|| run(lin, stop, 2e-8, |_| {}).unwrap());
+        (h.join().unwrap(), run(&cur, stop, 2e-8, |_| {}).unwrap())
+    });
+    let (a, b) = (rl.probe_u3(0), rc.probe_u3(0));
+    let num: f64 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let den: f64 = a.iter().map(|x| x * x).sum();
+    (num / den).sqrt()
 }

@@ -132,6 +132,27 @@ fn communication_point_must_match_the_fmu_time() {
     assert_eq!(open.step(0.0, h), fmi2OK, "{:?}", open.records());
 }
 
+/// An importer's sine input A sin(w t) at `f` [Hz]: w, the input and its
+/// derivative.
+fn sine(f: f64) -> (f64, impl Fn(f64) -> f64, impl Fn(f64) -> f64) {
+    let w = 2.0 * PI * f;
+    (
+        w,
+        move |t: f64| A * (w * t).sin(),
+        move |t: f64| A * w * (w * t).cos(),
+    )
+}
+
+/// One communication step of the direct drive: the input `u` and its
+/// slope `du` at t, then fmi2DoStep(t, h), each fmi2OK.
+#[track_caller]
+fn drive_step(inst: &Inst, t: f64, h: f64, u: f64, du: f64) {
+    assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[u]), fmi2OK);
+    let s = inst.set_input_derivatives(&[vr::DRIVE_AMPLITUDE], &[1], &[du]);
+    assert_eq!(s, fmi2OK);
+    assert_eq!(inst.step(t, h), fmi2OK);
+}
+
 // ---------------------------------------------------------------------------
 // 12. Direct drive
 // ---------------------------------------------------------------------------
@@ -150,9 +171,7 @@ fn communication_point_must_match_the_fmu_time() {
 #[test]
 fn direct_drive_follows_the_input() {
     let setup = Setup::small(2e-5).integer(vr::DRIVE_MODE, 2);
-    let w = 2.0 * PI * F;
-    let u = |t: f64| A * (w * t).sin();
-    let du = |t: f64| A * w * (w * t).cos();
+    let (w, u, du) = sine(F);
     for with_derivative in [false, true] {
         let inst = instantiate("direct");
         inst.init(&setup);
@@ -202,19 +221,14 @@ fn direct_drive_follows_the_input() {
 #[test]
 fn direct_drive_between_grid_points() {
     let setup = Setup::small(1e-5).integer(vr::DRIVE_MODE, 2);
-    let w = 2.0 * PI * F;
-    let u = |t: f64| A * (w * t).sin();
-    let du = |t: f64| A * w * (w * t).cos();
+    let (_, u, du) = sine(F);
     let inst = instantiate("direct");
     inst.init(&setup);
     let dt = inst.real(vr::SOLVER_TIME_STEP);
     let h = 0.37e-6;
     let mut t = 0.0;
     for i in 0..20 {
-        assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[u(t)]), fmi2OK);
-        let s = inst.set_input_derivatives(&[vr::DRIVE_AMPLITUDE], &[1], &[du(t)]);
-        assert_eq!(s, fmi2OK);
-        assert_eq!(inst.step(t, h), fmi2OK);
+        drive_step(&inst, t, h, u(t), du(t));
         let got = inst.real(vr::DRIVE_U3);
         let line = u(t) + du(t) * h;
         assert!(
@@ -245,9 +259,7 @@ fn direct_drive_outputs_the_face_velocity_and_the_reaction() {
     let setup = Setup::small(2e-5).integer(vr::DRIVE_MODE, 2);
     // 0.2 MHz: 15 particles a wavelength at this spacing (at 1 MHz the
     // lattice barely carries the wave and the load is mostly reactive).
-    let w = 2.0 * PI * 0.2e6;
-    let u = |t: f64| A * (w * t).sin();
-    let du = |t: f64| A * w * (w * t).cos();
+    let (w, u, du) = sine(0.2e6);
     let inst = instantiate("direct");
     inst.init(&setup);
     let h = inst.real(vr::SOLVER_TIME_STEP);
@@ -259,10 +271,7 @@ fn direct_drive_outputs_the_face_velocity_and_the_reaction() {
     let mut t = 0.0;
     let (mut work, mut plane, mut last) = (0.0, 0.0, 0.0);
     for i in 0..60 {
-        assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[u(t)]), fmi2OK);
-        let s = inst.set_input_derivatives(&[vr::DRIVE_AMPLITUDE], &[1], &[du(t)]);
-        assert_eq!(s, fmi2OK);
-        assert_eq!(inst.step(t, h), fmi2OK);
+        drive_step(&inst, t, h, u(t), du(t));
         let v = inst.real(vr::DRIVE_VELOCITY);
         // The face moved from the last line's end to this one's.
         let end = u(t) + du(t) * h;

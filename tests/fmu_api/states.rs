@@ -113,10 +113,7 @@ fn serialized_state_in_a_new_instance() {
     let mut a = instantiate("orig");
     a.init(&Setup::small(1e-5));
     let t1 = a.run(0.0, h, 40).last().unwrap().0;
-    let mut state: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(a.get_state(&mut state), fmi2OK);
-    let (s, blob) = a.serialize(state);
-    assert_eq!(s, fmi2OK);
+    let (mut state, blob) = a.save_serialized();
     assert!(blob.len() > 32 * PARTICLES as usize, "{} bytes", blob.len());
     // Serializing twice gives the same bytes.
     assert_eq!(a.serialize(state).1, blob);
@@ -245,10 +242,8 @@ fn friction_energy_and_its_state_through_the_fmu() {
     let a = instantiate("friction");
     a.init(&setup);
     let head = energy(&a, 0.0, 200);
-    let mut state: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(a.get_state(&mut state), fmi2OK);
-    let (s, blob) = a.serialize(state);
-    assert_eq!(s, fmi2OK);
+    // The state itself goes with its instance.
+    let (_, blob) = a.save_serialized();
     let tail = energy(&a, 200.0 * h, 400);
     let all: Vec<f64> = head.iter().chain(&tail).copied().collect();
     assert!(all.windows(2).all(|w| w[1] >= w[0]), "never decreases");

@@ -137,10 +137,7 @@ fn parallel_instances_match_serial_runs() {
 fn a_state_saved_before_initialization_round_trips() {
     let inst = instantiate("early");
     assert_eq!(inst.set_reals(&[vr::MESH_SPACING], &[FUZZ_SPACING]), fmi2OK);
-    let mut state: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(inst.get_state(&mut state), fmi2OK);
-    let (s, blob) = inst.serialize(state);
-    assert_eq!(s, fmi2OK);
+    let (mut state, blob) = inst.save_serialized();
     let other = instantiate("early copy");
     let mut copy: fmi2FMUstate = std::ptr::null_mut();
     let s = other.deserialize(&blob, &mut copy);
