@@ -269,41 +269,8 @@ impl Harness {
                 }
                 (s, None)
             }
-            Op::OutputDerivative { vr, order } => {
-                let (v, o, mut x) = ([*vr], [*order], [0.0]);
-                // SAFETY: arrays of length 1.
-                let s = unsafe {
-                    (fmu.get_real_output_derivatives)(
-                        self.inst.c,
-                        v.as_ptr(),
-                        1,
-                        o.as_ptr(),
-                        x.as_mut_ptr(),
-                    )
-                };
-                if legal {
-                    expect(self, s, fmi2Error, "not provided")?;
-                }
-                (s, None)
-            }
-            Op::DirectionalDerivative => {
-                let (v, mut x) = ([vr::PROBE_U3], [0.0]);
-                // SAFETY: arrays of length 1.
-                let s = unsafe {
-                    (fmu.get_directional_derivative)(
-                        self.inst.c,
-                        v.as_ptr(),
-                        1,
-                        [vr::DRIVE_AMPLITUDE].as_ptr(),
-                        1,
-                        [1.0].as_ptr(),
-                        x.as_mut_ptr(),
-                    )
-                };
-                if legal {
-                    expect(self, s, fmi2Error, "not provided")?;
-                }
-                (s, None)
+            Op::OutputDerivative { .. } | Op::DirectionalDerivative => {
+                self.not_provided(op, legal)?
             }
             Op::GetState { slot, null } => self.get_state(*slot, *null, legal)?,
             Op::SetState { slot, null } => self.set_state(*slot, *null, legal)?,
@@ -325,6 +292,47 @@ impl Harness {
             }
         };
         Ok(Some(called))
+    }
+
+    /// fmi2GetRealOutputDerivatives and fmi2GetDirectionalDerivative,
+    /// which the model does not provide: fmi2Error where legal.
+    fn not_provided(&self, op: &Op, legal: bool) -> Result<Called, TestCaseError> {
+        let fmu = fmu();
+        let s = match op {
+            Op::OutputDerivative { vr, order } => {
+                let (v, o, mut x) = ([*vr], [*order], [0.0]);
+                // SAFETY: arrays of length 1.
+                unsafe {
+                    (fmu.get_real_output_derivatives)(
+                        self.inst.c,
+                        v.as_ptr(),
+                        1,
+                        o.as_ptr(),
+                        x.as_mut_ptr(),
+                    )
+                }
+            }
+            Op::DirectionalDerivative => {
+                let (v, mut x) = ([vr::PROBE_U3], [0.0]);
+                // SAFETY: arrays of length 1.
+                unsafe {
+                    (fmu.get_directional_derivative)(
+                        self.inst.c,
+                        v.as_ptr(),
+                        1,
+                        [vr::DRIVE_AMPLITUDE].as_ptr(),
+                        1,
+                        [1.0].as_ptr(),
+                        x.as_mut_ptr(),
+                    )
+                }
+            }
+            _ => unreachable!("not an unprovided function: {op:?}"),
+        };
+        if legal {
+            expect(self, s, fmi2Error, "not provided")?;
+        }
+        Ok((s, None))
     }
 
     fn setup_experiment(
