@@ -249,7 +249,7 @@ fn omsimulator_call_sequence() {
     let mut inst = instantiate_with(InstantiateArgs {
         name: Some("oms"),
         resources: None,
-        ..Default::default()
+        ..args()
     });
     assert!(!inst.c.is_null(), "{:?}", inst.records());
     let start = Setup::small(5e-6);

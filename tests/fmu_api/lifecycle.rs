@@ -283,7 +283,7 @@ fn instantiate_arguments() {
     let bad = "{00000000-0000-0000-0000-000000000000}";
     let inst = instantiate_with(InstantiateArgs {
         guid: Some(bad),
-        ..Default::default()
+        ..args()
     });
     assert!(inst.c.is_null());
     assert!(
@@ -295,30 +295,27 @@ fn instantiate_arguments() {
 
     let inst = instantiate_with(InstantiateArgs {
         fmu_type: fmi2ModelExchange,
-        ..Default::default()
+        ..args()
     });
     assert!(inst.c.is_null());
     assert!(inst.logged_error(&["fmi2ModelExchange is not supported"]));
 
     let inst = instantiate_with(InstantiateArgs {
         fmu_type: 7,
-        ..Default::default()
+        ..args()
     });
     assert!(inst.c.is_null());
     assert!(inst.logged_error(&["unknown fmuType 7"]));
 
     for name in [None, Some("")] {
-        let inst = instantiate_with(InstantiateArgs {
-            name,
-            ..Default::default()
-        });
+        let inst = instantiate_with(InstantiateArgs { name, ..args() });
         assert!(inst.c.is_null());
         assert!(inst.logged_error(&["instanceName is NULL or empty"]));
     }
 
     let inst = instantiate_with(InstantiateArgs {
         guid: None,
-        ..Default::default()
+        ..args()
     });
     assert!(inst.c.is_null());
     assert!(inst.logged_error(&["fmuGUID is NULL"]));
@@ -333,7 +330,7 @@ fn instantiate_arguments() {
     let inst = instantiate_with(InstantiateArgs {
         logger: false,
         logging_on: true,
-        ..Default::default()
+        ..args()
     });
     assert!(!inst.c.is_null());
     assert_eq!(inst.step(0.0, 1e-8), fmi2Error);
@@ -346,14 +343,14 @@ fn instantiate_arguments() {
     // logged warning, the instance is created.
     let inst = instantiate_with(InstantiateArgs {
         resources: None,
-        ..Default::default()
+        ..args()
     });
     assert!(!inst.c.is_null());
     assert!(inst.records().is_empty());
     let inst = instantiate_with(InstantiateArgs {
         resources: Some("http://example.com/resources"),
         logging_on: true,
-        ..Default::default()
+        ..args()
     });
     assert!(!inst.c.is_null());
     assert!(

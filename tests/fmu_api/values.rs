@@ -365,7 +365,7 @@ fn scene_file_from_resources() {
         let inst = instantiate_with(InstantiateArgs {
             name: Some("file"),
             resources: location,
-            ..Default::default()
+            ..args()
         });
         assert!(!inst.c.is_null());
         assert_eq!(inst.setup_experiment(0.0, Some(1e-6)), fmi2OK);
@@ -432,7 +432,7 @@ fn automatic_spacing_through_the_fmu() {
 
     let inst = instantiate_with(InstantiateArgs {
         logging_on: true,
-        ..Default::default()
+        ..args()
     });
     assert_eq!(inst.setup_experiment(0.0, Some(setup.stop)), fmi2OK);
     assert_eq!(inst.enter_init(), fmi2OK);

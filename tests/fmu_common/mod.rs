@@ -16,7 +16,7 @@
 #![allow(dead_code)]
 
 use std::path::PathBuf;
-use std::sync::OnceLock;
+use std::sync::{LazyLock, OnceLock};
 
 pub use fmi_export::ffi::*;
 pub use model_description::vr;
@@ -39,15 +39,14 @@ pub const OUTPUTS: [u32; 7] = [
     vr::CRACK_CONTACT_RATIO,
     vr::DRIVE_U3,
 ];
-pub const OUTPUT_NAMES: [&str; 7] = [
-    "probe.u1",
-    "probe.u3",
-    "probe2.u1",
-    "probe2.u3",
-    "crack.opening",
-    "crack.contactRatio",
-    "drive.u3",
-];
+/// Their names, from the model description.
+pub static OUTPUT_NAMES: LazyLock<[&str; 7]> = LazyLock::new(|| {
+    OUTPUTS.map(|r| {
+        model_description::by_vr(model_description::Kind::Real, r)
+            .expect("an output of the model description")
+            .name
+    })
+});
 pub type Outputs = [f64; 7];
 
 #[allow(unused_imports)] // each test file uses some of them
@@ -76,26 +75,18 @@ pub fn guid() -> &'static str {
     model_description::guid()
 }
 
-/// How to call fmi2Instantiate.
-pub struct InstantiateArgs<'a> {
-    pub name: Option<&'a str>,
-    pub fmu_type: fmi2Type,
-    pub guid: Option<&'a str>,
-    pub resources: Option<&'a str>,
-    pub logger: bool,
-    pub logging_on: bool,
-}
+/// How to call fmi2Instantiate: the importer's arguments.
+pub use fmi_import::Instantiate as InstantiateArgs;
 
-impl Default for InstantiateArgs<'_> {
-    fn default() -> Self {
-        InstantiateArgs {
-            name: Some("mps"),
-            fmu_type: fmi2CoSimulation,
-            guid: Some(guid()),
-            resources: Some(RESOURCES),
-            logger: true,
-            logging_on: false,
-        }
+/// The arguments of these tests: a Co-Simulation instance "mps" with the
+/// GUID, [`RESOURCES`] and the collecting logger, logging off; other
+/// arguments as `InstantiateArgs { fmu_type: 7, ..args() }`.
+pub fn args() -> InstantiateArgs<'static> {
+    InstantiateArgs {
+        name: Some("mps"),
+        guid: Some(guid()),
+        resources: Some(RESOURCES),
+        ..Default::default()
     }
 }
 
@@ -119,18 +110,7 @@ impl std::ops::DerefMut for Inst {
 
 /// fmi2Instantiate with `args`; the component may be NULL.
 pub fn instantiate_with(args: InstantiateArgs<'_>) -> Inst {
-    let inst = fmi_import::Instance::new(
-        fmu(),
-        fmi_import::Instantiate {
-            name: args.name,
-            fmu_type: args.fmu_type,
-            guid: args.guid,
-            resources: args.resources,
-            logger: args.logger,
-            logging_on: args.logging_on,
-            ..Default::default()
-        },
-    );
+    let inst = fmi_import::Instance::new(fmu(), args);
     Inst(inst.expect("no NUL byte in the arguments"))
 }
 
@@ -164,7 +144,7 @@ pub unsafe fn instantiate_raw(
 pub fn instantiate(name: &str) -> Inst {
     let inst = instantiate_with(InstantiateArgs {
         name: Some(name),
-        ..Default::default()
+        ..args()
     });
     assert!(!inst.c.is_null(), "fmi2Instantiate: {:?}", inst.records());
     inst
