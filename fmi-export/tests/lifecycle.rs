@@ -78,50 +78,18 @@ fn input_and_output_derivatives() {
     let inst = fmu.instantiate("derivatives");
     inst.init(0.0, 2.0, 0.0);
     assert_eq!(inst.set_reals(&[U], &[1.0]), fmi2OK);
-    let mut dx = [f64::NAN];
-    // SAFETY: one-element arrays.
-    unsafe {
-        assert_eq!(
-            (fmu.get_real_output_derivatives)(
-                inst.c,
-                [X].as_ptr(),
-                1,
-                [1].as_ptr(),
-                dx.as_mut_ptr()
-            ),
-            fmi2OK
-        );
-        assert_eq!(dx[0], 0.5);
-        assert_eq!(
-            (fmu.get_real_output_derivatives)(
-                inst.c,
-                [X].as_ptr(),
-                1,
-                [2].as_ptr(),
-                dx.as_mut_ptr()
-            ),
-            fmi2Error
-        );
-        assert_eq!(
-            (fmu.set_real_input_derivatives)(
-                inst.c,
-                [U].as_ptr(),
-                1,
-                [1].as_ptr(),
-                [10.0].as_ptr()
-            ),
-            fmi2OK
-        );
-        assert_eq!(
-            (fmu.set_real_input_derivatives)(inst.c, [X].as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr()),
-            fmi2Error
-        );
-    }
+    let (s, dx) = inst.get_output_derivatives(&[X], &[1]);
+    assert_eq!(s, fmi2OK);
+    assert_eq!(dx[0], 0.5);
+    assert_eq!(inst.get_output_derivatives(&[X], &[2]).0, fmi2Error);
+    assert_eq!(inst.set_input_derivatives(&[U], &[1], &[10.0]), fmi2OK);
+    assert_eq!(inst.set_input_derivatives(&[X], &[1], &[1.0]), fmi2Error);
     assert_eq!(inst.step(0.0, 0.1), fmi2OK);
     assert!(
         (inst.real(U) - 2.0).abs() < 1e-12,
         "u ramps with du/dt = 10"
     );
+    let mut dv = [f64::NAN];
     // SAFETY: one-element arrays.
     let s = unsafe {
         (fmu.get_directional_derivative)(
@@ -131,7 +99,7 @@ fn input_and_output_derivatives() {
             [U].as_ptr(),
             1,
             [1.0].as_ptr(),
-            dx.as_mut_ptr(),
+            dv.as_mut_ptr(),
         )
     };
     assert_eq!(s, fmi2Error);
