@@ -392,25 +392,31 @@ impl<'a> Instance<'a> {
     }
 
     pub fn get_integer(&self, name: &str) -> Result<i32> {
-        let vr = [self.typed(name, VarType::Integer)?.value_reference];
+        let get = fmi_import::Instance::get_integers;
+        self.get_c_int(name, VarType::Integer, "fmi2GetInteger", get)
+    }
+
+    pub fn get_boolean(&self, name: &str) -> Result<bool> {
+        let get = fmi_import::Instance::get_booleans;
+        Ok(self.get_c_int(name, VarType::Boolean, "fmi2GetBoolean", get)? != fmi2False)
+    }
+
+    /// One Integer or Boolean variable (both an int in C) by `get`.
+    fn get_c_int(
+        &self,
+        name: &str,
+        t: VarType,
+        function: &'static str,
+        get: fn(&fmi_import::Instance<'a>, &[u32]) -> (fmi2Status, Vec<i32>),
+    ) -> Result<i32> {
+        let vr = [self.typed(name, t)?.value_reference];
         let mut v = vec![];
-        self.call("fmi2GetInteger", |i| {
-            let (s, got) = i.get_integers(&vr);
+        self.call(function, |i| {
+            let (s, got) = get(i, &vr);
             v = got;
             s
         })?;
         Ok(v[0])
-    }
-
-    pub fn get_boolean(&self, name: &str) -> Result<bool> {
-        let vr = [self.typed(name, VarType::Boolean)?.value_reference];
-        let mut v = vec![];
-        self.call("fmi2GetBoolean", |i| {
-            let (s, got) = i.get_booleans(&vr);
-            v = got;
-            s
-        })?;
-        Ok(v[0] != fmi2False)
     }
 
     pub fn get_string(&self, name: &str) -> Result<String> {
