@@ -16,7 +16,7 @@
 
 mod engine_common;
 
-use engine_common::{free_plate, noise, periodic, sweep_against_reference};
+use engine_common::{eig, free_plate, noise, periodic, ppw, sweep_against_reference, Wave};
 use mpscrack::engine::exact::Split;
 use mpscrack::engine::kernel::{lattice_offsets, weight};
 use mpscrack::engine::scene::Formulation;
@@ -26,22 +26,6 @@ use std::f64::consts::PI;
 fn exact(mut s: Scene) -> Scene {
     s.solver.formulation = Formulation::Exact;
     s
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Wave {
-    /// qP along x1 (u1).
-    P1,
-    /// qP along x3 (u3).
-    P3,
-    /// qSV along x3 (u1).
-    S3,
-    /// qSV along x1 (u3).
-    S1,
-    /// qP at 45 degrees.
-    P45,
-    /// qSV at 45 degrees.
-    S45,
 }
 
 const WAVES: [Wave; 6] = [Wave::P1, Wave::P3, Wave::S3, Wave::S1, Wave::P45, Wave::S45];
@@ -111,25 +95,6 @@ fn symbol(k: [f64; 2]) -> [[f64; 2]; 2] {
     d
 }
 
-/// Eigenpairs of a symmetric 2 x 2 matrix: (larger, vector), (smaller, vector).
-fn eig(d: [[f64; 2]; 2]) -> ((f64, [f64; 2]), (f64, [f64; 2])) {
-    let (a, b, c) = (d[0][0], d[0][1], d[1][1]);
-    let mid = (a + c) / 2.0;
-    let r = (((a - c) / 2.0).powi(2) + b * b).sqrt();
-    let vec = |l: f64| {
-        let v = if b.abs() > 1e-300 {
-            [b, l - a]
-        } else if (l - a).abs() < (l - c).abs() {
-            [1.0, 0.0]
-        } else {
-            [0.0, 1.0]
-        };
-        let n = (v[0] * v[0] + v[1] * v[1]).sqrt();
-        [v[0] / n, v[1] / n]
-    };
-    ((mid + r, vec(mid + r)), (mid - r, vec(mid - r)))
-}
-
 /// Wave vector (lattice units), lattice size (nx, nz), polarization and
 /// predicted spatial speed of a wave at `n` particles per period.
 fn setup(w: Wave, n: usize) -> ([f64; 2], (usize, usize), [f64; 2], f64) {
@@ -139,7 +104,8 @@ fn setup(w: Wave, n: usize) -> ([f64; 2], (usize, usize), [f64; 2], f64) {
         Wave::P3 | Wave::S3 => ([0.0, q], (6, n)),
         Wave::P45 | Wave::S45 => ([q, q], (n, n)),
     };
-    let ((lp, vp), (ls, vs)) = eig(symbol(k));
+    let d = symbol(k);
+    let [(lp, vp), (ls, vs)] = eig([d[0][0], d[0][1], d[1][1]]);
     let kk = (k[0] * k[0] + k[1] * k[1]).sqrt();
     // Which branch: qP is the larger eigenvalue for this material.
     let (l, v) = match w {
@@ -189,14 +155,6 @@ fn measure(w: Wave, n: usize, courant: f64) -> (f64, f64, f64) {
     let omega = w2dt2.sqrt() / dt;
     let theta = (1.0 - w2dt2 / 2.0).acos();
     (omega / kk, theta / (kk * dt), pred)
-}
-
-/// Particles per wavelength of a wave at `n` particles per period.
-fn ppw(w: Wave, n: usize) -> f64 {
-    match w {
-        Wave::P45 | Wave::S45 => n as f64 / 2f64.sqrt(),
-        _ => n as f64,
-    }
 }
 
 #[test]

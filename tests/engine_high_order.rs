@@ -12,7 +12,7 @@
 
 mod engine_common;
 
-use engine_common::periodic;
+use engine_common::{eig, periodic, ppw, Wave};
 use mpscrack::engine::high_order::{HighOrder, Layout, Material};
 use mpscrack::engine::scene::Formulation;
 use mpscrack::engine::{Scene, Simulation};
@@ -34,35 +34,7 @@ fn material() -> Material {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Wave {
-    P1,
-    P3,
-    S1,
-    S3,
-    P45,
-    S45,
-}
-
 const WAVES: [Wave; 6] = [Wave::P1, Wave::P3, Wave::S1, Wave::S3, Wave::P45, Wave::S45];
-
-/// (larger, vector), (smaller, vector) of a symmetric 2 x 2 [a, b, d].
-fn eig([a, b, d]: [f64; 3]) -> [(f64, [f64; 2]); 2] {
-    let mid = (a + d) / 2.0;
-    let r = (((a - d) / 2.0).powi(2) + b * b).sqrt();
-    let vec = |l: f64| {
-        let v = if b.abs() > 1e-300 {
-            [b, l - a]
-        } else if (l - a).abs() < (l - d).abs() {
-            [1.0, 0.0]
-        } else {
-            [0.0, 1.0]
-        };
-        let n = v[0].hypot(v[1]);
-        [v[0] / n, v[1] / n]
-    };
-    [(mid + r, vec(mid + r)), (mid - r, vec(mid - r))]
-}
 
 /// The Christoffel speed of the exact equations for wave vector k.
 fn christoffel(w: Wave, k: [f64; 2]) -> f64 {
@@ -130,15 +102,6 @@ fn measure(w: Wave, n: usize) -> (f64, f64, [f64; 2]) {
     let w2dt2 = (2.0 * rec[2] - rec[3] - rec[1]) / rec[2];
     let omega = w2dt2.sqrt() / sim.dt();
     (omega / kk, predicted, k)
-}
-
-/// Particles per wavelength of `w` at n per period (the 45-degree waves'
-/// wavelength is the period / sqrt 2).
-fn ppw(w: Wave, n: usize) -> f64 {
-    match w {
-        Wave::P45 | Wave::S45 => n as f64 / 2f64.sqrt(),
-        _ => n as f64,
-    }
 }
 
 #[test]

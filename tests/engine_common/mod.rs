@@ -131,3 +131,48 @@ pub fn form_difference(lin: &Scene, stop: f64) -> f64 {
     let den: f64 = a.iter().map(|x| x * x).sum();
     (num / den).sqrt()
 }
+
+/// A plane wave of the periodic lattices: its kind and direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Wave {
+    /// qP along x1 (u1).
+    P1,
+    /// qP along x3 (u3).
+    P3,
+    /// qSV along x3 (u1).
+    S3,
+    /// qSV along x1 (u3).
+    S1,
+    /// qP at 45 degrees.
+    P45,
+    /// qSV at 45 degrees.
+    S45,
+}
+
+/// Particles per wavelength of `w` at n per period (the 45-degree waves'
+/// wavelength is the period / sqrt 2).
+pub fn ppw(w: Wave, n: usize) -> f64 {
+    match w {
+        Wave::P45 | Wave::S45 => n as f64 / 2f64.sqrt(),
+        _ => n as f64,
+    }
+}
+
+/// (larger, vector), (smaller, vector) of a symmetric 2 x 2 [a, b, d]
+/// (the matrix [[a, b], [b, d]]).
+pub fn eig([a, b, d]: [f64; 3]) -> [(f64, [f64; 2]); 2] {
+    let mid = (a + d) / 2.0;
+    let r = (((a - d) / 2.0).powi(2) + b * b).sqrt();
+    let vec = |l: f64| {
+        let v = if b.abs() > 1e-300 {
+            [b, l - a]
+        } else if (l - a).abs() < (l - d).abs() {
+            [1.0, 0.0]
+        } else {
+            [0.0, 1.0]
+        };
+        let n = v[0].hypot(v[1]);
+        [v[0] / n, v[1] / n]
+    };
+    [(mid + r, vec(mid + r)), (mid - r, vec(mid - r))]
+}
