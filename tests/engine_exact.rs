@@ -16,7 +16,9 @@
 
 mod engine_common;
 
-use engine_common::{eig, free_plate, noise, periodic, ppw, sweep_against_reference, Wave};
+use engine_common::{
+    eig, free_plate, mode_w2dt2, noise, periodic, ppw, sweep_against_reference, Wave,
+};
 use mpscrack::engine::exact::Split;
 use mpscrack::engine::kernel::{lattice_offsets, weight};
 use mpscrack::engine::scene::Formulation;
@@ -123,34 +125,8 @@ fn measure(w: Wave, n: usize, courant: f64) -> (f64, f64, f64) {
     let mut s = periodic(Formulation::Exact, nx, nz);
     s.solver.courant = courant;
     let mut sim = Simulation::new(&s, 0.0).unwrap();
-    let lat = sim.lattice().clone();
-    let np = lat.len();
-    let (mut u1, mut u3) = (vec![0.0; np], vec![0.0; np]);
-    for i in 0..np {
-        let p = lat.position(i);
-        let ph = k[0] * p[0] / l0 + k[1] * p[1] / l0;
-        let f = 1e-9 * (ph.sin() + 0.3 * ph.cos());
-        u1[i] = v[0] * f;
-        u3[i] = v[1] * f;
-    }
-    let zero = vec![0.0; np];
-    sim.set_fields(&u1, &u3, &zero, &zero);
-    let comp = usize::from(v[1].abs() > v[0].abs());
-    let read = |sim: &Simulation| {
-        let (a, b) = sim.displacements();
-        if comp == 0 {
-            a[0]
-        } else {
-            b[0]
-        }
-    };
-    let mut rec = vec![read(&sim)];
-    for _ in 0..3 {
-        sim.step();
-        rec.push(read(&sim));
-    }
+    let w2dt2 = mode_w2dt2(&mut sim, v, |p| k[0] * p[0] / l0 + k[1] * p[1] / l0);
     let dt = sim.dt();
-    let w2dt2 = (2.0 * rec[2] - rec[3] - rec[1]) / rec[2];
     let kk = (k[0] * k[0] + k[1] * k[1]).sqrt() / l0;
     let omega = w2dt2.sqrt() / dt;
     let theta = (1.0 - w2dt2 / 2.0).acos();

@@ -12,7 +12,7 @@
 
 mod engine_common;
 
-use engine_common::{eig, periodic, ppw, Wave};
+use engine_common::{eig, mode_w2dt2, periodic, ppw, Wave};
 use mpscrack::engine::high_order::{HighOrder, Layout, Material};
 use mpscrack::engine::scene::Formulation;
 use mpscrack::engine::{Scene, Simulation};
@@ -77,29 +77,7 @@ fn measure(w: Wave, n: usize) -> (f64, f64, [f64; 2]) {
     let mut s = periodic(Formulation::HighOrder, nx, nz);
     s.solver.courant = 0.3;
     let mut sim = Simulation::new(&s, 0.0).unwrap();
-    let lat = sim.lattice().clone();
-    let np = lat.len();
-    let (mut u1, mut u3) = (vec![0.0; np], vec![0.0; np]);
-    for i in 0..np {
-        let p = lat.position(i);
-        let ph = (k[0] * p[0] + k[1] * p[1]) / l0;
-        let f = 1e-9 * (ph.sin() + 0.3 * ph.cos());
-        u1[i] = v[0] * f;
-        u3[i] = v[1] * f;
-    }
-    let zero = vec![0.0; np];
-    sim.set_fields(&u1, &u3, &zero, &zero);
-    let comp = usize::from(v[1].abs() > v[0].abs());
-    let read = |sim: &Simulation| {
-        let (a, b) = sim.displacements();
-        [a[0], b[0]][comp]
-    };
-    let mut rec = vec![read(&sim)];
-    for _ in 0..3 {
-        sim.step();
-        rec.push(read(&sim));
-    }
-    let w2dt2 = (2.0 * rec[2] - rec[3] - rec[1]) / rec[2];
+    let w2dt2 = mode_w2dt2(&mut sim, v, |p| (k[0] * p[0] + k[1] * p[1]) / l0);
     let omega = w2dt2.sqrt() / sim.dt();
     (omega / kk, predicted, k)
 }

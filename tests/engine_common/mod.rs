@@ -176,3 +176,32 @@ pub fn eig([a, b, d]: [f64; 3]) -> [(f64, [f64; 2]); 2] {
     };
     [(mid + r, vec(mid + r)), (mid - r, vec(mid - r))]
 }
+
+/// One Fourier mode at rest in `sim`: u = v 1e-9 (sin + 0.3 cos) of
+/// `phase(position)`, then three steps; w^2 dt^2 from the recurrence
+/// u_{n+1} + u_{n-1} = (2 - w^2 dt^2) u_n at particle 0 (the component
+/// of the larger polarization), exact for a discrete eigenmode.
+pub fn mode_w2dt2(sim: &mut Simulation, v: [f64; 2], phase: impl Fn([f64; 2]) -> f64) -> f64 {
+    let lat = sim.lattice().clone();
+    let np = lat.len();
+    let (mut u1, mut u3) = (vec![0.0; np], vec![0.0; np]);
+    for i in 0..np {
+        let ph = phase(lat.position(i));
+        let f = 1e-9 * (ph.sin() + 0.3 * ph.cos());
+        u1[i] = v[0] * f;
+        u3[i] = v[1] * f;
+    }
+    let zero = vec![0.0; np];
+    sim.set_fields(&u1, &u3, &zero, &zero);
+    let comp = usize::from(v[1].abs() > v[0].abs());
+    let read = |sim: &Simulation| {
+        let (a, b) = sim.displacements();
+        [a[0], b[0]][comp]
+    };
+    let mut rec = vec![read(sim)];
+    for _ in 0..3 {
+        sim.step();
+        rec.push(read(sim));
+    }
+    (2.0 * rec[2] - rec[3] - rec[1]) / rec[2]
+}
