@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Transducer" guid="{092089eb-6286-7df9-da1a-9078ffd7d5c4}" description="A piezoelectric transmitter as a Butterworth-Van Dyke equivalent circuit (C0 in parallel with R1-L1-C1, force factor N) driven by a voltage source: the face displacement and velocity for a voltage input" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Transducer" guid="{f0622164-1d7f-2164-0c56-08ced8b4aeed}" description="A piezoelectric transducer as a Butterworth-Van Dyke equivalent circuit (C0 in parallel with R1-L1-C1, force factor N): transmit mode, the face displacement and velocity for a voltage input; receive mode, the voltage for the specimen's free-surface velocity at the aperture" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Transducer" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -35,6 +35,9 @@
     <Unit name="N/m">
       <BaseUnit kg="1" s="-2"/>
     </Unit>
+    <Unit name="kg/(m2.s)">
+      <BaseUnit kg="1" m="-2" s="-1"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls of the FMI functions and changes of the instance state"/>
@@ -51,8 +54,11 @@
     <ScalarVariable name="source.voltage" valueReference="1" description="Open-circuit voltage V [V] of the source driving the transducer; within a communication step it is interpolated linearly from its derivative (fmi2SetRealInputDerivatives, order 1), held constant without one." causality="input" variability="continuous">
       <Real unit="V" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="load.force" valueReference="2" description="Load [N/m] (per unit depth) of the specimen on the radiating face, positive when it pushes the face back (against face.x, out of the specimen): MpsCrack's drive.force as it is. Times load.depth it is the force F [N] the motional branch feels through the force factor, as the voltage F / N against the current (L1 di_m/dt = v_t - R1 i_m - q1 / C1 - F / N); F face.v is the power delivered to the specimen. Interpolated within a step from its derivative (order 1) like source.voltage; 0 (the default) = no load beyond bvd.R1." causality="input" variability="continuous">
+    <ScalarVariable name="load.force" valueReference="2" description="Load [N/m] (per unit depth) of the specimen on the radiating face, positive when it pushes the face back (against face.x, out of the specimen): MpsCrack's drive.force as it is. Times load.depth it is the force F [N] the motional branch feels through the force factor, as the voltage F / N against the current (L1 di_m/dt = v_t - R1 i_m - q1 / C1 - F / N); F face.v is the power delivered to the specimen. Interpolated within a step from its derivative (order 1) like source.voltage; 0 (the default) = no load beyond bvd.R1. In receive mode (transducer.mode = 2) it acts on top of the specimen's force computed from receive.velocity." causality="input" variability="continuous">
       <Real unit="N/m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="receive.velocity" valueReference="3" description="Receive mode (transducer.mode = 2): the free-surface velocity v_f [m/s] of the specimen at the aperture, the velocity the surface would have without the transducer, positive along face.x (out of the transducer, into the specimen): MpsCrack's probe.v3 as it is for a receiver on the bottom face. The specimen's force on the face is then F = Z_s A (face.v - v_f), Z_s = specimen.impedance, A = receive.width x load.depth: the blocked force Z_s A v_f behind the radiation resistance Z_s A / N^2. Interpolated within a step from its derivative (order 1) like source.voltage. Ignored in transmit mode." causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="face.x" valueReference="100" description="Displacement x [m] of the radiating face, positive out of the transducer (into the specimen): x = q1 / N, q1 the charge on bvd.C1 and N bvd.forceFactor. Its derivative (order 1) is face.v." causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
@@ -60,10 +66,10 @@
     <ScalarVariable name="face.v" valueReference="101" description="Velocity v [m/s] of the radiating face, the derivative of face.x: v = i_m / N, i_m the motional current. Its derivative (order 1) is the face acceleration." causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="source.current" valueReference="102" description="Current [A] delivered by the source into the transducer terminals (through C0 and the motional branch)." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="source.current" valueReference="102" description="Current [A] delivered by the source into the transducer terminals (through C0 and the motional branch); in receive mode the current from receive.resistance (with source.voltage in series, 0 by default) into the terminals, (source.voltage - bvd.voltage) / receive.resistance." causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
-    <ScalarVariable name="bvd.voltage" valueReference="103" description="Voltage [V] across the transducer terminals (across bvd.C0); equal to source.voltage when source.resistance = 0." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="bvd.voltage" valueReference="103" description="Voltage [V] across the transducer terminals (across bvd.C0); equal to source.voltage when source.resistance = 0. In receive mode the received voltage across receive.resistance." causality="output" variability="continuous" initial="calculated">
       <Real unit="V"/>
     </ScalarVariable>
     <ScalarVariable name="bvd.motionalCurrent" valueReference="104" description="Current i_m [A] in the motional branch R1-L1-C1." causality="output" variability="continuous" initial="calculated">
@@ -90,6 +96,18 @@
     <ScalarVariable name="load.depth" valueReference="220" description="Depth D [m] of the aperture across the 2D plane: load.force [N/m] times D is the force [N] on the face (a 2D aperture of width W and depth D has the area W D)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="1e-9" max="1e3" start="0.019"/>
     </ScalarVariable>
+    <ScalarVariable name="transducer.mode" valueReference="230" description="1 = transmit: source.voltage behind source.resistance drives the terminals, the face moves (face.x, face.v). 2 = receive: the face is bonded to a specimen whose free-surface velocity is receive.velocity; the terminals are across receive.resistance (in series with source.voltage, 0 by default) and bvd.voltage is the received voltage; the specimen's characteristic impedance specimen.impedance over the aperture receive.width x load.depth loads the motional branch." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="receive.resistance" valueReference="231" description="Receive mode: the load resistance R_L [Ohm] across the terminals (the receiver's input resistance), in parallel with bvd.C0; 1e12 = practically open (the open-circuit voltage within 1e-9 at 1 MHz for the default C0)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Ohm" min="1e-3" max="1e12" start="1e6"/>
+    </ScalarVariable>
+    <ScalarVariable name="receive.width" valueReference="232" description="Receive mode: the aperture's width W [m] in the 2D plane; the aperture's area is A = W x load.depth. The default pi d / 4 with load.depth = d = 19 mm gives the disc's area pi d^2 / 4." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-9" max="1e3" start="0.014922565104551517"/>
+    </ScalarVariable>
+    <ScalarVariable name="specimen.impedance" valueReference="233" description="Receive mode: the characteristic impedance Z_s = rho c [kg/(m^2 s) = Rayl] of the specimen for the wave arriving at the aperture (plane longitudinal wave at normal incidence); the default 4.915e6 is the paper's CFRP through its thickness, rho = 1600 kg/m^3, c_P = sqrt(C33 / rho) = 3072 m/s." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/(m2.s)" min="1" max="1e9" start="4915282"/>
+    </ScalarVariable>
     <ScalarVariable name="bvd.seriesResonance" valueReference="300" description="Series (motional) resonance frequency f_s = 1 / (2 pi sqrt(L1 C1)) [Hz]." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
@@ -99,24 +117,28 @@
     <ScalarVariable name="bvd.qualityFactor" valueReference="302" description="Quality factor Q = sqrt(L1 / C1) / R1 [1] of the motional branch at f_s." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
+    <ScalarVariable name="receive.radiationResistance" valueReference="303" description="Receive mode: the specimen's radiation resistance seen in the motional branch, Z_s A / N^2 [Ohm] (A = receive.width x load.depth, N = bvd.forceFactor), in series with bvd.R1." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Ohm"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3"/>
       <Unknown index="4"/>
       <Unknown index="5"/>
       <Unknown index="6"/>
       <Unknown index="7"/>
+      <Unknown index="8"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3"/>
       <Unknown index="4"/>
       <Unknown index="5"/>
       <Unknown index="6"/>
       <Unknown index="7"/>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
-      <Unknown index="17"/>
+      <Unknown index="8"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -112,7 +112,7 @@ def burst(t, volts, f0, cycles):
 
 def run_coupled(transducer, mpscrack, scene, stop_time, step=1e-8, volts=10.0, f0=1e6,
                 cycles=5, transducer_values=None, outputs=("probe.u3", "probe2.u3"),
-                two_way=False):
+                two_way=False, on_exchange=None):
     """One coupled run on two instantiated `Slave`s (reset afterwards, so
     they can be reused). Returns the times and a dict of the recorded
     signals: the voltage, the transducer's face.x, face.v, source.current
@@ -120,7 +120,12 @@ def run_coupled(transducer, mpscrack, scene, stop_time, step=1e-8, volts=10.0, f
     `outputs`. With `two_way` the plate's reaction on the driven face
     (drive.force, positive when the plate pushes the face back out) is the
     transducer's load.force at each communication point: the plate loads
-    the transmitter instead of a load folded into R1."""
+    the transmitter instead of a load folded into R1. `on_exchange(k, t,
+    rec)`, if given, is called at every communication point k (time t)
+    once rec holds its values, before the two FMUs step: a master for a
+    further FMU downstream of MpsCrack (pitch_catch.py's receiver) reads
+    rec[...][k], sets its inputs and steps it there (and only reads at the
+    last point, k = len(rec["voltage"]) - 1)."""
     transducer.start(transducer_values or {})
     mpscrack.start({**scene, "drive.mode": 2})
     td, mp = transducer.fmu, mpscrack.fmu
@@ -144,6 +149,8 @@ def run_coupled(transducer, mpscrack, scene, stop_time, step=1e-8, volts=10.0, f
         rec["drive.force"][k] = force
         for name, value in zip(outputs, rest):
             rec[name][k] = value
+        if on_exchange is not None:
+            on_exchange(k, t, rec)
         if k == n:
             break
         td.setReal([v_in], [volt[k]])

@@ -1,6 +1,7 @@
 //! The Transducer interface: the single definition of the variables, units,
-//! log categories and GUID of `Transducer.fmu`, a piezoelectric transmitter
-//! as a Butterworth-Van Dyke (BVD) equivalent circuit, and its
+//! log categories and GUID of `Transducer.fmu`, a piezoelectric transducer
+//! (transmitter or, with `transducer.mode = 2`, receiver) as a
+//! Butterworth-Van Dyke (BVD) equivalent circuit, and its
 //! modelDescription.xml and documentation, written by the same writer as
 //! MpsCrack's ([`crate::xml::render_interface`]).
 //!
@@ -17,8 +18,8 @@ use std::sync::OnceLock;
 
 use crate::docs::{esc, variable_table, STYLE};
 use crate::variables::{
-    calculated, electrical_unit, input_real, output_real, param_real, Causality, Kind, Unit,
-    Variable,
+    calculated, electrical_unit, input_real, output_real, param_int, param_real, Causality, Kind,
+    Unit, Variable,
 };
 use crate::xml::{
     fmt_real, guid_of, render_interface, standard_log_category_description, Interface,
@@ -65,6 +66,7 @@ pub const UNITS: &[Unit] = &[
     electrical_unit("Hz", 0, 0, -1, 0),
     electrical_unit("1", 0, 0, 0, 0),
     electrical_unit("N/m", 1, 0, -2, 0),
+    electrical_unit("kg/(m2.s)", 1, -2, -1, 0),
 ];
 
 /// The value references, by variable name.
@@ -72,6 +74,7 @@ pub mod vr {
     // input
     pub const SOURCE_VOLTAGE: u32 = 1;
     pub const LOAD_FORCE: u32 = 2;
+    pub const RECEIVE_VELOCITY: u32 = 3;
     // outputs
     pub const FACE_X: u32 = 100;
     pub const FACE_V: u32 = 101;
@@ -88,10 +91,27 @@ pub mod vr {
     pub const BVD_FORCE_FACTOR: u32 = 214;
     // parameters: load
     pub const LOAD_DEPTH: u32 = 220;
+    // parameters: mode and receiver
+    pub const TRANSDUCER_MODE: u32 = 230;
+    pub const RECEIVE_RESISTANCE: u32 = 231;
+    pub const RECEIVE_WIDTH: u32 = 232;
+    pub const SPECIMEN_IMPEDANCE: u32 = 233;
     // calculated parameters
     pub const BVD_SERIES_RESONANCE: u32 = 300;
     pub const BVD_PARALLEL_RESONANCE: u32 = 301;
     pub const BVD_QUALITY_FACTOR: u32 = 302;
+    pub const RECEIVE_RADIATION_RESISTANCE: u32 = 303;
+}
+
+/// The values of `transducer.mode`.
+pub mod mode {
+    /// The transmitter: source.voltage behind source.resistance drives
+    /// the face (the FMU of before, bit for bit).
+    pub const TRANSMIT: i32 = 1;
+    /// The receiver: the face bonded to the specimen, the free-surface
+    /// velocity receive.velocity in, the terminals across
+    /// receive.resistance.
+    pub const RECEIVE: i32 = 2;
 }
 
 /// The defaults: a 1 MHz contact transducer (docs/transducer.md explains the
@@ -108,6 +128,19 @@ pub mod defaults {
     /// The aperture's depth across the 2D plane [m]: the 19 mm disc's
     /// diameter.
     pub const LOAD_DEPTH: f64 = 0.019;
+    pub const MODE: i32 = super::mode::TRANSMIT;
+    /// The receiver's load: 1 MOhm, a high-impedance amplifier input
+    /// (practically open at 1 MHz, where 1 / (w C0) = 106 Ohm).
+    pub const RECEIVE_RESISTANCE: f64 = 1e6;
+    /// The aperture's width [m]: pi d / 4 for the 19 mm disc, so that
+    /// receive.width x load.depth is the disc's area pi d^2 / 4 =
+    /// 2.835e-4 m^2.
+    pub const RECEIVE_WIDTH: f64 = std::f64::consts::FRAC_PI_4 * 0.019;
+    /// The specimen's characteristic impedance rho c_P [kg/(m^2 s)] of the
+    /// paper's CFRP through its thickness: rho = 1600 kg/m^3, c_P =
+    /// sqrt(C33 / rho) = sqrt(15.1 GPa / 1600 kg/m^3) = 3072 m/s, rho c_P =
+    /// sqrt(C33 rho) = 4.915e6 kg/(m^2 s).
+    pub const SPECIMEN_IMPEDANCE: f64 = 4.915282e6;
 }
 
 /// Every variable, in the order of ModelVariables.
@@ -132,7 +165,21 @@ pub const VARIABLES: &[Variable] = &[
          the force factor, as the voltage F / N against the current (L1 di_m/dt = v_t - R1 \
          i_m - q1 / C1 - F / N); F face.v is the power delivered to the specimen. \
          Interpolated within a step from its derivative (order 1) like source.voltage; 0 (the \
-         default) = no load beyond bvd.R1.",
+         default) = no load beyond bvd.R1. In receive mode (transducer.mode = 2) it acts on top \
+         of the specimen's force computed from receive.velocity.",
+    ),
+    input_real(
+        "receive.velocity",
+        vr::RECEIVE_VELOCITY,
+        "m/s",
+        0.0,
+        "Receive mode (transducer.mode = 2): the free-surface velocity v_f [m/s] of the specimen \
+         at the aperture, the velocity the surface would have without the transducer, positive \
+         along face.x (out of the transducer, into the specimen): MpsCrack's probe.v3 as it is \
+         for a receiver on the bottom face. The specimen's force on the face is then F = Z_s A \
+         (face.v - v_f), Z_s = specimen.impedance, A = receive.width x load.depth: the blocked \
+         force Z_s A v_f behind the radiation resistance Z_s A / N^2. Interpolated within a \
+         step from its derivative (order 1) like source.voltage. Ignored in transmit mode.",
     ),
     output_real(
         "face.x",
@@ -154,14 +201,17 @@ pub const VARIABLES: &[Variable] = &[
         vr::SOURCE_CURRENT,
         "A",
         "Current [A] delivered by the source into the transducer terminals (through C0 and the \
-         motional branch).",
+         motional branch); in receive mode the current from receive.resistance (with \
+         source.voltage in series, 0 by default) into the terminals, (source.voltage - \
+         bvd.voltage) / receive.resistance.",
     ),
     output_real(
         "bvd.voltage",
         vr::BVD_VOLTAGE,
         "V",
         "Voltage [V] across the transducer terminals (across bvd.C0); equal to source.voltage \
-         when source.resistance = 0.",
+         when source.resistance = 0. In receive mode the received voltage across \
+         receive.resistance.",
     ),
     output_real(
         "bvd.motionalCurrent",
@@ -238,6 +288,53 @@ pub const VARIABLES: &[Variable] = &[
         "Depth D [m] of the aperture across the 2D plane: load.force [N/m] times D is the \
          force [N] on the face (a 2D aperture of width W and depth D has the area W D).",
     ),
+    param_int(
+        "transducer.mode",
+        vr::TRANSDUCER_MODE,
+        defaults::MODE,
+        1,
+        2,
+        "1 = transmit: source.voltage behind source.resistance drives the terminals, the face \
+         moves (face.x, face.v). 2 = receive: the face is bonded to a specimen whose \
+         free-surface velocity is receive.velocity; the terminals are across \
+         receive.resistance (in series with source.voltage, 0 by default) and bvd.voltage is \
+         the received voltage; the specimen's characteristic impedance specimen.impedance over \
+         the aperture receive.width x load.depth loads the motional branch.",
+    ),
+    param_real(
+        "receive.resistance",
+        vr::RECEIVE_RESISTANCE,
+        "Ohm",
+        defaults::RECEIVE_RESISTANCE,
+        1e-3,
+        1e12,
+        "Receive mode: the load resistance R_L [Ohm] across the terminals (the receiver's input \
+         resistance), in parallel with bvd.C0; 1e12 = practically open (the open-circuit \
+         voltage within 1e-9 at 1 MHz for the default C0).",
+    ),
+    param_real(
+        "receive.width",
+        vr::RECEIVE_WIDTH,
+        "m",
+        defaults::RECEIVE_WIDTH,
+        1e-9,
+        1e3,
+        "Receive mode: the aperture's width W [m] in the 2D plane; the aperture's area is A = \
+         W x load.depth. The default pi d / 4 with load.depth = d = 19 mm gives the disc's \
+         area pi d^2 / 4.",
+    ),
+    param_real(
+        "specimen.impedance",
+        vr::SPECIMEN_IMPEDANCE,
+        "kg/(m2.s)",
+        defaults::SPECIMEN_IMPEDANCE,
+        1.0,
+        1e9,
+        "Receive mode: the characteristic impedance Z_s = rho c [kg/(m^2 s) = Rayl] of the \
+         specimen for the wave arriving at the aperture (plane longitudinal wave at normal \
+         incidence); the default 4.915e6 is the paper's CFRP through its thickness, rho = \
+         1600 kg/m^3, c_P = sqrt(C33 / rho) = 3072 m/s.",
+    ),
     calculated(
         "bvd.seriesResonance",
         vr::BVD_SERIES_RESONANCE,
@@ -259,15 +356,24 @@ pub const VARIABLES: &[Variable] = &[
         Some("1"),
         "Quality factor Q = sqrt(L1 / C1) / R1 [1] of the motional branch at f_s.",
     ),
+    calculated(
+        "receive.radiationResistance",
+        vr::RECEIVE_RADIATION_RESISTANCE,
+        Kind::Real,
+        Some("Ohm"),
+        "Receive mode: the specimen's radiation resistance seen in the motional branch, Z_s A / \
+         N^2 [Ohm] (A = receive.width x load.depth, N = bvd.forceFactor), in series with bvd.R1.",
+    ),
 ];
 
 /// The Transducer FMU.
 pub const INTERFACE: Interface = Interface {
     model_name: MODEL_IDENTIFIER,
     model_identifier: MODEL_IDENTIFIER,
-    description: "A piezoelectric transmitter as a Butterworth-Van Dyke equivalent circuit \
-                  (C0 in parallel with R1-L1-C1, force factor N) driven by a voltage source: \
-                  the face displacement and velocity for a voltage input",
+    description: "A piezoelectric transducer as a Butterworth-Van Dyke equivalent circuit \
+                  (C0 in parallel with R1-L1-C1, force factor N): transmit mode, the face \
+                  displacement and velocity for a voltage input; receive mode, the voltage \
+                  for the specimen's free-surface velocity at the aperture",
     max_output_derivative_order: 1,
     units: UNITS,
     log_categories: LOG_CATEGORIES,
@@ -304,8 +410,9 @@ pub fn documentation_html() -> String {
          <title>{id} - FMI 2.0 Co-Simulation FMU</title>\n<style>\n{STYLE}\n</style>\n\
          </head>\n<body>\n<h1>{id}</h1>\n\
          <p>An FMI 2.0 Co-Simulation FMU (model identifier <code>{id}</code>): a piezoelectric \
-         ultrasonic transmitter as a Butterworth-Van Dyke equivalent circuit, driven by a \
-         voltage, giving the displacement and velocity of its radiating face. It is the \
+         ultrasonic transducer as a Butterworth-Van Dyke equivalent circuit; as a transmitter \
+         (the default) driven by a voltage, giving the displacement and velocity of its \
+         radiating face, as a receiver the voltage for the specimen's surface velocity. It is the \
          upstream part of MpsCrack.fmu in its direct drive mode (<code>drive.mode = 2</code>): \
          <code>face.x</code> (with the sign turned to MpsCrack's u3) feeds \
          <code>drive.amplitude</code>, <code>face.v</code> its input derivative.</p>\n",
@@ -321,8 +428,9 @@ pub fn documentation_html() -> String {
          <pre>dq1/dt  = i_m\nL1 di_m/dt = v_t - R1 i_m - q1 / C1\n\
          C0 dv_t/dt = (V - v_t) / Rs - i_m        (Rs = 0: v_t = V)</pre>\n\
          <p>The face velocity is v = i_m / N and the displacement x = q1 / N (N the force \
-         factor, C/m). The load of the specimen is part of R1; nothing flows back from the \
-         specimen (one-way coupling). Each communication step is integrated exactly for an \
+         factor, C/m). The specimen's load on the face is the input load.force (per unit \
+         depth, times load.depth), felt as the voltage F / N in the motional branch; 0 (the \
+         default) leaves the load folded into R1. Each communication step is integrated exactly for an \
          input that is linear within the step (the matrix exponential of the linear system \
          with a first-order-hold input, in units of the series resonance), so the results do \
          not depend on the step size for such inputs and the scheme is stable for every \
@@ -330,6 +438,16 @@ pub fn documentation_html() -> String {
          <p>The terminal impedance is Z = 1/(j w C0) || (R1 + j w L1 + 1/(j w C1)); series \
          resonance f_s = 1/(2 pi sqrt(L1 C1)), parallel resonance f_p = f_s sqrt(1 + C1/C0), \
          reported as calculated parameters with the quality factor.</p>\n\
+         <h2>Receive mode</h2>\n\
+         <p>With <code>transducer.mode = 2</code> the face is bonded to the specimen and \
+         <code>receive.velocity</code> is the free-surface velocity v_f there. For a plane wave \
+         the specimen acts on the face as the blocked force Z_s A v_f behind its radiation \
+         impedance Z_s A (Z_s = <code>specimen.impedance</code>, A = <code>receive.width</code> \
+         x <code>load.depth</code>): in the circuit the voltage Z_s A v_f / N in the motional \
+         branch and the resistance Z_s A / N^2 in series with R1; the terminals are across \
+         <code>receive.resistance</code> R_L, in parallel with C0. <code>bvd.voltage</code> is \
+         the received voltage, V / v_f = -(Z_s A / N) Z_e / (Z_e + Z_m'), Z_e = R_L || 1/(j w \
+         C0), Z_m' = R1 + Z_s A / N^2 + j w L1 + 1/(j w C1).</p>\n\
          <h2>Output derivatives</h2>\n\
          <p>fmi2GetRealOutputDerivatives gives, at order 1, d(face.x)/dt = face.v and \
          d(face.v)/dt, the face acceleration.</p>\n",
@@ -337,9 +455,9 @@ pub fn documentation_html() -> String {
     out.push_str("<h2>Variables</h2>\n");
     for (title, causality, intro) in [
         (
-            "Input",
+            "Inputs",
             Causality::Input,
-            "Continuous; interpolated linearly within a step from its derivative.",
+            "Continuous; interpolated linearly within a step from their derivatives.",
         ),
         (
             "Outputs",
@@ -413,13 +531,21 @@ mod tests {
     #[test]
     fn starts_lie_within_ranges_and_units_are_defined() {
         for v in VARIABLES {
-            if let Some(Start::Real(x)) = v.start {
+            let x = match v.start {
+                Some(Start::Real(x)) => Some(x),
+                Some(Start::Integer(i)) => Some(i as f64),
+                _ => None,
+            };
+            if let Some(x) = x {
                 assert!(v.min.is_none_or(|lo| x >= lo), "{}", v.name);
                 assert!(v.max.is_none_or(|hi| x <= hi), "{}", v.name);
             }
-            let u = v
-                .unit
-                .expect("every Transducer variable is a Real with a unit");
+            if v.kind == Kind::Integer {
+                // transducer.mode, the one Integer: no unit.
+                assert!(v.unit.is_none(), "{}", v.name);
+                continue;
+            }
+            let u = v.unit.expect("every Transducer Real variable has a unit");
             assert!(UNITS.iter().any(|d| d.name == u), "{}: unit {u}", v.name);
         }
         for u in UNITS {
@@ -443,6 +569,23 @@ mod tests {
         assert_eq!(mul(dim("Ohm"), dim("F")), [0, 0, 1, 0]);
         assert_eq!(dim("H"), mul(dim("Ohm"), [0, 0, 1, 0]));
         assert_eq!(mul(dim("C/m"), dim("m/s")), dim("A"));
+        // Z_s A / N^2 is a resistance: kg/(m^2 s) m^2 = (C/m)^2 Ohm.
+        assert_eq!(
+            mul(dim("kg/(m2.s)"), [0, 2, 0, 0]),
+            mul(mul(dim("C/m"), dim("C/m")), dim("Ohm"))
+        );
+    }
+
+    #[test]
+    fn receiver_defaults_are_the_disc_on_the_papers_cfrp() {
+        // rho c_P = sqrt(C33 rho) with the paper's C33 = 15.1 GPa, rho =
+        // 1600 kg/m^3; the aperture W D is the 19 mm disc's area.
+        let z = (15.1e9_f64 * 1600.0).sqrt();
+        assert!((defaults::SPECIMEN_IMPEDANCE / z - 1.0).abs() < 1e-6, "{z}");
+        let area = defaults::RECEIVE_WIDTH * defaults::LOAD_DEPTH;
+        let disc = std::f64::consts::PI / 4.0 * 0.019_f64.powi(2);
+        assert!((area / disc - 1.0).abs() < 1e-12);
+        assert_eq!(by_name("transducer.mode").unwrap().kind, Kind::Integer);
     }
 
     #[test]

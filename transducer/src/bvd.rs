@@ -168,6 +168,74 @@ impl Params {
     }
 }
 
+/// The receiver: the transducer's face bonded to a specimen of
+/// characteristic impedance Z_s [kg/(m^2 s)] over the aperture A [m^2],
+/// the terminals across the load resistance R_L [Ohm].
+///
+/// A plane wave arriving at the aperture, whose free-surface velocity
+/// (the velocity the surface would have without the transducer) is v_f,
+/// acts on a face moving with v as the force F = Z_s A (v - v_f) (positive
+/// pushing the face back, as the load of [`Circuit::step_loaded`]): the
+/// blocked force Z_s A v_f (the face held, v = 0) behind the source
+/// impedance Z_s A (the specimen's radiation resistance; v = v_f leaves
+/// the surface free, F = 0). In the circuit the force source is the
+/// voltage Z_s A v_f / N in the motional branch and the radiation
+/// resistance Z_s A / N^2 is in series with R1; the terminals see C0 in
+/// parallel with R_L. That is the transmitter's circuit with Rs = R_L,
+/// R1 + Z_s A / N^2 for R1 and the load -Z_s A v_f: [`Receiver::circuit`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Receiver {
+    /// The transducer's circuit (its `rs` is not used: R_L takes its
+    /// place).
+    pub params: Params,
+    /// Load resistance R_L [Ohm] across the terminals.
+    pub rl: f64,
+    /// Z_s A [N s/m]: the specimen's characteristic impedance times the
+    /// aperture.
+    pub za: f64,
+}
+
+impl Receiver {
+    /// The specimen's radiation resistance in the motional branch,
+    /// Z_s A / N^2 [Ohm].
+    pub fn radiation_resistance(&self) -> f64 {
+        self.za / (self.params.n * self.params.n)
+    }
+    /// The circuit the receiver steps: Rs = R_L, R1 + Z_s A / N^2.
+    pub fn circuit_params(&self) -> Params {
+        Params {
+            rs: self.rl,
+            r1: self.params.r1 + self.radiation_resistance(),
+            ..self.params
+        }
+    }
+    /// The load force [N] on the face for the free-surface velocity `vf`
+    /// [m/s] (the part of F = Z_s A (v - v_f) not in the circuit's R1).
+    pub fn load(&self, vf: f64) -> f64 {
+        -self.za * vf
+    }
+    /// The analytic transfer H(w) = V / v_f [V s/m] from the free-surface
+    /// velocity to the terminal voltage in the steady state:
+    /// H = -(Z_s A / N) Z_e / (Z_e + Z_m'), Z_e = R_L || 1/(j w C0), Z_m' =
+    /// R1 + Z_s A / N^2 + j w L1 + 1/(j w C1). (The sign: v_f along face.x
+    /// drives the motional current i_m = N v out of C0.)
+    pub fn transfer(&self, w: f64) -> Complex {
+        let p = self.circuit_params();
+        let ye = Complex::new(1.0 / self.rl, w * p.c0);
+        let ze = ye.inv();
+        let zm = p.motional_impedance(w);
+        Complex::new(-self.za / p.n, 0.0) * ze / (ze + zm)
+    }
+    /// The open-circuit limit of [`Receiver::transfer`] (R_L -> infinity):
+    /// -(Z_s A / N) / (1 + j w C0 Z_m').
+    pub fn open_circuit_transfer(&self, w: f64) -> Complex {
+        let p = self.circuit_params();
+        let zm = p.motional_impedance(w);
+        Complex::new(-self.za / p.n, 0.0)
+            / (Complex::new(1.0, 0.0) + Complex::new(0.0, w * p.c0) * zm)
+    }
+}
+
 /// The state: (q1/C1, i_m/(w_s C1), v_t), all in volts.
 pub type State = [f64; 3];
 

@@ -10,13 +10,21 @@
 //! fmi2SetReal and u' the derivative set with fmi2SetRealInputDerivatives
 //! (0 until set). After the step `source.voltage` holds the value reached,
 //! u + u' h, and the derivative stays as it was until set again, so a
-//! master that sets neither continues the line.
+//! master that sets neither continues the line. The same holds for
+//! `load.force` and `receive.velocity`.
+//!
+//! `transducer.mode` chooses the circuit at initialization: 1, the
+//! transmitter ([`Circuit`] of the `bvd.*` parameters and
+//! `source.resistance`, the load `load.force` x `load.depth`); 2, the
+//! receiver ([`Receiver`]: the terminals across `receive.resistance`, the
+//! specimen's radiation resistance in the motional branch and its blocked
+//! force from `receive.velocity` added to the load).
 
 use fmi_export::{Fmi2Model, InstanceInfo, Log, ModelError, Phase, Status, ValueRef};
-use model_description::transducer::{by_vr, guid, vr, LOG_CATEGORIES, MODEL_IDENTIFIER};
+use model_description::transducer::{by_vr, guid, mode, vr, LOG_CATEGORIES, MODEL_IDENTIFIER};
 use model_description::{Causality, Kind, Variable};
 
-use crate::bvd::{Circuit, Outputs, Params, State};
+use crate::bvd::{Circuit, Outputs, Params, Receiver, State};
 
 const ERR: &str = "logStatusError";
 const CIRCUIT: &str = "logCircuit";
@@ -39,11 +47,22 @@ pub struct TransducerState {
     pub load_derivative: f64,
     /// `load.depth` [m].
     pub depth: f64,
+    /// `transducer.mode`: 1 transmit, 2 receive.
+    pub mode: i32,
+    /// `receive.resistance` [Ohm], `receive.width` [m],
+    /// `specimen.impedance` [kg/(m^2 s)].
+    pub receive_resistance: f64,
+    pub receive_width: f64,
+    pub specimen_impedance: f64,
+    /// `receive.velocity` [m/s] and its derivative [m/s^2].
+    pub velocity: f64,
+    pub velocity_derivative: f64,
     pub z: State,
 }
 
 impl TransducerState {
     fn start() -> Self {
+        use model_description::transducer::defaults as d;
         TransducerState {
             params: Params::default(),
             initialized: false,
@@ -52,7 +71,13 @@ impl TransducerState {
             input_derivative: 0.0,
             load: 0.0,
             load_derivative: 0.0,
-            depth: model_description::transducer::defaults::LOAD_DEPTH,
+            depth: d::LOAD_DEPTH,
+            mode: d::MODE,
+            receive_resistance: d::RECEIVE_RESISTANCE,
+            receive_width: d::RECEIVE_WIDTH,
+            specimen_impedance: d::SPECIMEN_IMPEDANCE,
+            velocity: 0.0,
+            velocity_derivative: 0.0,
             z: [0.0; 3],
         }
     }
@@ -88,6 +113,12 @@ impl Transducer {
             return Ok(());
         }
         let unit = v.unit.unwrap_or("");
+        if v.kind == Kind::Integer {
+            return Err(error(format!(
+                "'{}' = {x} is out of range: allowed range [{lo}, {hi}]",
+                v.name
+            )));
+        }
         Err(error(if v.min.is_some() || v.max.is_some() {
             format!(
                 "'{}' = {x} {unit} is out of range: allowed range [{lo:e}, {hi:e}] {unit}",
@@ -108,11 +139,14 @@ impl Transducer {
             vr::BVD_C1 => &mut p.c1,
             vr::BVD_FORCE_FACTOR => &mut p.n,
             vr::LOAD_DEPTH => &mut self.s.depth,
+            vr::RECEIVE_RESISTANCE => &mut self.s.receive_resistance,
+            vr::RECEIVE_WIDTH => &mut self.s.receive_width,
+            vr::SPECIMEN_IMPEDANCE => &mut self.s.specimen_impedance,
             _ => return None,
         })
     }
 
-    fn param_values(s: &TransducerState) -> [(ValueRef, f64); 7] {
+    fn param_values(s: &TransducerState) -> [(ValueRef, f64); 10] {
         let p = &s.params;
         [
             (vr::SOURCE_RESISTANCE, p.rs),
@@ -122,15 +156,47 @@ impl Transducer {
             (vr::BVD_C1, p.c1),
             (vr::BVD_FORCE_FACTOR, p.n),
             (vr::LOAD_DEPTH, s.depth),
+            (vr::RECEIVE_RESISTANCE, s.receive_resistance),
+            (vr::RECEIVE_WIDTH, s.receive_width),
+            (vr::SPECIMEN_IMPEDANCE, s.specimen_impedance),
         ]
     }
 
-    /// The load force on the face [N] and its derivative [N/s].
+    /// The receiver of the parameters in `s` (used in receive mode).
+    fn receiver(s: &TransducerState) -> Receiver {
+        Receiver {
+            params: s.params,
+            rl: s.receive_resistance,
+            za: s.specimen_impedance * s.receive_width * s.depth,
+        }
+    }
+
+    /// The circuit `transducer.mode` chooses.
+    fn build(s: &TransducerState) -> Circuit {
+        if s.mode == mode::RECEIVE {
+            Circuit::new(Self::receiver(s).circuit_params())
+        } else {
+            Circuit::new(s.params)
+        }
+    }
+
+    /// The load force on the face [N] and its derivative [N/s]: load.force
+    /// x load.depth, in receive mode with the specimen's blocked force
+    /// -Z_s A v_f added (its radiation resistance is in the circuit).
     fn load(&self) -> (f64, f64) {
-        (
+        let (f, df) = (
             self.s.load * self.s.depth,
             self.s.load_derivative * self.s.depth,
-        )
+        );
+        if self.s.mode == mode::RECEIVE {
+            let r = Self::receiver(&self.s);
+            (
+                f + r.load(self.s.velocity),
+                df + r.load(self.s.velocity_derivative),
+            )
+        } else {
+            (f, df)
+        }
     }
 
     fn outputs(&self) -> Outputs {
@@ -138,7 +204,7 @@ impl Transducer {
         let c = match &self.circuit {
             Some(c) => c,
             None => {
-                circuit = Circuit::new(self.s.params);
+                circuit = Self::build(&self.s);
                 &circuit
             }
         };
@@ -186,6 +252,10 @@ impl Fmi2Model for Transducer {
         for (r, x) in Self::param_values(&self.s) {
             Self::check_range(Self::variable(Kind::Real, r)?, x)?;
         }
+        Self::check_range(
+            Self::variable(Kind::Integer, vr::TRANSDUCER_MODE)?,
+            f64::from(self.s.mode),
+        )?;
         let p = self.s.params;
         if log.enabled(CIRCUIT) {
             let tau = if p.rs > 0.0 {
@@ -204,8 +274,24 @@ impl Fmi2Model for Transducer {
                     2.0 * p.l1 / p.r1
                 ),
             );
+            if self.s.mode == mode::RECEIVE {
+                let r = Self::receiver(&self.s);
+                let c = r.circuit_params();
+                log.log(
+                    Status::Ok,
+                    CIRCUIT,
+                    &format!(
+                        "receive mode: Z_s A = {:.4e} N s/m, radiation resistance Z_s A / N^2 = {:.4e} Ohm, loaded Q = {:.4}, loaded decay time 2 L1/(R1 + Z_s A/N^2) = {:.4e} s, R_L C0 = {:.4e} s",
+                        r.za,
+                        r.radiation_resistance(),
+                        c.quality_factor(),
+                        2.0 * c.l1 / c.r1,
+                        r.rl * p.c0
+                    ),
+                );
+            }
         }
-        self.circuit = Some(Circuit::new(p));
+        self.circuit = Some(Self::build(&self.s));
         self.s.initialized = true;
         Ok(())
     }
@@ -223,17 +309,16 @@ impl Fmi2Model for Transducer {
                 self.s.time
             )));
         }
-        let Some(circuit) = self.circuit.as_mut() else {
+        if self.circuit.is_none() {
             return Err(error("fmi2DoStep before initialization".into()));
-        };
+        }
         let (u, du) = (self.s.input, self.s.input_derivative);
-        let (f, df) = (
-            self.s.load * self.s.depth,
-            self.s.load_derivative * self.s.depth,
-        );
+        let (f, df) = self.load();
+        let circuit = self.circuit.as_mut().expect("checked above");
         circuit.step_loaded(&mut self.s.z, u, du, f, df, h);
         self.s.input = u + du * h;
         self.s.load += self.s.load_derivative * h;
+        self.s.velocity += self.s.velocity_derivative * h;
         self.s.time = current_time + h;
         Ok(())
     }
@@ -257,6 +342,7 @@ impl Fmi2Model for Transducer {
         Ok(match r {
             vr::SOURCE_VOLTAGE => self.s.input,
             vr::LOAD_FORCE => self.s.load,
+            vr::RECEIVE_VELOCITY => self.s.velocity,
             vr::FACE_X => self.outputs().x,
             vr::FACE_V => self.outputs().v,
             vr::SOURCE_CURRENT => self.outputs().source_current,
@@ -265,6 +351,7 @@ impl Fmi2Model for Transducer {
             vr::BVD_SERIES_RESONANCE => p.series_resonance(),
             vr::BVD_PARALLEL_RESONANCE => p.parallel_resonance(),
             vr::BVD_QUALITY_FACTOR => p.quality_factor(),
+            vr::RECEIVE_RADIATION_RESISTANCE => Self::receiver(&self.s).radiation_resistance(),
             _ => {
                 let p = Self::param_values(&self.s);
                 match p.iter().find(|(v, _)| *v == r) {
@@ -276,7 +363,10 @@ impl Fmi2Model for Transducer {
     }
 
     fn get_integer(&self, r: ValueRef, _phase: Phase) -> Result<i32, ModelError> {
-        Err(no_variable(Kind::Integer, r))
+        match r {
+            vr::TRANSDUCER_MODE => Ok(self.s.mode),
+            _ => Err(no_variable(Kind::Integer, r)),
+        }
     }
 
     fn get_boolean(&self, r: ValueRef, _phase: Phase) -> Result<bool, ModelError> {
@@ -304,10 +394,10 @@ impl Fmi2Model for Transducer {
                     )));
                 }
                 Self::check_range(v, value)?;
-                if r == vr::LOAD_FORCE {
-                    self.s.load = value;
-                } else {
-                    self.s.input = value;
+                match r {
+                    vr::LOAD_FORCE => self.s.load = value,
+                    vr::RECEIVE_VELOCITY => self.s.velocity = value,
+                    _ => self.s.input = value,
                 }
                 Ok(())
             }
@@ -332,11 +422,20 @@ impl Fmi2Model for Transducer {
     fn set_integer(
         &mut self,
         r: ValueRef,
-        _value: i32,
-        _phase: Phase,
+        value: i32,
+        phase: Phase,
         _log: &dyn Log,
     ) -> Result<(), ModelError> {
-        Err(no_variable(Kind::Integer, r))
+        let v = Self::variable(Kind::Integer, r)?;
+        if !matches!(phase, Phase::Instantiated | Phase::InitializationMode) {
+            return Err(error(format!(
+                "'{}' is a fixed parameter: it can be set only before fmi2ExitInitializationMode (now {phase:?})",
+                v.name
+            )));
+        }
+        Self::check_range(v, f64::from(value))?;
+        self.s.mode = value;
+        Ok(())
     }
 
     fn set_boolean(
@@ -369,11 +468,13 @@ impl Fmi2Model for Transducer {
         let name = match r {
             vr::SOURCE_VOLTAGE => "source.voltage",
             vr::LOAD_FORCE => "load.force",
+            vr::RECEIVE_VELOCITY => "receive.velocity",
             _ => {
                 return Err(error(format!(
-                    "fmi2SetRealInputDerivatives: value reference {r} is not an input (source.voltage, vr {}; load.force, vr {})",
+                    "fmi2SetRealInputDerivatives: value reference {r} is not an input (source.voltage, vr {}; load.force, vr {}; receive.velocity, vr {})",
                     vr::SOURCE_VOLTAGE,
-                    vr::LOAD_FORCE
+                    vr::LOAD_FORCE,
+                    vr::RECEIVE_VELOCITY
                 )))
             }
         };
@@ -392,10 +493,10 @@ impl Fmi2Model for Transducer {
                 "fmi2SetRealInputDerivatives after fmi2Terminate".into(),
             ));
         }
-        if r == vr::LOAD_FORCE {
-            self.s.load_derivative = value;
-        } else {
-            self.s.input_derivative = value;
+        match r {
+            vr::LOAD_FORCE => self.s.load_derivative = value,
+            vr::RECEIVE_VELOCITY => self.s.velocity_derivative = value,
+            _ => self.s.input_derivative = value,
         }
         Ok(())
     }
@@ -424,7 +525,7 @@ impl Fmi2Model for Transducer {
 
     fn set_state(&mut self, state: &TransducerState) -> Result<(), ModelError> {
         self.s = state.clone();
-        self.circuit = state.initialized.then(|| Circuit::new(state.params));
+        self.circuit = state.initialized.then(|| Self::build(state));
         Ok(())
     }
 
@@ -444,12 +545,18 @@ impl Fmi2Model for Transducer {
             s.load,
             s.load_derivative,
             s.depth,
+            s.receive_resistance,
+            s.receive_width,
+            s.specimen_impedance,
+            s.velocity,
+            s.velocity_derivative,
             s.z[0],
             s.z[1],
             s.z[2],
         ] {
             out.extend_from_slice(&x.to_le_bytes());
         }
+        out.extend_from_slice(&s.mode.to_le_bytes());
         out.push(u8::from(s.initialized));
         out
     }
@@ -483,14 +590,24 @@ impl Fmi2Model for Transducer {
             load: f(9),
             load_derivative: f(10),
             depth: f(11),
-            z: [f(12), f(13), f(14)],
+            receive_resistance: f(12),
+            receive_width: f(13),
+            specimen_impedance: f(14),
+            velocity: f(15),
+            velocity_derivative: f(16),
+            z: [f(17), f(18), f(19)],
+            mode: i32::from_le_bytes(b[160..164].try_into().expect("4 bytes")),
         };
         for (r, x) in Self::param_values(&s) {
             Self::check_range(Self::variable(Kind::Real, r)?, x)?;
         }
+        Self::check_range(
+            Self::variable(Kind::Integer, vr::TRANSDUCER_MODE)?,
+            f64::from(s.mode),
+        )?;
         Ok(s)
     }
 }
 
-/// Fifteen f64 and the initialized flag.
-const SERIAL_LEN: usize = 15 * 8 + 1;
+/// Twenty f64, the mode (i32) and the initialized flag.
+const SERIAL_LEN: usize = 20 * 8 + 4 + 1;

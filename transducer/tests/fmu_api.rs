@@ -245,3 +245,174 @@ fn the_load_input_through_the_api() {
     }
     assert!(free.get(vr::FACE_X) != loaded.get(vr::FACE_X));
 }
+
+/// Goal: receive mode through the C API: `transducer.mode = 2` steps the
+/// receiver's circuit (transducer::bvd::Receiver) with receive.velocity
+/// and its derivative as the free-surface velocity, bit for bit, and
+/// bvd.voltage is its terminal voltage; the calculated
+/// receive.radiationResistance is Z_s A / N^2.
+/// Setup: 300 steps of 10 ns of v_f = 1e-2 sin(w t) m/s at 1 MHz with its
+/// derivative; receive.resistance = 50 Ohm, bvd.forceFactor = 6.8 C/m;
+/// the circuit with the same inputs. Reference: the circuit (bits) and
+/// Z_s W D / N^2 from the defaults. Tolerance: identical bits; 1e-12.
+#[test]
+fn receive_mode_through_the_api() {
+    use model_description::transducer::defaults as d;
+    use transducer::bvd::{Circuit, Params, Receiver};
+    let (w, h) = (2.0 * std::f64::consts::PI * 1e6, 1e-8);
+    let inst = instantiate(guid());
+    assert_eq!(inst.setup_experiment(0.0, None), fmi2OK);
+    assert_eq!(inst.enter_init(), fmi2OK);
+    assert_eq!(inst.get_integers(&[vr::TRANSDUCER_MODE]).1, [1], "default");
+    assert_eq!(inst.set_integers(&[vr::TRANSDUCER_MODE], &[2]), fmi2OK);
+    assert_eq!(inst.set(vr::RECEIVE_RESISTANCE, 50.0), fmi2OK);
+    assert_eq!(inst.set(vr::BVD_FORCE_FACTOR, 6.8), fmi2OK);
+    assert_eq!(inst.exit_init(), fmi2OK);
+    let r = Receiver {
+        params: Params {
+            n: 6.8,
+            ..Params::default()
+        },
+        rl: 50.0,
+        za: d::SPECIMEN_IMPEDANCE * d::RECEIVE_WIDTH * d::LOAD_DEPTH,
+    };
+    let rrad = inst.get(vr::RECEIVE_RADIATION_RESISTANCE);
+    assert!((rrad / (r.za / (6.8 * 6.8)) - 1.0).abs() < 1e-12, "{rrad}");
+    let mut c = Circuit::new(r.circuit_params());
+    let mut z = [0.0; 3];
+    let mut peak: f64 = 0.0;
+    for k in 0..300 {
+        let t = k as f64 * h;
+        let (v, dv) = (1e-2 * (w * t).sin(), 1e-2 * w * (w * t).cos());
+        assert_eq!(inst.set(vr::RECEIVE_VELOCITY, v), fmi2OK);
+        assert_eq!(inst.set_derivative(vr::RECEIVE_VELOCITY, dv), fmi2OK);
+        assert_eq!(inst.step(t, h), fmi2OK);
+        c.step_loaded(&mut z, 0.0, 0.0, r.load(v), r.load(dv), h);
+        let o = c.outputs_loaded(&z, 0.0, 0.0, r.load(v + dv * h));
+        let vt = inst.get(vr::BVD_VOLTAGE);
+        assert_eq!(vt.to_bits(), o.terminal_voltage.to_bits(), "step {k}");
+        assert_eq!(inst.get(vr::FACE_V).to_bits(), o.v.to_bits());
+        assert_eq!(
+            inst.get(vr::SOURCE_CURRENT).to_bits(),
+            o.source_current.to_bits()
+        );
+        assert_eq!(
+            inst.output_derivative(vr::FACE_V, 1).1.to_bits(),
+            o.a.to_bits()
+        );
+        assert_eq!(inst.get(vr::RECEIVE_VELOCITY), v + dv * h);
+        peak = peak.max(vt.abs());
+    }
+    assert!(peak > 1e-3, "a received voltage: {peak}");
+}
+
+/// Goal: transmit mode (the default, or transducer.mode = 1 set) is the
+/// transmitter of before bit for bit: receive.velocity and the receive
+/// parameters do not act in it.
+/// Setup: 200 steps of the 10 V, 1 MHz drive; one instance with the
+/// defaults, one with transducer.mode = 1, receive.resistance = 50 Ohm,
+/// specimen.impedance = 1e6 and receive.velocity = 0.3 m/s with a
+/// derivative set at every step. Reference: the first. Tolerance: bits.
+#[test]
+fn transmit_mode_ignores_the_receiver() {
+    let (w, h) = (2.0 * std::f64::consts::PI * 1e6, 1e-8);
+    let free = instantiate(guid());
+    assert_eq!(free.init(&[]), fmi2OK);
+    let tx = instantiate(guid());
+    assert_eq!(tx.setup_experiment(0.0, None), fmi2OK);
+    assert_eq!(tx.enter_init(), fmi2OK);
+    assert_eq!(tx.set_integers(&[vr::TRANSDUCER_MODE], &[1]), fmi2OK);
+    assert_eq!(tx.set(vr::RECEIVE_RESISTANCE, 50.0), fmi2OK);
+    assert_eq!(tx.set(vr::SPECIMEN_IMPEDANCE, 1e6), fmi2OK);
+    assert_eq!(tx.exit_init(), fmi2OK);
+    for k in 0..200 {
+        let t = k as f64 * h;
+        for inst in [&free, &tx] {
+            assert_eq!(inst.set(vr::SOURCE_VOLTAGE, 10.0 * (w * t).sin()), fmi2OK);
+            assert_eq!(
+                inst.set_derivative(vr::SOURCE_VOLTAGE, 10.0 * w * (w * t).cos()),
+                fmi2OK
+            );
+        }
+        assert_eq!(tx.set(vr::RECEIVE_VELOCITY, 0.3), fmi2OK);
+        assert_eq!(tx.set_derivative(vr::RECEIVE_VELOCITY, 1e5), fmi2OK);
+        for inst in [&free, &tx] {
+            assert_eq!(inst.step(t, h), fmi2OK);
+        }
+        for r in [
+            vr::FACE_X,
+            vr::FACE_V,
+            vr::BVD_VOLTAGE,
+            vr::SOURCE_CURRENT,
+            vr::BVD_MOTIONAL_CURRENT,
+        ] {
+            assert_eq!(free.get(r).to_bits(), tx.get(r).to_bits(), "step {k}");
+        }
+    }
+}
+
+/// Goal: the mode and the receiver's parameters are refused out of range
+/// with the name and the range; the mode is fixed after initialization;
+/// a receive-mode state survives fmi2SerializeFMUstate and
+/// fmi2DeSerializeFMUstate bit for bit.
+#[test]
+fn receive_parameters_are_checked_and_states_serialize() {
+    let inst = instantiate(guid());
+    assert_eq!(inst.enter_init(), fmi2OK);
+    assert_eq!(inst.set_integers(&[vr::TRANSDUCER_MODE], &[3]), fmi2Error);
+    let last = inst.messages().last().cloned().unwrap();
+    assert!(
+        last.contains("'transducer.mode' = 3") && last.contains("allowed range [1, 2]"),
+        "{last}"
+    );
+    for (r, x, name) in [
+        (vr::RECEIVE_RESISTANCE, 0.0, "receive.resistance"),
+        (vr::RECEIVE_WIDTH, -1.0, "receive.width"),
+        (vr::SPECIMEN_IMPEDANCE, f64::INFINITY, "specimen.impedance"),
+    ] {
+        assert_eq!(inst.set(r, x), fmi2Error, "{name} = {x}");
+        let last = inst.messages().last().cloned().unwrap();
+        assert!(
+            last.contains(&format!("'{name}'")) && last.contains("allowed range ["),
+            "{last}"
+        );
+    }
+    assert_eq!(inst.set_integers(&[vr::TRANSDUCER_MODE], &[2]), fmi2OK);
+    assert_eq!(inst.exit_init(), fmi2OK);
+    assert_eq!(inst.set_integers(&[vr::TRANSDUCER_MODE], &[1]), fmi2Error);
+    assert!(inst
+        .messages()
+        .last()
+        .unwrap()
+        .contains("'transducer.mode' is a fixed parameter"));
+
+    let (w, h) = (2.0 * std::f64::consts::PI * 1e6, 1e-8);
+    let run = |k0: usize, n: usize| -> Vec<f64> {
+        (k0..k0 + n)
+            .map(|k| {
+                let t = k as f64 * h;
+                assert_eq!(inst.set(vr::RECEIVE_VELOCITY, 1e-2 * (w * t).sin()), fmi2OK);
+                assert_eq!(
+                    inst.set_derivative(vr::RECEIVE_VELOCITY, 1e-2 * w * (w * t).cos()),
+                    fmi2OK
+                );
+                assert_eq!(inst.step(t, h), fmi2OK);
+                inst.get(vr::BVD_VOLTAGE)
+            })
+            .collect()
+    };
+    run(0, 150);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(inst.get_state(&mut state), fmi2OK);
+    let (s, blob) = inst.serialize(state);
+    assert_eq!(s, fmi2OK);
+    assert_eq!(inst.free_state(&mut state), fmi2OK);
+    let first = run(150, 100);
+    let mut back: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(inst.deserialize(&blob, &mut back), fmi2OK);
+    assert_eq!(inst.set_state(back), fmi2OK);
+    assert_eq!(inst.free_state(&mut back), fmi2OK);
+    let again = run(150, 100);
+    assert_eq!(first, again);
+    assert!(first.iter().any(|v| v.abs() > 1e-4));
+}
