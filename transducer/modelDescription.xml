@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Transducer" guid="{f0622164-1d7f-2164-0c56-08ced8b4aeed}" description="A piezoelectric transducer as a Butterworth-Van Dyke equivalent circuit (C0 in parallel with R1-L1-C1, force factor N): transmit mode, the face displacement and velocity for a voltage input; receive mode, the voltage for the specimen's free-surface velocity at the aperture" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Transducer" guid="{2cfe0039-bf83-15e0-7df3-c3a6ae69cb4b}" description="A piezoelectric transducer as a Butterworth-Van Dyke equivalent circuit (C0 in parallel with R1-L1-C1, force factor N): transmit mode, the face displacement and velocity for a voltage input; receive mode, the voltage for the specimen's free-surface velocity at the aperture" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Transducer" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -66,6 +66,9 @@
     <ScalarVariable name="face.v" valueReference="101" description="Velocity v [m/s] of the radiating face, the derivative of face.x: v = i_m / N, i_m the motional current. Its derivative (order 1) is the face acceleration." causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
+    <ScalarVariable name="face.u3" valueReference="105" description="-face.x [m]: the face displacement along MpsCrack's x3 (upwards) for a transmitter on the top face of the plate, i.e. MpsCrack's drive.amplitude in direct drive, for importers that do not apply the linear transformation of a connection (fmpy's SSP). Its derivative (order 1) is -face.v." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
     <ScalarVariable name="source.current" valueReference="102" description="Current [A] delivered by the source into the transducer terminals (through C0 and the motional branch); in receive mode the current from receive.resistance (with source.voltage in series, 0 by default) into the terminals, (source.voltage - bvd.voltage) / receive.resistance." causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
@@ -77,6 +80,15 @@
     </ScalarVariable>
     <ScalarVariable name="source.resistance" valueReference="200" description="Internal resistance Rs [Ohm] of the voltage source; 0 = an ideal source (the terminals follow source.voltage), 1e12 = practically open." causality="parameter" variability="fixed" initial="exact">
       <Real unit="Ohm" min="0" max="1e12" start="50"/>
+    </ScalarVariable>
+    <ScalarVariable name="source.burstAmplitude" valueReference="201" description="Amplitude A [V] of an internal tone burst added to source.voltage: A sin(2 pi f t) for 0 &lt;= t &lt;= n / f, t the time since the start time, f = source.burstFrequency, n = source.burstCycles; within a step interpolated from its value and derivative at the step's start, as source.voltage is from its derivative. 0 (the default) = no burst. For a system without a signal source (an SSP file)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" min="0" max="1e6" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="source.burstFrequency" valueReference="202" description="Frequency f [Hz] of the internal tone burst (source.burstAmplitude)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="1" max="1e12" start="1e6"/>
+    </ScalarVariable>
+    <ScalarVariable name="source.burstCycles" valueReference="203" description="Number of cycles n of the internal tone burst (source.burstAmplitude), its duration n / source.burstFrequency." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="1e6" start="5"/>
     </ScalarVariable>
     <ScalarVariable name="bvd.C0" valueReference="210" description="Static (clamped) capacitance C0 [F] of the piezoelectric element, in parallel with the motional branch." causality="parameter" variability="fixed" initial="exact">
       <Real unit="F" min="1e-15" max="1" start="1.5e-9"/>
@@ -128,6 +140,7 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
+      <Unknown index="9"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>
@@ -135,10 +148,11 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
+      <Unknown index="9"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

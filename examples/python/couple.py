@@ -112,7 +112,7 @@ def burst(t, volts, f0, cycles):
 
 def run_coupled(transducer, mpscrack, scene, stop_time, step=1e-8, volts=10.0, f0=1e6,
                 cycles=5, transducer_values=None, outputs=("probe.u3", "probe2.u3"),
-                two_way=False, on_exchange=None):
+                two_way=False, on_exchange=None, derivatives=True):
     """One coupled run on two instantiated `Slave`s (reset afterwards, so
     they can be reused). Returns the times and a dict of the recorded
     signals: the voltage, the transducer's face.x, face.v, source.current
@@ -125,7 +125,9 @@ def run_coupled(transducer, mpscrack, scene, stop_time, step=1e-8, volts=10.0, f
     once rec holds its values, before the two FMUs step: a master for a
     further FMU downstream of MpsCrack (pitch_catch.py's receiver) reads
     rec[...][k], sets its inputs and steps it there (and only reads at the
-    last point, k = len(rec["voltage"]) - 1)."""
+    last point, k = len(rec["voltage"]) - 1). Without `derivatives` the
+    master sets no input derivatives (every exchange a zero-order hold, as
+    an SSP importer runs the system)."""
     transducer.start(transducer_values or {})
     mpscrack.start({**scene, "drive.mode": 2})
     td, mp = transducer.fmu, mpscrack.fmu
@@ -154,11 +156,13 @@ def run_coupled(transducer, mpscrack, scene, stop_time, step=1e-8, volts=10.0, f
         if k == n:
             break
         td.setReal([v_in], [volt[k]])
-        td.setRealInputDerivatives([v_in], [1], [dvolt[k]])
+        if derivatives:
+            td.setRealInputDerivatives([v_in], [1], [dvolt[k]])
         if two_way:
             td.setReal([v_load], [force])
         mp.setReal([v_drive], [-x])
-        mp.setRealInputDerivatives([v_drive], [1], [-v])
+        if derivatives:
+            mp.setRealInputDerivatives([v_drive], [1], [-v])
         td.doStep(currentCommunicationPoint=t, communicationStepSize=step)
         mp.doStep(currentCommunicationPoint=t, communicationStepSize=step)
     transducer.reset()

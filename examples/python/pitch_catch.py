@@ -81,13 +81,17 @@ def transfer(p, f):
 
 
 def run_pitch_catch(td, mp, rx, scene, stop_time=STOP_TIME, step=1e-8, volts=10.0,
-                    rx_values=None, two_way=True, probe="probe", ring_down=RING_DOWN):
+                    rx_values=None, two_way=True, probe="probe", ring_down=RING_DOWN,
+                    transducer_values=None, derivatives=True):
     """One pitch-catch run on three instantiated `Slave`s (the transmitter,
     MpsCrack, the receiver; reset afterwards). Returns the times, the
     record (couple.run_coupled's, with f"{probe}.u3/.v3/.h2/.h3" and
     "received", the receiver's bvd.voltage over the same times, and
     "received (gated)" over "t (gated)": the same continued for `ring_down`
-    with the receiver's input gated off) and the receiver's RX_PARAMS."""
+    with the receiver's input gated off) and the receiver's RX_PARAMS.
+    `transducer_values` replace the transmitter's TRANSDUCER; without
+    `derivatives` no input derivatives are set (zero-order holds, as an SSP
+    importer exchanges)."""
     rx.start(rx_values or receiver_values(scene))
     params = dict(zip(RX_PARAMS, rx.get(*RX_PARAMS)))
     f = rx.fmu
@@ -101,15 +105,17 @@ def run_pitch_catch(td, mp, rx, scene, stop_time=STOP_TIME, step=1e-8, volts=10.
         if k == n:
             return
         v = rec[vname][k]
-        dv = (v - rec[vname][k - 1]) / step if k > 0 else 0.0
         f.setReal([v_in], [v])
-        f.setRealInputDerivatives([v_in], [1], [dv])
+        if derivatives:
+            dv = (v - rec[vname][k - 1]) / step if k > 0 else 0.0
+            f.setRealInputDerivatives([v_in], [1], [dv])
         f.doStep(currentCommunicationPoint=t, communicationStepSize=step)
 
     outputs = (f"{probe}.u3", vname, f"{probe}.h2", f"{probe}.h3")
     t, rec = couple.run_coupled(td, mp, scene, stop_time, step, volts,
-                                transducer_values=TRANSDUCER, outputs=outputs,
-                                two_way=two_way, on_exchange=exchange)
+                                transducer_values=transducer_values or TRANSDUCER,
+                                outputs=outputs, two_way=two_way, on_exchange=exchange,
+                                derivatives=derivatives)
     m = int(round(ring_down / step))
     tail = np.empty(m)
     f.setReal([v_in], [0.0])

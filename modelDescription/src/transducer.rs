@@ -81,8 +81,12 @@ pub mod vr {
     pub const SOURCE_CURRENT: u32 = 102;
     pub const BVD_VOLTAGE: u32 = 103;
     pub const BVD_MOTIONAL_CURRENT: u32 = 104;
+    pub const FACE_U3: u32 = 105;
     // parameters: source
     pub const SOURCE_RESISTANCE: u32 = 200;
+    pub const SOURCE_BURST_AMPLITUDE: u32 = 201;
+    pub const SOURCE_BURST_FREQUENCY: u32 = 202;
+    pub const SOURCE_BURST_CYCLES: u32 = 203;
     // parameters: circuit
     pub const BVD_C0: u32 = 210;
     pub const BVD_R1: u32 = 211;
@@ -120,6 +124,10 @@ pub mod mode {
 /// 1 MHz through 50 Ohm move the face by 10.3 nm in the steady state.
 pub mod defaults {
     pub const SOURCE_RESISTANCE: f64 = 50.0;
+    /// No internal burst: the source is source.voltage alone.
+    pub const BURST_AMPLITUDE: f64 = 0.0;
+    pub const BURST_FREQUENCY: f64 = 1e6;
+    pub const BURST_CYCLES: f64 = 5.0;
     pub const C0: f64 = 1.5e-9;
     pub const R1: f64 = 50.0;
     pub const L1: f64 = 50.66e-6;
@@ -197,6 +205,15 @@ pub const VARIABLES: &[Variable] = &[
          motional current. Its derivative (order 1) is the face acceleration.",
     ),
     output_real(
+        "face.u3",
+        vr::FACE_U3,
+        "m",
+        "-face.x [m]: the face displacement along MpsCrack's x3 (upwards) for a transmitter on \
+         the top face of the plate, i.e. MpsCrack's drive.amplitude in direct drive, for \
+         importers that do not apply the linear transformation of a connection (fmpy's SSP). \
+         Its derivative (order 1) is -face.v.",
+    ),
+    output_real(
         "source.current",
         vr::SOURCE_CURRENT,
         "A",
@@ -228,6 +245,38 @@ pub const VARIABLES: &[Variable] = &[
         1e12,
         "Internal resistance Rs [Ohm] of the voltage source; 0 = an ideal source (the terminals \
          follow source.voltage), 1e12 = practically open.",
+    ),
+    param_real(
+        "source.burstAmplitude",
+        vr::SOURCE_BURST_AMPLITUDE,
+        "V",
+        defaults::BURST_AMPLITUDE,
+        0.0,
+        1e6,
+        "Amplitude A [V] of an internal tone burst added to source.voltage: A sin(2 pi f t) for \
+         0 <= t <= n / f, t the time since the start time, f = source.burstFrequency, n = \
+         source.burstCycles; within a step interpolated from its value and derivative at the \
+         step's start, as source.voltage is from its derivative. 0 (the default) = no burst. \
+         For a system without a signal source (an SSP file).",
+    ),
+    param_real(
+        "source.burstFrequency",
+        vr::SOURCE_BURST_FREQUENCY,
+        "Hz",
+        defaults::BURST_FREQUENCY,
+        1.0,
+        1e12,
+        "Frequency f [Hz] of the internal tone burst (source.burstAmplitude).",
+    ),
+    param_real(
+        "source.burstCycles",
+        vr::SOURCE_BURST_CYCLES,
+        "1",
+        defaults::BURST_CYCLES,
+        0.0,
+        1e6,
+        "Number of cycles n of the internal tone burst (source.burstAmplitude), its duration \
+         n / source.burstFrequency.",
     ),
     param_real(
         "bvd.C0",

@@ -57,6 +57,16 @@ pub struct TransducerState {
     /// `receive.velocity` [m/s] and its derivative [m/s^2].
     pub velocity: f64,
     pub velocity_derivative: f64,
+    /// `source.burstAmplitude` [V], `source.burstFrequency` [Hz],
+    /// `source.burstCycles` [1].
+    pub burst_amplitude: f64,
+    pub burst_frequency: f64,
+    pub burst_cycles: f64,
+    /// The start time (fmi2SetupExperiment), where the burst starts [s].
+    pub start_time: f64,
+    /// The internal burst's part of the source voltage at the FMU's time
+    /// and its slope (the end of the last step's line) [V, V/s].
+    pub burst: (f64, f64),
     pub z: State,
 }
 
@@ -78,6 +88,11 @@ impl TransducerState {
             specimen_impedance: d::SPECIMEN_IMPEDANCE,
             velocity: 0.0,
             velocity_derivative: 0.0,
+            burst_amplitude: d::BURST_AMPLITUDE,
+            burst_frequency: d::BURST_FREQUENCY,
+            burst_cycles: d::BURST_CYCLES,
+            start_time: 0.0,
+            burst: (0.0, 0.0),
             z: [0.0; 3],
         }
     }
@@ -142,11 +157,14 @@ impl Transducer {
             vr::RECEIVE_RESISTANCE => &mut self.s.receive_resistance,
             vr::RECEIVE_WIDTH => &mut self.s.receive_width,
             vr::SPECIMEN_IMPEDANCE => &mut self.s.specimen_impedance,
+            vr::SOURCE_BURST_AMPLITUDE => &mut self.s.burst_amplitude,
+            vr::SOURCE_BURST_FREQUENCY => &mut self.s.burst_frequency,
+            vr::SOURCE_BURST_CYCLES => &mut self.s.burst_cycles,
             _ => return None,
         })
     }
 
-    fn param_values(s: &TransducerState) -> [(ValueRef, f64); 10] {
+    fn param_values(s: &TransducerState) -> [(ValueRef, f64); 13] {
         let p = &s.params;
         [
             (vr::SOURCE_RESISTANCE, p.rs),
@@ -159,7 +177,34 @@ impl Transducer {
             (vr::RECEIVE_RESISTANCE, s.receive_resistance),
             (vr::RECEIVE_WIDTH, s.receive_width),
             (vr::SPECIMEN_IMPEDANCE, s.specimen_impedance),
+            (vr::SOURCE_BURST_AMPLITUDE, s.burst_amplitude),
+            (vr::SOURCE_BURST_FREQUENCY, s.burst_frequency),
+            (vr::SOURCE_BURST_CYCLES, s.burst_cycles),
         ]
+    }
+
+    /// The internal tone burst at `t` [s] since the start: A sin(w t) and
+    /// its derivative for 0 <= t <= n / f, else 0.
+    fn burst_at(s: &TransducerState, t: f64) -> (f64, f64) {
+        let (a, f) = (s.burst_amplitude, s.burst_frequency);
+        if a == 0.0 || t < 0.0 || t > s.burst_cycles / f {
+            return (0.0, 0.0);
+        }
+        let w = 2.0 * std::f64::consts::PI * f;
+        (a * (w * t).sin(), a * w * (w * t).cos())
+    }
+
+    /// The source voltage and its slope at the FMU's time: source.voltage
+    /// with the internal burst's line added (nothing added without one,
+    /// so that the source is source.voltage bit for bit).
+    fn source(&self) -> (f64, f64) {
+        if self.s.burst_amplitude == 0.0 {
+            return (self.s.input, self.s.input_derivative);
+        }
+        (
+            self.s.input + self.s.burst.0,
+            self.s.input_derivative + self.s.burst.1,
+        )
     }
 
     /// The receiver of the parameters in `s` (used in receive mode).
@@ -208,12 +253,8 @@ impl Transducer {
                 &circuit
             }
         };
-        c.outputs_loaded(
-            &self.s.z,
-            self.s.input,
-            self.s.input_derivative,
-            self.load().0,
-        )
+        let (u, du) = self.source();
+        c.outputs_loaded(&self.s.z, u, du, self.load().0)
     }
 }
 
@@ -241,6 +282,7 @@ impl Fmi2Model for Transducer {
         _log: &dyn Log,
     ) -> Result<(), ModelError> {
         self.s.time = start_time;
+        self.s.start_time = start_time;
         Ok(())
     }
 
@@ -292,6 +334,7 @@ impl Fmi2Model for Transducer {
             }
         }
         self.circuit = Some(Self::build(&self.s));
+        self.s.burst = Self::burst_at(&self.s, self.s.time - self.s.start_time);
         self.s.initialized = true;
         Ok(())
     }
@@ -314,9 +357,16 @@ impl Fmi2Model for Transducer {
         }
         let (u, du) = (self.s.input, self.s.input_derivative);
         let (f, df) = self.load();
+        let (b, db) = Self::burst_at(&self.s, current_time - self.s.start_time);
+        let (us, dus) = if self.s.burst_amplitude == 0.0 {
+            (u, du)
+        } else {
+            (u + b, du + db)
+        };
         let circuit = self.circuit.as_mut().expect("checked above");
-        circuit.step_loaded(&mut self.s.z, u, du, f, df, h);
+        circuit.step_loaded(&mut self.s.z, us, dus, f, df, h);
         self.s.input = u + du * h;
+        self.s.burst = (b + db * h, db);
         self.s.load += self.s.load_derivative * h;
         self.s.velocity += self.s.velocity_derivative * h;
         self.s.time = current_time + h;
@@ -345,6 +395,7 @@ impl Fmi2Model for Transducer {
             vr::RECEIVE_VELOCITY => self.s.velocity,
             vr::FACE_X => self.outputs().x,
             vr::FACE_V => self.outputs().v,
+            vr::FACE_U3 => -self.outputs().x,
             vr::SOURCE_CURRENT => self.outputs().source_current,
             vr::BVD_VOLTAGE => self.outputs().terminal_voltage,
             vr::BVD_MOTIONAL_CURRENT => self.outputs().motional_current,
@@ -511,10 +562,12 @@ impl Fmi2Model for Transducer {
         match r {
             vr::FACE_X => Ok(o.v),
             vr::FACE_V => Ok(o.a),
+            vr::FACE_U3 => Ok(-o.v),
             _ => Err(error(format!(
-                "fmi2GetRealOutputDerivatives: value reference {r}: derivatives are provided for face.x (vr {}) and face.v (vr {})",
+                "fmi2GetRealOutputDerivatives: value reference {r}: derivatives are provided for face.x (vr {}), face.v (vr {}) and face.u3 (vr {})",
                 vr::FACE_X,
-                vr::FACE_V
+                vr::FACE_V,
+                vr::FACE_U3
             ))),
         }
     }
@@ -550,6 +603,12 @@ impl Fmi2Model for Transducer {
             s.specimen_impedance,
             s.velocity,
             s.velocity_derivative,
+            s.burst_amplitude,
+            s.burst_frequency,
+            s.burst_cycles,
+            s.start_time,
+            s.burst.0,
+            s.burst.1,
             s.z[0],
             s.z[1],
             s.z[2],
@@ -595,8 +654,13 @@ impl Fmi2Model for Transducer {
             specimen_impedance: f(14),
             velocity: f(15),
             velocity_derivative: f(16),
-            z: [f(17), f(18), f(19)],
-            mode: i32::from_le_bytes(b[160..164].try_into().expect("4 bytes")),
+            burst_amplitude: f(17),
+            burst_frequency: f(18),
+            burst_cycles: f(19),
+            start_time: f(20),
+            burst: (f(21), f(22)),
+            z: [f(23), f(24), f(25)],
+            mode: i32::from_le_bytes(b[208..212].try_into().expect("4 bytes")),
         };
         for (r, x) in Self::param_values(&s) {
             Self::check_range(Self::variable(Kind::Real, r)?, x)?;
@@ -609,5 +673,5 @@ impl Fmi2Model for Transducer {
     }
 }
 
-/// Twenty f64, the mode (i32) and the initialized flag.
-const SERIAL_LEN: usize = 20 * 8 + 4 + 1;
+/// Twenty-six f64, the mode (i32) and the initialized flag.
+const SERIAL_LEN: usize = 26 * 8 + 4 + 1;

@@ -416,3 +416,61 @@ fn receive_parameters_are_checked_and_states_serialize() {
     assert_eq!(first, again);
     assert!(first.iter().any(|v| v.abs() > 1e-4));
 }
+
+/// Goal: the internal tone burst (source.burstAmplitude, .burstFrequency,
+/// .burstCycles) is the source a master makes by setting source.voltage
+/// and its derivative from the same sine at every step; face.u3 is
+/// -face.x with the derivative -face.v.
+/// Setup: 800 steps of 10 ns (the 5-cycle burst ends at 5 us), start time
+/// 0; one instance with the burst of 10 V at 1 MHz and 5 cycles, one
+/// driven by 10 sin(w t), 10 w cos(w t) for t <= 5 / f and 0 after.
+/// Reference: the driven instance. Tolerance: identical bits.
+#[test]
+fn the_internal_burst_is_the_masters_burst() {
+    let (f, h) = (1e6, 1e-8);
+    let w = 2.0 * std::f64::consts::PI * f;
+    let internal = instantiate(guid());
+    assert_eq!(
+        internal.init(&[
+            (vr::SOURCE_BURST_AMPLITUDE, 10.0),
+            (vr::SOURCE_BURST_FREQUENCY, f),
+            (vr::SOURCE_BURST_CYCLES, 5.0),
+        ]),
+        fmi2OK
+    );
+    let driven = instantiate(guid());
+    assert_eq!(driven.init(&[]), fmi2OK);
+    for k in 0..800 {
+        let t = k as f64 * h;
+        let (u, du) = if t <= 5.0 / f {
+            (10.0 * (w * t).sin(), 10.0 * w * (w * t).cos())
+        } else {
+            (0.0, 0.0)
+        };
+        assert_eq!(driven.set(vr::SOURCE_VOLTAGE, u), fmi2OK);
+        assert_eq!(driven.set_derivative(vr::SOURCE_VOLTAGE, du), fmi2OK);
+        assert_eq!(internal.step(t, h), fmi2OK);
+        assert_eq!(driven.step(t, h), fmi2OK);
+        for r in [vr::FACE_X, vr::FACE_V, vr::SOURCE_CURRENT, vr::BVD_VOLTAGE] {
+            assert_eq!(
+                internal.get(r).to_bits(),
+                driven.get(r).to_bits(),
+                "vr {r}, step {k}"
+            );
+        }
+        assert_eq!(internal.get(vr::FACE_U3), -internal.get(vr::FACE_X));
+        assert_eq!(
+            internal.output_derivative(vr::FACE_U3, 1).1,
+            -internal.get(vr::FACE_V)
+        );
+    }
+    assert_eq!(internal.get(vr::SOURCE_VOLTAGE), 0.0, "the input untouched");
+    let bad = instantiate(guid());
+    assert_eq!(bad.enter_init(), fmi2OK);
+    assert_eq!(bad.set(vr::SOURCE_BURST_AMPLITUDE, -1.0), fmi2Error);
+    assert!(bad
+        .messages()
+        .last()
+        .unwrap()
+        .contains("'source.burstAmplitude' = -1 V is out of range"));
+}
