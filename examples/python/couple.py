@@ -51,11 +51,12 @@ SMALL_SCENE = {
     # crack.penalty keeps the default contact stiffness at that step.
     "solver.courant": 0.3,
     "crack.penalty": 0.1,
-    # The paper's method (formulation 1, double precision), at which the
-    # coupling's and the sweep's figures in docs/transducer.md were
-    # measured; the FMU's defaults are formulation 3 in single precision.
+    # The paper's eq. (6) (formulation 1), at which the coupling's and the
+    # sweep's figures in docs/transducer.md were measured; the FMU's
+    # defaults are formulation 3. The state's precision is the default
+    # (single): its effect on these records is far below the figures'
+    # digits (docs/accuracy-speed.md, "Single precision").
     "solver.formulation": 1,
-    "solver.singlePrecision": False,
 }
 SMALL_STOP_TIME = 16e-6
 
