@@ -537,10 +537,18 @@ fn single_precision_through_the_fmu() {
     f2.set_parameters(&setup);
     assert_eq!(f2.exit_init(), fmi2OK);
     assert!(
-        f2.logged(&["solver.singlePrecision", "formulation 2", "double precision"]),
+        f2.logged(&[
+            "solver.singlePrecision",
+            "formulation 2",
+            "double precision"
+        ]),
         "{:?}",
         f2.records()
     );
-    assert!(f2.logged(&["state in double precision"]), "{:?}", f2.records());
+    assert!(
+        f2.logged(&["state in double precision"]),
+        "{:?}",
+        f2.records()
+    );
     assert_eq!(f2.step(0.0, 5e-8), fmi2OK);
 }
