@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{de75143f-e862-f79a-0927-7c758e12537d}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MpsCrack" guid="{0f06cb0b-65b4-40c8-64ac-988bda26a30b}" description="Nonlinear ultrasound in a cracked orthotropic (unidirectional CFRP) solid by the MPS particle method, with penalty contact between the crack faces (Noguchi &amp; Saitoh)" generationTool="mpscrack" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MpsCrack" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -212,8 +212,8 @@
     <ScalarVariable name="solver.geometry" valueReference="260" description="Kinematics: 1 = linearised, MPS weights precomputed on the initial lattice; 2 = current configuration: with solver.formulation = 1 eq. (1)-(3) evaluated on the deformed positions (not energy conserving at large drive), with solver.formulation = 2 the Green-Lagrange strain energy (geometrically nonlinear, energy conserving; about 2.5 times the run time of its linearised form)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)) by second-order MPS operators; 3 (the default) = the exact equations by energy-stable summation-by-parts operators of order six on the lattice (phase error 2e-5 at 10 particles per wavelength; horizontal cracks only, on the nearest particle row; solver.geometry = 1 only). At the default spacing 3 is within 1 dB of the converged exact physics on the paper's probe 2 levels, 1 is not (docs/accuracy-speed.md, &quot;Choosing the defaults&quot;); 1 reproduces the paper (`fmu paper` uses it)." causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="3" start="3"/>
+    <ScalarVariable name="solver.formulation" valueReference="261" description="Equations of motion: 1 = the paper's eq. (6) (its shear waves run at sqrt(2 C55 / rho)); 2 = the exact orthotropic equations (shear at sqrt(C55 / rho)) by second-order MPS operators; 3 = the exact equations by energy-stable summation-by-parts operators of order six on the lattice (phase error 2e-5 at 10 particles per wavelength; horizontal cracks only, on the nearest particle row; solver.geometry = 1 only)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="solver.threads" valueReference="262" description="Number of worker threads; 0 = one per available core." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="256" start="0"/>
@@ -224,14 +224,29 @@
     <ScalarVariable name="solver.flushSubnormals" valueReference="264" description="Store velocities and displacements smaller in magnitude than 1.0e-289 (m/s, m) as +0 in the sweeps (every solver.formulation), by a compare and select in the kernels' arithmetic: the numerical precursor ahead of the wave decays through the subnormal range (below 2.2e-308), which the processor computes slowly, and rows flushed to +0 count as at rest. On the paper's run at 0.125 mm, double precision, 2 threads: 5 to 20 % faster (docs/performance.md, &quot;The flush in the kernels&quot;); the outputs then differ from IEEE arithmetic by at most about 1e-279 m (examples/flush_error.rs). Off: bit-identical to the reference implementation. Always on with solver.singlePrecision (floor 8.1e-28)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.singlePrecision" valueReference="265" description="Hold the state (displacements, velocities, accelerations) in single precision, values below 8.1e-28 flushed to +0 (solver.flushSubnormals): about 2.4 times the particle updates per second with solver.formulation = 1 (the paper's scene at 0.125 mm on 2 cores: 664 against 278 million per second, docs/performance.md), about 1.4 times with solver.formulation = 3. Positions, coefficients, contact, drive and probes stay in double precision. The precision's effect on the harmonic levels and the probe 2 waveform stays far below the discretisation error on every rung of the paper's scene (docs/accuracy-speed.md, &quot;Single precision&quot;, per formulation). Applies to the formulations with a single-precision sweep: 1 (solver.geometry = 1, not periodic along x3) and 3; with the others the state stays in double precision and the log says so." causality="parameter" variability="fixed" initial="exact">
-      <Boolean start="true"/>
+    <ScalarVariable name="solver.singlePrecision" valueReference="265" description="Hold the state (displacements, velocities, accelerations) in single precision, values below 8.1e-28 flushed to +0 (solver.flushSubnormals): about 2.4 times the particle updates per second with solver.formulation = 1 (the paper's scene at 0.125 mm on 2 cores: 664 against 278 million per second, docs/performance.md), about 1.4 times with solver.formulation = 3. Positions, coefficients, contact, drive and probes stay in double precision. The precision's effect on the harmonic levels and the probe 2 waveform stays far below the discretisation error on every rung of the paper's scene (docs/accuracy-speed.md, &quot;Single precision&quot;, per formulation). With solver.formulation = 1 (solver.geometry = 1, not periodic along x3) or 3; formulation 2 is refused at initialization." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="scene.file" valueReference="270" description="Path of a TOML or JSON scene file, relative to the FMU resources directory or absolute; empty = none." causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="crack.friction" valueReference="280" description="Coulomb friction coefficient mu [1] of the crack faces (0 = frictionless, the paper's): pairs in contact carry a tangential penalty spring of the normal stiffness up to mu times their normal force (closure pressure included), then slip; the dissipated energy is the output crack.frictionEnergy." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="boundary.left" valueReference="290" description="The left face x1 = 0: 0 = free (traction-free, waves reflect; the paper's), 1 = absorbing (traction-free behind a graded damping layer of thickness boundary.layer inside the body, docs/method.md, &quot;Absorbing faces&quot;)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="boundary.right" valueReference="291" description="The right face x1 = geometry.width: 0 = free, 1 = absorbing (as boundary.left)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="boundary.bottom" valueReference="292" description="The bottom face x3 = 0: 0 = free, 1 = absorbing (as boundary.left). The top face carries the drive and is always free." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="boundary.layer" valueReference="293" description="Thickness L [m] of the damping layer of each absorbing face, inside the body (used only where a face is absorbing): at least 2 l0, the layers of left and right together thinner than geometry.width, the bottom's thinner than geometry.height. In metres like every length of the scene: what it absorbs depends on its thickness against the wavelength." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.0025"/>
+    </ScalarVariable>
+    <ScalarVariable name="boundary.strength" valueReference="294" description="Damping of the absorbing layers [1]: the velocities of a particle at depth d into a layer are multiplied by exp(-sigma dt) each step, sigma = sigma_max (d / L)^2, sigma_max = boundary.strength c / L with c the longitudinal wave speed along the face's normal (sqrt(C11 / rho) for left and right, sqrt(C33 / rho) for the bottom)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="100" start="10"/>
     </ScalarVariable>
     <ScalarVariable name="solver.timeStep" valueReference="300" description="Internal time step dt [s] of the symplectic Euler scheme (eq. 7-8), from solver.courant." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s"/>
@@ -283,9 +298,9 @@
       <Unknown index="17"/>
       <Unknown index="18"/>
       <Unknown index="19"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

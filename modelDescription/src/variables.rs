@@ -299,6 +299,12 @@ pub mod vr {
     pub const SOLVER_SINGLE_PRECISION: u32 = 265;
     // parameters: scene
     pub const SCENE_FILE: u32 = 270;
+    // parameters: boundary
+    pub const BOUNDARY_LEFT: u32 = 290;
+    pub const BOUNDARY_RIGHT: u32 = 291;
+    pub const BOUNDARY_BOTTOM: u32 = 292;
+    pub const BOUNDARY_LAYER: u32 = 293;
+    pub const BOUNDARY_STRENGTH: u32 = 294;
 
     // calculated parameters
     pub const SOLVER_TIME_STEP: u32 = 300;
@@ -320,6 +326,21 @@ pub const GATE_MAX: f64 = 1e3;
 /// 1 / drive.frequency (`engine::analysis::Gate::before_bottom_echo`; a test
 /// of the engine holds the two equal).
 pub const PROBE2_GATE_END: f64 = 4.0503211397329134e-5;
+/// The default thickness of an absorbing face's layer [m]: 20 particles
+/// at the paper's spacing 0.125 mm.
+const LAYER_DEFAULT: f64 = 2.5e-3;
+const LAYER_DESCRIPTION: &str =
+    "Thickness L [m] of the damping layer of each absorbing face, inside the body \
+     (used only where a face is absorbing): at least 2 l0, the layers of left and right together \
+     thinner than geometry.width, the bottom's thinner than geometry.height. In metres like every \
+     length of the scene: what it absorbs depends on its thickness against the wavelength.";
+/// The default damping strength of the layers [1].
+const STRENGTH_DEFAULT: f64 = 10.0;
+const STRENGTH_DESCRIPTION: &str =
+    "Damping of the absorbing layers [1]: the velocities of a particle at depth d \
+     into a layer are multiplied by exp(-sigma dt) each step, sigma = sigma_max (d / L)^2, \
+     sigma_max = boundary.strength c / L with c the longitudinal wave speed along the face's \
+     normal (sqrt(C11 / rho) for left and right, sqrt(C33 / rho) for the bottom).";
 /// Bound of crack.angle [rad]: just above pi, so that +-pi lie inside and the
 /// XML shows a short number.
 #[allow(clippy::approx_constant)]
@@ -1062,6 +1083,52 @@ pub const VARIABLES: &[Variable] = &[
          paper's): pairs in contact carry a tangential penalty spring of the normal stiffness \
          up to mu times their normal force (closure pressure included), then slip; the \
          dissipated energy is the output crack.frictionEnergy.",
+    ),
+    // ---- parameters: boundary ----
+    param_int(
+        "boundary.left",
+        vr::BOUNDARY_LEFT,
+        0,
+        0,
+        1,
+        "The left face x1 = 0: 0 = free (traction-free, waves reflect; the paper's), \
+         1 = absorbing (traction-free behind a graded damping layer of thickness boundary.layer \
+         inside the body, docs/method.md, \"Absorbing faces\").",
+    ),
+    param_int(
+        "boundary.right",
+        vr::BOUNDARY_RIGHT,
+        0,
+        0,
+        1,
+        "The right face x1 = geometry.width: 0 = free, 1 = absorbing (as boundary.left).",
+    ),
+    param_int(
+        "boundary.bottom",
+        vr::BOUNDARY_BOTTOM,
+        0,
+        0,
+        1,
+        "The bottom face x3 = 0: 0 = free, 1 = absorbing (as boundary.left). The top face \
+         carries the drive and is always free.",
+    ),
+    param_real(
+        "boundary.layer",
+        vr::BOUNDARY_LAYER,
+        "m",
+        LAYER_DEFAULT,
+        0.0,
+        LEN_MAX,
+        LAYER_DESCRIPTION,
+    ),
+    param_real(
+        "boundary.strength",
+        vr::BOUNDARY_STRENGTH,
+        "1",
+        STRENGTH_DEFAULT,
+        0.0,
+        100.0,
+        STRENGTH_DESCRIPTION,
     ),
     // ---- calculated parameters ----
     calculated(

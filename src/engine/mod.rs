@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod analysis;
+pub mod boundary;
 pub mod crack;
 pub mod exact;
 pub mod high_order;

@@ -31,6 +31,58 @@ pub struct Scene {
     pub probe2: Probe,
     pub mesh: Mesh,
     pub solver: Solver,
+    /// The left, right and bottom faces: free (the default) or absorbing
+    /// (src/engine/boundary.rs). Left out of a serialized scene while
+    /// every face is free with the default layer, so such a scene's text
+    /// is what it was before absorbing faces existed.
+    #[serde(skip_serializing_if = "Boundary::is_default")]
+    pub boundary: Boundary,
+}
+
+/// What a face of the rectangle does with the waves reaching it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Face {
+    /// Traction-free (the paper's): waves reflect.
+    Free,
+    /// Traction-free behind a graded damping layer of thickness
+    /// `boundary.layer` inside the body: waves are absorbed.
+    Absorbing,
+}
+
+/// The absorbing layers of the left (x1 = 0), right (x1 = width) and
+/// bottom (x3 = 0) faces (the top face carries the drive and stays free).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Boundary {
+    pub left: Face,
+    pub right: Face,
+    pub bottom: Face,
+    /// Thickness L of each absorbing face's layer [m], inside the body.
+    pub layer: f64,
+    /// The layer's damping at the face, sigma_max = strength c / L, with c
+    /// the speed of the longitudinal wave along the face's normal [1].
+    pub strength: f64,
+}
+
+impl Default for Boundary {
+    /// Every face free (the start values of the interface's table,
+    /// [`Scene::default`]).
+    fn default() -> Self {
+        Scene::default().boundary
+    }
+}
+
+impl Boundary {
+    /// Whether this is the default (every face free, the table's layer).
+    pub fn is_default(&self) -> bool {
+        *self == Boundary::default()
+    }
+
+    /// Whether any face is absorbing.
+    pub fn any(&self) -> bool {
+        [self.left, self.right, self.bottom].contains(&Face::Absorbing)
+    }
 }
 
 /// Orthotropic elastic solid in the (x1, x3) plane (eq. 5).
@@ -365,6 +417,7 @@ macro_rules! params {
     (@get mode $e:expr) => { Value::Integer(match $e { DriveMode::Burst => 1, DriveMode::Direct => 2 }) };
     (@get geom $e:expr) => { Value::Integer(match $e { GeometricForm::Linearised => 1, GeometricForm::Current => 2 }) };
     (@get form $e:expr) => { Value::Integer($e.number()) };
+    (@get face $e:expr) => { Value::Integer(match $e { Face::Free => 0, Face::Absorbing => 1 }) };
     (@set real $name:literal, $e:expr, $v:expr) => {
         match $v { Value::Real(x) => { $e = x; Ok(()) }, other => Err(type_error($name, "Real", &other)) }
     };
@@ -398,6 +451,13 @@ macro_rules! params {
             Value::Integer(2) => { $e = Formulation::Exact; Ok(()) },
             Value::Integer(3) => { $e = Formulation::HighOrder; Ok(()) },
             other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 1 = the paper's eq. (6), 2 = the exact orthotropic equations, 3 = the exact equations of high order") }),
+        }
+    };
+    (@set face $name:literal, $e:expr, $v:expr) => {
+        match $v {
+            Value::Integer(0) => { $e = Face::Free; Ok(()) },
+            Value::Integer(1) => { $e = Face::Absorbing; Ok(()) },
+            other => Err(FieldError { field: $name, message: format!("{other} is not allowed; 0 = free, 1 = absorbing") }),
         }
     };
 }
@@ -452,6 +512,11 @@ params! {
     "solver.threads" => int solver.threads,
     "solver.flushSubnormals" => bool solver.flush_subnormals,
     "solver.singlePrecision" => bool solver.single_precision,
+    "boundary.left" => face boundary.left,
+    "boundary.right" => face boundary.right,
+    "boundary.bottom" => face boundary.bottom,
+    "boundary.layer" => real boundary.layer,
+    "boundary.strength" => real boundary.strength,
 }
 
 /// Where `x` falls outside parameter `name`'s range in the interface's
@@ -556,6 +621,13 @@ impl Scene {
                 threads: 0,
                 flush_subnormals: false,
                 single_precision: false,
+            },
+            boundary: Boundary {
+                left: Face::Free,
+                right: Face::Free,
+                bottom: Face::Free,
+                layer: 0.0,
+                strength: 0.0,
             },
         }
     }

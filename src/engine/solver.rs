@@ -280,6 +280,9 @@ pub struct Simulation {
     /// the first Piola stresses P11, P13, P31, P33 of pass 1 (empty
     /// otherwise).
     piola: [Vec<f64>; 4],
+    /// The damping layers of the absorbing faces (None: every face free;
+    /// src/engine/boundary.rs).
+    absorber: Option<super::boundary::Absorber>,
 }
 
 /// The fields that evolve in time, in precision T: displacements u_k,
@@ -403,6 +406,7 @@ impl Simulation {
     /// One time step t_k -> t_{k+1}: the fixed-stencil path where the
     /// linearised form allows it, the plain interaction lists otherwise.
     pub fn step(&mut self) {
+        self.keep_layer_velocities();
         match self.sweep {
             Sweep::HighOrder => self.step_high(),
             Sweep::Fused => self.step_fused(),
@@ -435,6 +439,31 @@ impl Simulation {
         self.live.on = on;
     }
 
+    /// The absorbing layers' velocities v_{k-1/2} before a step's sweep
+    /// (src/engine/boundary.rs; nothing when every face is free).
+    fn keep_layer_velocities(&mut self) {
+        if let Some(a) = &mut self.absorber {
+            match &self.single {
+                Some(f) => a.keep(&f.v1, &f.v3),
+                None => a.keep(&self.v1, &self.v3),
+            }
+        }
+    }
+
+    /// Damp the displacement in the absorbing layers as well (the Cerjan
+    /// form, for the measurements that compare it; off by default).
+    #[doc(hidden)]
+    pub fn set_absorb_displacement(&mut self, on: bool) {
+        if let Some(a) = &mut self.absorber {
+            a.set_displacement(on);
+        }
+    }
+
+    /// The number of particles in the absorbing layers.
+    pub fn absorbing_particles(&self) -> usize {
+        self.absorber.as_ref().map_or(0, |a| a.len())
+    }
+
     /// Choose the fused sweep (the default where the lattice allows it)
     /// or the separate passes (for the tests that compare the two);
     /// returns whether the fused sweep is used.
@@ -449,6 +478,7 @@ impl Simulation {
     /// In single precision the step is computed in f64 from the state and
     /// rounded back to it.
     pub fn step_reference(&mut self) {
+        self.keep_layer_velocities();
         self.sync_double();
         self.reference_acceleration(Contact::Step);
         for i in 0..self.u1.len() {
@@ -505,6 +535,13 @@ impl Simulation {
 
     /// [`Simulation::finish_step`] on the fields `f` (either precision).
     fn finish_step_in<T: Real>(&mut self, f: &mut Fields<T>) {
+        if let Some(a) = &self.absorber {
+            let f = [
+                &mut f.u1, &mut f.u3, &mut f.v1, &mut f.v3, &mut f.un1, &mut f.un3,
+            ];
+            let rows = [Some(self.live.current()), self.live.next_rows()];
+            a.damp(f.map(|x| &mut x[..]), rows, self.leap().to::<T>());
+        }
         let dt = self.dt;
         let ud = self.drive_at(self.step + 1);
         // The reaction of the plate on the driven face: the sum of m a3 the

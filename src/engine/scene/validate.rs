@@ -37,6 +37,7 @@ impl Scene {
         let stages: [fn(&Scene, &mut Vec<FieldError>); 3] =
             [Scene::check_finite, Scene::check_fields, |s, errs| {
                 s.check_layout(errs);
+                s.check_boundary(errs);
                 s.check_cracks(errs);
             }];
         for stage in stages {
@@ -246,6 +247,93 @@ impl Scene {
                 ),
             );
         }
+    }
+
+    /// The absorbing faces: a face to absorb at (not across a period), a
+    /// layer of at least 2 l0 that the body holds, a damping above zero.
+    fn check_boundary(&self, errs: &mut Vec<FieldError>) {
+        let (b, g, l0) = (&self.boundary, &self.geometry, self.mesh.spacing);
+        if !b.any() {
+            return;
+        }
+        let absorbing = |f: Face| f == Face::Absorbing;
+        for (name, face, periodic, axis) in [
+            ("boundary.left", b.left, g.periodic_x1, "x1"),
+            ("boundary.right", b.right, g.periodic_x1, "x1"),
+            ("boundary.bottom", b.bottom, g.periodic_x3, "x3"),
+        ] {
+            if absorbing(face) && periodic {
+                err!(
+                    errs,
+                    name,
+                    format!("1 (absorbing): the scene is periodic along {axis} and has no such face; allowed: 0 (free)")
+                );
+            }
+        }
+        let l = b.layer;
+        let across = absorbing(b.left) as u8 + absorbing(b.right) as u8;
+        if l < 2.0 * l0 {
+            err!(
+                errs,
+                "boundary.layer",
+                format!(
+                    "{l} m is thinner than 2 l0 = {} m; allowed range [{}, {}) m for this scene",
+                    2.0 * l0,
+                    2.0 * l0,
+                    self.layer_limit()
+                ),
+            );
+        } else if l >= self.layer_limit() {
+            let why = if absorbing(b.bottom) && (across == 0 || g.height <= g.width / across as f64)
+            {
+                format!(
+                    "the bottom face's layer must be thinner than geometry.height = {} m",
+                    g.height
+                )
+            } else if across == 2 {
+                format!("the layers of the left and right faces together must be thinner than geometry.width = {} m", g.width)
+            } else {
+                format!(
+                    "the layer must be thinner than geometry.width = {} m",
+                    g.width
+                )
+            };
+            err!(
+                errs,
+                "boundary.layer",
+                format!(
+                    "{l} m: {why}; allowed range [{}, {}) m",
+                    2.0 * l0,
+                    self.layer_limit()
+                ),
+            );
+        }
+        if b.strength <= 0.0 {
+            err!(
+                errs,
+                "boundary.strength",
+                format!(
+                    "{} with an absorbing face: must be > 0 (0 damps nothing)",
+                    b.strength
+                ),
+            );
+        }
+    }
+
+    /// The thickness every absorbing face's layer must stay below [m]: the
+    /// width over the number of absorbing sides, the height with an
+    /// absorbing bottom.
+    fn layer_limit(&self) -> f64 {
+        let (b, g) = (&self.boundary, &self.geometry);
+        let across = (b.left == Face::Absorbing) as u8 + (b.right == Face::Absorbing) as u8;
+        let mut limit = f64::INFINITY;
+        if across > 0 {
+            limit = g.width / across as f64;
+        }
+        if b.bottom == Face::Absorbing {
+            limit = limit.min(g.height);
+        }
+        limit
     }
 
     /// Every crack (the first, then the scene file's list): inside the

@@ -5,6 +5,7 @@
 //! stability limit and the time step's check.
 
 use super::*;
+use crate::engine::boundary::Absorber;
 
 /// The operator and what building it found: the crack lines and their cut
 /// interactions (the other formulations), formulation 3's faces (it
@@ -173,8 +174,11 @@ impl Simulation {
             slip: vec![0.0; faces_pairs],
             dissipated: 0.0,
             piola: Default::default(),
+            absorber: None,
             scene: s,
         };
+        let site = |i| sim.site(i);
+        sim.absorber = Absorber::new(&sim.scene, &sim.lattice, dt, n, site);
         sim.stability_limit = sim.compute_stability_limit();
         if check_stability {
             sim.check_time_step()?;

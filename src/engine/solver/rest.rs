@@ -61,6 +61,13 @@ impl Live {
         &self.cur
     }
 
+    /// The flags of the state being computed, once this step's sweep has
+    /// set them ([`Live::step_done`]; None before, or for a sweep that
+    /// does not track them: then assume every row live).
+    pub(super) fn next_rows(&self) -> Option<&[bool]> {
+        self.known.then_some(&self.next[..])
+    }
+
     /// The flags of the buffer the next displacements go to.
     pub(super) fn buffer(&self) -> &[bool] {
         &self.buf
