@@ -7,20 +7,17 @@
 //! default the table's), `layers` (comma-separated thicknesses in
 //! particles, default 10,20,40), `faces` (comma-separated of left, right,
 //! bottom), `waves` (of P, S), `angles` (degrees, default 0,45), `cerjan`
-//! (1: damp the displacement too), `stop` (the stability
+//! (1: damp the displacement too), `costlayer` (the truncated scene's
+//! layer in particles, default 20), `full` (0: skip the full plate in
+//! the cost run), `stop` (the stability
 //! run's length [s], default 100 times the paper's 55 us), `single` (1:
 //! single precision in the stability run).
 //!
-//! Reflection: a Gaussian wave packet at 1 MHz (a P or qSV plane wave of
-//! the formulation's own Christoffel equation, enveloped over 0.4
-//! wavelengths along its direction and one across) starts outside the
-//! layer and travels at normal or 45-degree incidence onto the face. The
-//! same packet runs in the same scene extended beyond that face (the face
-//! far away, its echo outside the measured window): the difference of the
-//! two displacement fields outside the layer is the reflected wave. The
-//! reflection is its largest magnitude over the window against the
-//! largest magnitude of the incident packet, in dB; the free face is
-//! listed for comparison (near 0 dB).
+//! Reflection: `engine::boundary::reflection` (a 1 MHz Gaussian packet
+//! against the same scene with the face far away), for each face, wave,
+//! angle and layer; the free face for comparison. Stability: the small box
+//! with all three faces absorbing, its energy after the burst. Cost: the
+//! paper's scene against a domain half as wide with absorbing sides.
 
 use mpscrack::engine::analysis::Gate;
 use mpscrack::engine::boundary::reflection::{reflection, Mode, Side};
@@ -36,9 +33,11 @@ struct Options {
     faces: Vec<Side>,
     cerjan: bool,
     modes: Vec<Mode>,
+    cost_layer: usize,
     angles: Vec<f64>,
     stop: f64,
     single: bool,
+    full: bool,
 }
 
 fn base(o: &Options) -> Scene {
@@ -169,7 +168,7 @@ fn cost(o: &Options) {
     half.drive.width = full.drive.width.min(w);
     half.boundary.left = Face::Absorbing;
     half.boundary.right = Face::Absorbing;
-    half.boundary.layer = 20.0 * o.spacing;
+    half.boundary.layer = o.cost_layer as f64 * o.spacing;
     if let Some(k) = o.strength {
         half.boundary.strength = k;
     }
@@ -185,8 +184,14 @@ fn cost(o: &Options) {
     );
     for (name, sc) in [
         ("full plate 50 mm", &full),
-        ("half width 25 mm, absorbing sides 20 l0", &half),
+        (
+            &*format!("half width 25 mm, absorbing sides {} l0", o.cost_layer),
+            &half,
+        ),
     ] {
+        if !o.full && std::ptr::eq(sc, &full) {
+            continue;
+        }
         let dt = sc.time_step();
         let rec = mpscrack::engine::run::run(sc, stop, dt, |_| {}).expect("run");
         let gate = Gate::before_bottom_echo(sc.geometry.height, sc.probe2.x3, c3, f0)
@@ -210,9 +215,11 @@ fn main() {
         faces: vec![Side::Left, Side::Right, Side::Bottom],
         cerjan: false,
         modes: vec![Mode::P, Mode::S],
+        cost_layer: 20,
         angles: vec![0.0, 45.0],
         stop: 100.0 * 55e-6,
         single: false,
+        full: true,
     };
     for a in args {
         let (k, v) = a.split_once('=').expect("NAME=VALUE");
@@ -233,6 +240,7 @@ fn main() {
                     .collect()
             }
             "cerjan" => o.cerjan = v == "1",
+            "costlayer" => o.cost_layer = v.parse().expect("costlayer"),
             "waves" => {
                 o.modes = v
                     .split(',')
@@ -242,6 +250,7 @@ fn main() {
             "angles" => o.angles = v.split(',').map(|x| x.parse().expect("angle")).collect(),
             "stop" => o.stop = v.parse().expect("stop"),
             "single" => o.single = v == "1",
+            "full" => o.full = v != "0",
             _ => panic!("unknown option {k}"),
         }
     }

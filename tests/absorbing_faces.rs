@@ -133,7 +133,7 @@ fn a_restored_state_continues_exactly() {
 /// Goal: with waves in the layers the energy only decreases and the
 /// layers take it out, for every formulation; the free box keeps it.
 /// Setup: the small box (crack in contact) after the 5-cycle burst, 20 000
-/// steps (12 times the paper's 55 us run at this box's time step), the
+/// steps (0.34 ms, 6 times the paper's 55 us run), the
 /// energy every 250 steps.
 /// Reference: the energy at the burst's end E0. Tolerance: no rise
 /// between samples above 1e-9 E0 (round-off); at the end below 1e-3 E0
