@@ -42,16 +42,22 @@ def level_db(t, x, f, f0):
     return 20 * np.log10(amp(f) / amp(f0))
 
 
+# The paper's method (its eq. 6 in double precision): the FMU's defaults
+# are formulation 3 in single precision, whose 3rd harmonic at 0.25 mm is
+# not resolved yet (docs/accuracy-speed.md).
+PAPER_METHOD = {"solver.formulation": 1, "solver.singlePrecision": False}
+
+
 def paper_probe2(fmu_path, start):
-    """probe2.u3 of the paper's scene at l0 = 0.25 mm through simulate_fmu,
-    to 40.5 us (one period before the bottom echo reaches the probe), with
-    the start values `start`: (time, record)."""
+    """probe2.u3 of the paper's scene at l0 = 0.25 mm by the paper's method
+    through simulate_fmu, to 40.5 us (one period before the bottom echo
+    reaches the probe), with the start values `start`: (time, record)."""
     r = simulate_fmu(
         fmu_path,
         fmi_type="CoSimulation",
         stop_time=40.5e-6,
         output_interval=2e-8,
-        start_values={"mesh.spacing": 0.25e-3, **start},
+        start_values={"mesh.spacing": 0.25e-3, **PAPER_METHOD, **start},
         output=["probe2.u3"],
     )
     return r["time"], r["probe2.u3"]
@@ -321,7 +327,11 @@ def test_harmonic_and_velocity_outputs(fmu_path):
         fmi_type="CoSimulation",
         stop_time=45e-6,
         output_interval=dt,
-        start_values={**COARSE, "probe2.gateStart": 0.0, "probe2.gateEnd": gate_end},
+        # Double precision: the velocity check below is to round-off of
+        # the state's own arithmetic (in single precision u and v are
+        # rounded to f32 separately).
+        start_values={**COARSE, "solver.singlePrecision": False,
+                      "probe2.gateStart": 0.0, "probe2.gateEnd": gate_end},
         output=["probe2.u3", "probe2.v3", "probe2.h2", "probe2.h3"],
     )
     t, u, v = r["time"], r["probe2.u3"], r["probe2.v3"]

@@ -75,7 +75,9 @@ def test_libcosim_runs_the_fmu_at_a_small_scene():
         index, [names["solver.timeStep"][0], names["solver.stabilityLimit"][0]])
     assert np.isfinite(limit) and limit > dt > 0, (dt, limit)
     particles = observer.last_integer_values(index, [names["mesh.particles"][0]])[0]
-    assert particles == 51 * 101
+    # The defaults' formulation 3 adds a twin for each particle of the
+    # crack's row along the 2 mm crack (its upper face): 2 mm / 1 mm + 1.
+    assert particles == 51 * 101 + 3
     # The probe velocities and harmonic levels reach its observer: finite,
     # and probe A (gated over the whole run) has heard the wave, above the
     # -300 dB floor.
