@@ -552,3 +552,31 @@ fn single_precision_through_the_fmu() {
     );
     assert_eq!(f2.step(0.0, 5e-8), fmi2OK);
 }
+
+/// Goal: the absorbing faces through the FMU: a layer that does not fit is
+/// refused at initialization by an fmi2Error whose logged message names
+/// the parameter and the allowed range; the instance is then usable after
+/// a reset, and a layer that fits initializes and steps.
+/// Setup: the small scene (50 mm wide at l0 = 1 mm), both sides absorbing
+/// with 30 mm layers (60 mm together, wider than the plate), then 5 mm.
+/// Reference: the statuses and the message. Tolerance: exact.
+#[test]
+fn absorbing_faces_through_the_fmu() {
+    let inst = instantiate("absorbing");
+    assert_eq!(inst.setup_experiment(0.0, Some(1.5e-5)), fmi2OK);
+    assert_eq!(inst.enter_init(), fmi2OK);
+    let sides = |layer: f64| {
+        Setup::small(1.5e-5)
+            .integer(vr::BOUNDARY_LEFT, 1)
+            .integer(vr::BOUNDARY_RIGHT, 1)
+            .real(vr::BOUNDARY_LAYER, layer)
+    };
+    inst.set_parameters(&sides(0.03));
+    let s = inst.exit_init();
+    assert_error_logged(&inst, s, &["boundary.layer", "allowed range"]);
+    assert_eq!(inst.reset(), fmi2OK);
+    inst.init(&sides(0.005));
+    assert_eq!(inst.set_reals(&[vr::DRIVE_AMPLITUDE], &[1e-8]), fmi2OK);
+    let out = inst.run(0.0, 5e-8, 100);
+    assert!(out.iter().all(|(_, o)| o.iter().all(|x| x.is_finite())));
+}
