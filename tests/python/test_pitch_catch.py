@@ -6,28 +6,10 @@ The FMUs are the ones `cargo run --profile tool -p fmu -- build` writes
 (target/fmu/, or the paths in TRANSDUCER_FMU and MPSCRACK_FMU).
 """
 
-import os
-import sys
-from pathlib import Path
-
 import numpy as np
-import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "examples" / "python"))
-import couple  # noqa: E402
-import pitch_catch  # noqa: E402
-
-TRANSDUCER = Path(os.environ.get("TRANSDUCER_FMU", ROOT / "target" / "fmu" / "Transducer.fmu"))
-MPSCRACK = Path(os.environ.get("MPSCRACK_FMU", ROOT / "target" / "fmu" / "MpsCrack.fmu"))
-
-
-@pytest.fixture(scope="module")
-def fmus():
-    for f in (TRANSDUCER, MPSCRACK):
-        if not f.exists():
-            pytest.fail(f"{f} is missing: run `cargo run --profile tool -p fmu -- build` first")
-    return str(TRANSDUCER), str(MPSCRACK)
+import couple
+import pitch_catch
 
 
 def test_receiver_through_fmpy_is_its_transfer_function(fmus):
