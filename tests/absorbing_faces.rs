@@ -7,6 +7,9 @@ use mpscrack::engine::boundary::reflection::{reflection, Mode, Side};
 use mpscrack::engine::scene::{Face, Formulation, Value};
 use mpscrack::engine::{Scene, Simulation};
 
+mod engine_common;
+use engine_common::bits;
+
 /// The small box with all three faces absorbing, layers of 10 l0.
 fn absorbing(formulation: Formulation, threads: u32) -> Scene {
     let mut s = Scene::small_box();
@@ -17,10 +20,6 @@ fn absorbing(formulation: Formulation, threads: u32) -> Scene {
     s.boundary.bottom = Face::Absorbing;
     s.boundary.layer = 10.0 * s.mesh.spacing;
     s
-}
-
-fn bits(f: &[f64]) -> Vec<u64> {
-    f.iter().map(|x| x.to_bits()).collect()
 }
 
 /// Displacements and velocities as bits, and the outputs.

@@ -55,6 +55,10 @@ pub struct Absorber {
     row: Vec<u32>,
     /// Their h = sigma dt / 2.
     h: Vec<f64>,
+    /// Their 1 / (1 + h) and exp(-2 h) (the Cerjan form's factor), fixed
+    /// with the time step.
+    q: Vec<f64>,
+    g: Vec<f64>,
     /// Their velocities v_{k-1/2} before this step's sweep [m/s].
     before: Vec<[f64; 2]>,
     /// Damp the displacement as well (u_{k+1} scaled by exp(-sigma dt),
@@ -114,6 +118,8 @@ impl Absorber {
             at: Vec::new(),
             row: Vec::new(),
             h: Vec::new(),
+            q: Vec::new(),
+            g: Vec::new(),
             before: Vec::new(),
             displacement: false,
         };
@@ -127,6 +133,8 @@ impl Absorber {
                 a.h.push(0.5 * rate * dt);
             }
         }
+        a.q = a.h.iter().map(|h| 1.0 / (1.0 + h)).collect();
+        a.g = a.h.iter().map(|h| (-2.0 * h).exp()).collect();
         a.before = vec![[0.0; 2]; a.at.len()];
         Some(a)
     }
@@ -163,18 +171,17 @@ impl Absorber {
     pub fn damp<T: Real>(&self, f: [&mut [T]; 6], rows: [Option<&[bool]>; 2], leap: Leap<T>) {
         let [u1, u3, v1, v3, un1, un3] = f;
         let live = |r: usize| rows.iter().any(|f| f.is_none_or(|f| f[r]));
-        for (((&i, &r), &h), b) in self.at.iter().zip(&self.row).zip(&self.h).zip(&self.before) {
+        for (k, (&i, &r)) in self.at.iter().zip(&self.row).enumerate() {
             if !live(r as usize) {
                 continue;
             }
-            let i = i as usize;
-            let q = 1.0 / (1.0 + h);
+            let (i, h, q, b) = (i as usize, self.h[k], self.q[k], self.before[k]);
             v1[i] = T::of((v1[i].wide() - h * b[0]) * q).flushed(leap.floor);
             v3[i] = T::of((v3[i].wide() - h * b[1]) * q).flushed(leap.floor);
             let next1 = (u1[i] + leap.dt * v1[i]).flushed(leap.floor);
             let next3 = (u3[i] + leap.dt * v3[i]).flushed(leap.floor);
             if self.displacement {
-                let g = (-2.0 * h).exp();
+                let g = self.g[k];
                 un1[i] = T::of(g * next1.wide()).flushed(leap.floor);
                 un3[i] = T::of(g * next3.wide()).flushed(leap.floor);
             } else {

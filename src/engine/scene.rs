@@ -655,22 +655,6 @@ impl Scene {
         s
     }
 
-    /// Whether the state is held in single precision: asked for
-    /// (`solver.singlePrecision`) and the formulation has a sweep for it
-    /// (formulation 1 linearised and not periodic along x3, or
-    /// formulation 3); else double precision.
-    pub fn single_sweep(&self) -> bool {
-        let sv = &self.solver;
-        sv.single_precision
-            && match sv.formulation {
-                Formulation::Paper => {
-                    sv.geometry == GeometricForm::Linearised && !self.geometry.periodic_x3
-                }
-                Formulation::HighOrder => true,
-                Formulation::Exact => false,
-            }
-    }
-
     /// This scene at Courant 0.3 with the paper's k' = 0.1: the time step
     /// and contact at which the figures of the hard cases, the interface
     /// tests and the examples were measured (the defaults, Courant 0.6 with

@@ -52,28 +52,12 @@ impl Simulation {
             [s.geometry.periodic_x1, s.geometry.periodic_x3],
         );
         let built = operator(&s, &lattice)?;
-        // Single precision where the formulation has a sweep for it
-        // (formulation 1 on its fixed stencil of twelve neighbours,
-        // formulation 3); else double precision, and the log says why.
-        let single = holds_single(&s, &built.op);
+        // Single precision where the formulation has a sweep for it, else
+        // double precision and the log says why.
+        let fallback = no_single_sweep(&s, &built.op, built.offsets);
+        let single = s.solver.single_precision && fallback.is_none();
         let mut notes = resolved.notes.clone();
-        if s.solver.single_precision && !single {
-            notes.push(format!(
-                "solver.singlePrecision = true: formulation {}{} has no single-precision sweep; the state is held in double precision",
-                s.solver.formulation.number(),
-                match (s.solver.geometry, s.geometry.periodic_x3, built.op.stencil.is_none()) {
-                    (GeometricForm::Current, _, _) => {
-                        " in the current configuration (solver.geometry = 2)".to_string()
-                    }
-                    (_, true, _) => " periodic along x3".to_string(),
-                    (_, _, true) if s.solver.formulation == Formulation::Paper => format!(
-                        " off its fixed stencil of twelve neighbours (2 < mesh.radius < sqrt 5; mesh.radius = {} gives {})",
-                        s.mesh.radius, built.offsets
-                    ),
-                    _ => String::new(),
-                }
-            ));
-        }
+        notes.extend(fallback);
         let Built {
             op,
             lines,
@@ -88,7 +72,7 @@ impl Simulation {
             tasks,
             scratch,
             note: threads_note,
-        } = threads(&s, &lattice, &op)?;
+        } = threads(&s, &lattice, &op, single)?;
         let slotted: &[u32] = if op.exact.is_some() || op.high.is_some() {
             &[]
         } else {
@@ -286,20 +270,46 @@ fn operator(s: &Scene, lattice: &Lattice) -> Result<Built, EngineError> {
     })
 }
 
+/// Why single precision, asked for, does not apply to `op` (None: it
+/// applies, or it was not asked for): formulation 3 and formulation 1
+/// linearised, not periodic along x3, on its fixed stencil of twelve
+/// neighbours have a single-precision sweep.
+fn no_single_sweep(s: &Scene, op: &Operator, offsets: usize) -> Option<String> {
+    let sv = &s.solver;
+    if !sv.single_precision {
+        return None;
+    }
+    let why = match sv.formulation {
+        Formulation::HighOrder => return None,
+        Formulation::Exact => String::new(),
+        Formulation::Paper if sv.geometry == GeometricForm::Current => {
+            " in the current configuration (solver.geometry = 2)".to_string()
+        }
+        Formulation::Paper if s.geometry.periodic_x3 => " periodic along x3".to_string(),
+        Formulation::Paper if op.stencil.is_none() => format!(
+            " off its fixed stencil of twelve neighbours (2 < mesh.radius < sqrt 5; mesh.radius = {} gives {offsets})",
+            s.mesh.radius
+        ),
+        Formulation::Paper => return None,
+    };
+    Some(format!(
+        "solver.singlePrecision = true: formulation {}{why} has no single-precision sweep; the state is held in double precision",
+        sv.formulation.number()
+    ))
+}
+
 /// The worker threads (`solver.threads`, 0: every core), their row bands
 /// (and the smaller tasks of formulation 2's sweeps) and band scratch.
 ///
 /// Every core even for the smallest scenes: within one call of many steps
 /// two threads pay from a few hundred particles on (docs/performance.md,
 /// "Small scenes"); only one step per call loses to the hand-off.
-/// Whether the state is held in single precision: asked for, and the
-/// formulation has a sweep for it ([`Scene::single_sweep`]) on this
-/// operator (formulation 1's needs its fixed stencil).
-fn holds_single(s: &Scene, op: &Operator) -> bool {
-    s.single_sweep() && (op.stencil.is_some() || op.high.is_some())
-}
-
-fn threads(s: &Scene, lattice: &Lattice, op: &Operator) -> Result<Threads, EngineError> {
+fn threads(
+    s: &Scene,
+    lattice: &Lattice,
+    op: &Operator,
+    single: bool,
+) -> Result<Threads, EngineError> {
     let (threads, note) = match s.solver.threads {
         0 => {
             let t = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -318,7 +328,7 @@ fn threads(s: &Scene, lattice: &Lattice, op: &Operator) -> Result<Threads, Engin
         t => self::bands(lattice, t * TASKS_PER_THREAD),
     };
     let scratch = (0..bands.len() - 1)
-        .map(|_| BandScratch::new(lattice.nx, lattice.nz, op.current, holds_single(s, op)))
+        .map(|_| BandScratch::new(lattice.nx, lattice.nz, op.current, single))
         .collect();
     Ok(Threads {
         note,
